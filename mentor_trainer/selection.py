@@ -1,0 +1,282 @@
+"""Selection: non-dominated sorting, crowding distance, tournaments, ranking, elitism.
+
+Conventions shared by every function here:
+
+- Objectives are MAXIMISED. ``objectives`` is a float matrix ``F`` of shape ``[n, k]``
+  (one row per genome, ``k >= 1`` columns); all values must be finite.
+- A *score* is one float per genome, higher is better. :func:`multi_objective_scores`
+  turns an objective matrix into scores; for a single objective the objective itself
+  (or those scores) can be used directly.
+- Ties are broken by the lower index, so every result is reproducible; the only
+  randomness comes from the ``rng`` argument (a ``numpy.random.Generator``).
+"""
+
+from __future__ import annotations
+
+import numpy as np
+from scipy.stats import rankdata
+
+__all__ = [
+    "non_dominated_ranks",
+    "crowding_distance",
+    "multi_objective_scores",
+    "tournament_select",
+    "rank_proportionate_select",
+    "elite_indices",
+]
+
+
+def _check_objectives(objectives: np.ndarray) -> np.ndarray:
+    F = np.asarray(objectives, dtype=float)
+    if F.ndim != 2 or F.shape[1] < 1:
+        raise ValueError(
+            f"objectives must be a 2-D array of shape [n, k] with k >= 1, got shape {F.shape}"
+        )
+    if not np.all(np.isfinite(F)):
+        raise ValueError("objectives must be finite (no NaN or inf)")
+    return F
+
+
+def _check_scores(scores: np.ndarray) -> np.ndarray:
+    s = np.asarray(scores, dtype=float)
+    if s.ndim != 1:
+        raise ValueError(f"scores must be a 1-D array, got shape {s.shape}")
+    if not np.all(np.isfinite(s)):
+        raise ValueError("scores must be finite (no NaN or inf)")
+    return s
+
+
+def _check_candidates(candidates: np.ndarray | None, n: int) -> np.ndarray:
+    if candidates is None:
+        if n == 0:
+            raise ValueError("scores must not be empty")
+        return np.arange(n)
+    c = np.asarray(candidates)
+    if c.ndim != 1 or c.size == 0 or not np.issubdtype(c.dtype, np.integer):
+        raise ValueError("candidates must be a non-empty 1-D array of integer indices into scores")
+    if c.min() < 0 or c.max() >= n:
+        raise ValueError(f"candidates must be indices in [0, {n}), got range [{c.min()}, {c.max()}]")
+    if np.unique(c).size != c.size:
+        raise ValueError("candidates must not contain repeated indices")
+    return c
+
+
+def _check_count(value: int, name: str, upper: int | None = None) -> int:
+    if isinstance(value, bool) or not isinstance(value, (int, np.integer)) or value < 0:
+        raise ValueError(f"{name} must be a non-negative integer, got {value!r}")
+    if upper is not None and value > upper:
+        raise ValueError(f"{name} must be at most {upper}, got {value}")
+    return int(value)
+
+
+def _best_first_order(scores: np.ndarray) -> np.ndarray:
+    """Indices sorted by score descending, ties by lower index (a stable sort)."""
+    return np.argsort(-scores, kind="stable")
+
+
+def non_dominated_ranks(objectives: np.ndarray) -> np.ndarray:
+    """Pareto rank of every row of a maximised objective matrix (NSGA-II fast sort).
+
+    Row ``i`` dominates row ``j`` when it is ``>=`` in every objective and ``>`` in at
+    least one; equal rows do not dominate each other and share a rank.
+
+    Args:
+        objectives: ``[n, k]`` finite values, maximised.
+
+    Returns:
+        ``int64 [n]``: 0 for the first (non-dominated) front, 1 for the front that is
+        non-dominated once front 0 is removed, and so on.
+
+    Cost: an ``[n, n]`` boolean dominance matrix (1 MB at n = 1000), O(k n^2) time.
+    """
+    F = _check_objectives(objectives)
+    n = F.shape[0]
+    # dominates[i, j]: row i dominates row j. Built one objective at a time so memory
+    # stays [n, n] whatever k is.
+    all_geq = np.ones((n, n), dtype=bool)
+    any_gt = np.zeros((n, n), dtype=bool)
+    for column in F.T:
+        all_geq &= column[:, None] >= column[None, :]
+        any_gt |= column[:, None] > column[None, :]
+    dominates = all_geq & any_gt
+
+    ranks = np.full(n, -1, dtype=np.int64)
+    dominated_by = dominates.sum(axis=0)  # how many rows dominate each row
+    front = np.flatnonzero(dominated_by == 0)
+    rank = 0
+    while front.size:
+        ranks[front] = rank
+        dominated_by -= dominates[front].sum(axis=0)
+        dominated_by[front] = -1  # never selected again
+        front = np.flatnonzero(dominated_by == 0)
+        rank += 1
+    return ranks
+
+
+def crowding_distance(objectives: np.ndarray, ranks: np.ndarray) -> np.ndarray:
+    """NSGA-II crowding distance of every row, computed within its own front.
+
+    For each objective, the points of a front are sorted (stably, so equal values keep
+    index order) and each interior point gets ``(next - previous) / range``, the range
+    taken over that front; the sum over objectives is the distance (Deb et al. 2002; pymoo
+    divides this by ``k``, which does not change any order). The two boundary points of
+    a non-constant objective get ``inf``; a constant objective contributes 0, and every
+    point of a front with at most 2 members is ``inf``.
+
+    Args:
+        objectives: ``[n, k]`` finite values, maximised (the sign does not matter here).
+        ranks: ``[n]`` front labels, usually from :func:`non_dominated_ranks`.
+
+    Returns:
+        ``float64 [n]``, larger means less crowded.
+    """
+    F = _check_objectives(objectives)
+    r = np.asarray(ranks)
+    if r.shape != (F.shape[0],) or not np.issubdtype(r.dtype, np.integer):
+        raise ValueError(
+            f"ranks must be a 1-D integer array with one entry per row of objectives "
+            f"({F.shape[0]}), got shape {r.shape} and dtype {r.dtype}"
+        )
+    distance = np.zeros(F.shape[0])
+    for front_rank in np.unique(r):
+        members = np.flatnonzero(r == front_rank)
+        distance[members] = _front_crowding(F[members])
+    return distance
+
+
+def _front_crowding(F: np.ndarray) -> np.ndarray:
+    m, k = F.shape
+    if m <= 2:
+        return np.full(m, np.inf)
+    order = np.argsort(F, axis=0, kind="stable")  # [m, k]
+    sorted_F = np.take_along_axis(F, order, axis=0)
+    span = sorted_F[-1] - sorted_F[0]
+    varies = span > 0
+    gap = np.zeros((m, k))
+    gap[1:-1] = (sorted_F[2:] - sorted_F[:-2]) / np.where(varies, span, 1.0)
+    gap[[0, -1]] = np.where(varies, np.inf, 0.0)
+    distance = np.zeros(m)
+    for j in range(k):
+        distance[order[:, j]] += gap[:, j]
+    return distance
+
+
+def multi_objective_scores(objectives: np.ndarray) -> np.ndarray:
+    """One score per genome, higher is better, ordering by (rank, crowding).
+
+    Genomes are ordered by Pareto rank ascending, then crowding distance descending
+    (inside a front), then index ascending; the score is the reversed position in that
+    order, ``n - 1`` for the best down to ``0`` for the worst. With one objective this
+    is exactly the order of the objective (ties by index), computed without the O(n^2)
+    sort. Feed the scores to :func:`tournament_select`, :func:`elite_indices` or
+    :func:`rank_proportionate_select`.
+
+    Args:
+        objectives: ``[n, k]`` finite values, maximised.
+
+    Returns:
+        ``float64 [n]``, a permutation of ``0 .. n-1``.
+    """
+    F = _check_objectives(objectives)
+    n = F.shape[0]
+    if F.shape[1] == 1:
+        order = _best_first_order(F[:, 0])
+    else:
+        ranks = non_dominated_ranks(F)
+        crowding = crowding_distance(F, ranks)
+        # lexsort uses the last key first: rank, then -crowding, then index.
+        order = np.lexsort((np.arange(n), -crowding, ranks))
+    scores = np.empty(n)
+    scores[order] = np.arange(n - 1, -1, -1, dtype=float)
+    return scores
+
+
+def tournament_select(
+    rng: np.random.Generator,
+    scores: np.ndarray,
+    n_select: int,
+    tournament_size: int = 3,
+    candidates: np.ndarray | None = None,
+) -> np.ndarray:
+    """Tournament selection: ``n_select`` winners, each the best of a random tournament.
+
+    Each tournament draws ``min(tournament_size, m)`` *distinct* candidates uniformly
+    (``m`` = number of candidates); tournaments are independent, so a genome can win
+    several times. Drawing without replacement inside a tournament makes
+    ``tournament_size >= m`` deterministic (every winner is the best candidate), so a
+    niche smaller than the tournament simply passes on its best. The winner of a
+    tournament is its highest score, ties by lower index.
+
+    Args:
+        rng: the only source of randomness.
+        scores: ``[n]`` finite, higher is better.
+        n_select: number of winners (>= 0).
+        tournament_size: candidates per tournament (>= 1).
+        candidates: distinct indices into ``scores`` to select from (default: all).
+
+    Returns:
+        ``int64 [n_select]`` indices into ``scores``.
+
+    Cost: an ``[n_select, m]`` random matrix (draws without replacement, vectorised).
+    """
+    s = _check_scores(scores)
+    pool = _check_candidates(candidates, s.size)
+    n_select = _check_count(n_select, "n_select")
+    if _check_count(tournament_size, "tournament_size") < 1:
+        raise ValueError(f"tournament_size must be at least 1, got {tournament_size}")
+    m = pool.size
+    size = min(int(tournament_size), m)
+    # Position of each candidate in best-first order: a lower position wins.
+    position = np.empty(m, dtype=np.int64)
+    position[_best_first_order(s[pool])] = np.arange(m)
+    if size == m:
+        return np.full(n_select, pool[np.argmin(position)], dtype=np.int64)
+    keys = rng.random((n_select, m))
+    drawn = np.argpartition(keys, size - 1, axis=1)[:, :size]  # size distinct per row
+    winner = np.take_along_axis(drawn, np.argmin(position[drawn], axis=1)[:, None], axis=1)
+    return pool[winner[:, 0]].astype(np.int64)
+
+
+def rank_proportionate_select(
+    rng: np.random.Generator,
+    scores: np.ndarray,
+    n_select: int,
+    candidates: np.ndarray | None = None,
+) -> np.ndarray:
+    """Linear rank-based proportionate selection, with replacement.
+
+    Among the ``m`` candidates the worst gets weight 1 and the best weight ``m``
+    (selection probability ``2 r / (m (m + 1))`` for rank ``r``); equal scores share
+    the average of their ranks, so ties are treated alike. Used by stage 2 of the
+    dual-stage framework.
+
+    Args:
+        rng: the only source of randomness.
+        scores: ``[n]`` finite, higher is better.
+        n_select: number of draws (>= 0).
+        candidates: distinct indices into ``scores`` to select from (default: all).
+
+    Returns:
+        ``int64 [n_select]`` indices into ``scores``.
+    """
+    s = _check_scores(scores)
+    pool = _check_candidates(candidates, s.size)
+    n_select = _check_count(n_select, "n_select")
+    weights = rankdata(s[pool], method="average")  # 1 = worst .. m = best
+    chosen = rng.choice(pool.size, size=n_select, replace=True, p=weights / weights.sum())
+    return pool[chosen].astype(np.int64)
+
+
+def elite_indices(scores: np.ndarray, n_elite: int) -> np.ndarray:
+    """The ``n_elite`` best genomes, best first, ties by lower index.
+
+    Args:
+        scores: ``[n]`` finite, higher is better.
+        n_elite: how many, ``0 <= n_elite <= n``.
+
+    Returns:
+        ``int64 [n_elite]`` indices into ``scores``.
+    """
+    s = _check_scores(scores)
+    n_elite = _check_count(n_elite, "n_elite", upper=s.size)
+    return _best_first_order(s)[:n_elite].astype(np.int64)
