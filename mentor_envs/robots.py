@@ -151,8 +151,8 @@ UGV = RobotSpec(
     arena_size=12.0,
     unseen_arena_size=12.0,
     start_goal_distance=(4.0, 9.0),
-    obstacle_size=(0.5, 2.0),
-    min_gap=0.6,
+    obstacle_size=(0.4, 1.6),
+    min_gap=0.5,
 )
 
 #: The thesis's swarm robot: 8 cm x 6 cm, three proximity sensors on the front edge
