@@ -1,0 +1,211 @@
+"""Core of the experience-gain objective: length of the Euclidean minimum spanning tree.
+
+A genome's experience points (``[U(t), A(t), U(t+1)]`` rows, see SPEC section 7) form
+a point set; its experience gain is the total edge length of the minimum spanning tree
+(MST) of the complete graph over the set with Euclidean edge lengths.
+
+Duplicated points are removed first. Their edges have length 0, so this does not change
+the exact MST length, but scipy's dense ``csgraph`` treats a zero in a distance matrix
+as a missing edge and over-counts (30% duplicates made it 42% too high), and fewer
+points are cheaper. Only exactly equal rows are merged.
+
+MST length grows with the number of points, so compare genomes whose sets were capped
+the same way (:func:`subsample_points`).
+"""
+
+from __future__ import annotations
+
+from collections.abc import Sequence
+
+import numpy as np
+import torch
+
+__all__ = ["unique_points", "mst_length", "batched_mst_lengths", "subsample_points"]
+
+_DEFAULT_MATRIX_BYTES = 256 * 2**20
+
+
+def _check_points(points: np.ndarray, name: str = "points") -> np.ndarray:
+    array = np.asarray(points, dtype=np.float64)
+    if array.ndim != 2:
+        raise ValueError(f"{name} must be a 2-D array of shape [n, d], got shape {array.shape}")
+    if not np.all(np.isfinite(array)):
+        raise ValueError(f"{name} must be finite (no NaN or inf)")
+    return array
+
+
+def unique_points(points: np.ndarray) -> np.ndarray:
+    """The distinct rows of ``points`` (``[n, d]``), in lexicographic order, as float64."""
+    array = _check_points(points)
+    if array.shape[0] <= 1:
+        return array.copy()
+    return np.unique(array, axis=0)
+
+
+def mst_length(points: np.ndarray) -> float:
+    """Exact total edge length of the Euclidean MST over the distinct rows of ``points``.
+
+    Prim's algorithm without a distance matrix: O(n^2 d) time, O(n d) memory (about
+    0.04 s for 1,000 points in 18-D on one core). Fewer than two distinct points give 0.
+
+    Args:
+        points: ``[n, d]`` finite coordinates.
+    """
+    remaining = unique_points(points)
+    n = remaining.shape[0]
+    if n <= 1:
+        return 0.0
+    # Points outside the tree live in remaining[:size]; a point joining the tree is
+    # swapped with the last of them, so each step only scans points still outside.
+    nearest = np.full(n, np.inf)  # squared distance of each outside point to the tree
+    joined = remaining[0].copy()
+    remaining[0] = remaining[n - 1]
+    total = 0.0
+    for size in range(n - 1, 0, -1):
+        outside = remaining[:size]
+        offset = outside - joined
+        np.minimum(nearest[:size], np.einsum("ij,ij->i", offset, offset), out=nearest[:size])
+        j = int(np.argmin(nearest[:size]))
+        total += float(np.sqrt(nearest[j]))
+        joined = outside[j].copy()
+        last = size - 1
+        outside[j] = outside[last]
+        nearest[j] = nearest[last]
+    return total
+
+
+def batched_mst_lengths(
+    point_sets: Sequence[np.ndarray],
+    device: str | torch.device = "cpu",
+    *,
+    max_matrix_bytes: int = _DEFAULT_MATRIX_BYTES,
+) -> np.ndarray:
+    """:func:`mst_length` of many point sets at once (one per genome), in torch float64.
+
+    Each set is deduplicated; sets are sorted by size and grouped so that a group's
+    padded squared-distance matrices ``[g, m, m]`` fit in ``max_matrix_bytes``. A group
+    runs Prim's algorithm on all its sets in lockstep: ``m - 1`` steps, each one
+    ``[g, m]`` update. The tree is chosen with distances from the Gram identity (one
+    batched matrix product, centred coordinates) and the length of every chosen edge is
+    recomputed from coordinate differences, so results agree with :func:`mst_length` to
+    about 1e-15 relative. A set too large for the budget on its own (``8 n^2`` bytes)
+    falls back to :func:`mst_length` on the CPU.
+
+    Args:
+        point_sets: ``P`` arrays ``[n_p, d]`` (sizes may differ, ``d`` may not).
+        device: torch device for the work, e.g. ``"cpu"`` or ``"cuda"``.
+        max_matrix_bytes: memory allowed for one group's distance matrices.
+
+    Returns:
+        ``float64 [P]`` MST lengths (0 for sets with fewer than two distinct points).
+
+    Runs on torch's current thread setting; about 0.5 s for 100 sets of 1,000 points in
+    18-D on one CPU core.
+    """
+    if isinstance(point_sets, np.ndarray) and point_sets.ndim == 3:
+        point_sets = list(point_sets)
+    sets = [unique_points(_check_points(s, f"point_sets[{i}]")) for i, s in enumerate(point_sets)]
+    dims = {s.shape[1] for s in sets}
+    if len(dims) > 1:
+        raise ValueError(f"point_sets must all have the same number of columns, got {sorted(dims)}")
+    if isinstance(max_matrix_bytes, bool) or not isinstance(max_matrix_bytes, int) or max_matrix_bytes <= 0:
+        raise ValueError(f"max_matrix_bytes must be a positive integer, got {max_matrix_bytes!r}")
+    device = torch.device(device)
+    lengths = np.zeros(len(sets))
+    sizes = np.array([s.shape[0] for s in sets], dtype=np.int64)
+    order = [int(i) for i in np.argsort(-sizes, kind="stable") if sizes[i] > 1]
+    groups: list[list[int]] = []
+    start = 0
+    while start < len(order):
+        m = int(sizes[order[start]])
+        capacity = max_matrix_bytes // (8 * m * m)
+        if capacity == 0:
+            lengths[order[start]] = mst_length(sets[order[start]])
+            start += 1
+        else:
+            # Even groups: 100 sets of a capacity of 33 run as 4 x 25, not 33, 33, 33, 1.
+            left = len(order) - start
+            group_size = -(-left // -(-left // capacity))
+            groups.append(order[start : start + group_size])
+            start += len(groups[-1])
+    if groups:
+        # One buffer for every group's Gram matrices: groups shrink, so the first is largest.
+        gram = torch.empty(len(groups[0]) * int(sizes[groups[0][0]]) ** 2, dtype=torch.float64, device=device)
+        for group in groups:
+            lengths[group] = _group_mst_lengths([sets[i] for i in group], gram, device)
+    return lengths
+
+
+def _group_mst_lengths(sets: list[np.ndarray], gram: torch.Tensor, device: torch.device) -> np.ndarray:
+    """Prim's algorithm in lockstep over ``g`` sets, the first the largest (>= 2 points).
+
+    ``gram`` is scratch space for at least ``g * m * m`` float64 values.
+    """
+    g, m, d = len(sets), sets[0].shape[0], sets[0].shape[1]
+    points = torch.zeros((g, m, d), dtype=torch.float64, device=device)
+    for i, s in enumerate(sets):
+        points[i, : s.shape[0]] = torch.from_numpy(s).to(device)
+    counts = torch.tensor([s.shape[0] for s in sets], device=device)
+    padding = torch.arange(m, device=device) >= counts[:, None]  # [g, m], at the end
+
+    # Squared distances from the Gram identity, |a|^2 + |b|^2 - 2 a.b, one matrix product;
+    # centring keeps |a|^2 small and with it the cancellation.
+    centred = points - (points.sum(1) / counts[:, None])[:, None]
+    centred.masked_fill_(padding[..., None], 0.0)
+    squared = (centred * centred).sum(-1)
+    dot = torch.bmm(centred, centred.mT, out=gram[: g * m * m].view(g, m, m))
+    dot_rows = dot.view(g * m, m)
+    row_base = torch.arange(g, device=device) * m
+    in_set = torch.arange(g, device=device)
+
+    # |b|^2 plus +inf where a point must be ignored: to_outside ignores tree members and
+    # padding, to_tree ignores everything but tree members. Cheaper than torch.where.
+    to_outside = squared.masked_fill(padding, torch.inf)
+    to_tree = torch.full((g, m), torch.inf, dtype=torch.float64, device=device)
+    joining = torch.zeros(g, dtype=torch.long, device=device)  # every tree starts at point 0
+    nearest = torch.full((g, m), torch.inf, dtype=torch.float64, device=device)
+    child = torch.empty((g, m - 1), dtype=torch.long, device=device)
+    parent = torch.empty((g, m - 1), dtype=torch.long, device=device)
+    for step in range(m):
+        dot_joining = dot_rows.index_select(0, row_base + joining)
+        if step > 0:
+            child[:, step - 1] = joining
+            parent[:, step - 1] = torch.add(to_tree, dot_joining, alpha=-2.0).argmin(1)
+        to_outside[in_set, joining] = torch.inf
+        to_tree[in_set, joining] = squared[in_set, joining]
+        nearest[in_set, joining] = torch.inf
+        if step == m - 1:
+            break
+        candidate = torch.add(to_outside, dot_joining, alpha=-2.0).add_(squared[in_set, joining][:, None])
+        torch.minimum(nearest, candidate, out=nearest)
+        joining = nearest.argmin(1)
+
+    # A set of n points is done after n - 1 steps; its later steps join padding and are
+    # dropped. Edge lengths come from coordinates, not from the Gram identity.
+    real_step = torch.arange(m - 1, device=device) < (counts - 1)[:, None]
+    edge = points[in_set[:, None], child] - points[in_set[:, None], parent]
+    edge_length = torch.sqrt((edge * edge).sum(-1)) * real_step
+    return edge_length.sum(1).cpu().numpy()
+
+
+def subsample_points(rng: np.random.Generator, points: np.ndarray, max_points: int) -> np.ndarray:
+    """The distinct rows of ``points``, then at most ``max_points`` of them at random.
+
+    The MST costs O(n^2) per genome, so capping ``n`` bounds a generation's objective
+    time. MST length grows with ``n``: genomes are comparable only when their sets were
+    capped alike, so use one ``max_points`` for a whole population. A uniform subset
+    without replacement is taken when more than ``max_points`` distinct rows remain
+    (rows keep :func:`unique_points` order); otherwise all distinct rows are returned.
+
+    Args:
+        rng: the only source of randomness.
+        points: ``[n, d]`` finite coordinates.
+        max_points: the cap, ``>= 1``.
+    """
+    if isinstance(max_points, bool) or not isinstance(max_points, (int, np.integer)) or max_points < 1:
+        raise ValueError(f"max_points must be a positive integer, got {max_points!r}")
+    distinct = unique_points(points)
+    if distinct.shape[0] <= max_points:
+        return distinct
+    keep = np.sort(rng.choice(distinct.shape[0], size=int(max_points), replace=False))
+    return distinct[keep]
