@@ -1,0 +1,271 @@
+"""Frozen, validated hyperparameters of MENTOR and the thesis presets (SPEC 3).
+
+A :class:`MENTORConfig` holds numbers and names only: no run state (the innovation
+registry, niches and generators live in the trainer). Every field is checked at
+construction, so a bad value fails before any work starts, with a message naming the
+argument and what is allowed.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import math
+from dataclasses import dataclass, field
+from typing import Any
+
+from mentor_trainer.genome import ACTIVATIONS
+
+_PROBABILITIES = (
+    "elite_fraction",
+    "crossover_prob",
+    "weight_mutation_prob",
+    "weight_replace_prob",
+    "activation_mutation_prob",
+    "add_node_prob",
+    "add_edge_prob",
+    "remove_node_prob",
+    "remove_edge_prob",
+    "disable_inherit_prob",
+    "interniche_mating_prob",
+    "top_fraction",
+    "stage1_fraction",
+    "stage2_seed_fraction",
+)
+
+
+@dataclass(frozen=True)
+class MENTORConfig:
+    """All hyperparameters of a MENTOR run.
+
+    Population and schedule
+    :param population_size: genomes per generation (>= 2).
+    :param elite_fraction: share of the population copied unchanged (at least one genome
+        when > 0).
+    :param tournament_size: candidates per tournament (>= 1).
+    :param initial_topology: ``"prescribed"`` (SPEC 2: one hidden layer of
+        ``round(hidden_alpha * sqrt(N_i * N_o))`` neurons, fully connected) or ``"minimal"``
+        (NEAT's start: inputs wired straight to outputs).
+    :param hidden_alpha: the ``alpha`` of the prescribed hidden-layer size.
+
+    Variation (SPEC 3)
+    :param crossover_prob: probability that a child is a crossover of two parents.
+    :param disable_inherit_prob: NEAT's rule: a gene disabled in either parent stays
+        disabled in the child with this probability (0.75).
+    :param weight_mutation_prob: per connection gene, probability of a weight change.
+    :param weight_mutation_power: standard deviation of a weight perturbation.
+    :param weight_replace_prob: share of weight changes that draw a fresh weight instead
+        of perturbing the old one.
+    :param weight_init_std: standard deviation of fresh weights.
+    :param weight_limit: weights are clipped to ``[-weight_limit, weight_limit]``.
+    :param activation_mutation_prob: per hidden node, probability of a new activation.
+    :param activation_options: activations a mutation may choose (names of
+        :data:`mentor_trainer.genome.ACTIVATIONS`).
+    :param hidden_activation: activation of new hidden nodes.
+    :param add_node_prob, add_edge_prob, remove_node_prob, remove_edge_prob: probabilities
+        of the structural mutations; what they apply to depends on ``structural_mutation``.
+    :param structural_mutation: ``"per_genome"``: each structural mutation happens at most
+        once per child with its probability (NEAT); ``"per_gene"``: the thesis's per-gene
+        reading, each enabled edge is split with ``add_node_prob``, each node sprouts an
+        edge with ``add_edge_prob``, each edge / hidden node is removed with its
+        probability. The default is ``"per_genome"`` because per-gene node addition at the
+        thesis's 0.05 adds about four nodes per generation to a 78-edge network, which
+        bloats networks without improving them (measured in the benchmarks).
+
+    Niching (SPEC 4)
+    :param compatibility_disjoint_coefficient, compatibility_excess_coefficient,
+        compatibility_weight_coefficient: the ``c2``, ``c1`` and ``c3`` of the distance.
+    :param compatibility_threshold: initial niche radius in distance units.
+    :param target_niches: the threshold is adapted each generation toward this many
+        niches (0 keeps it fixed).
+    :param interniche_mating_prob: probability that the second parent comes from another
+        niche.
+
+    Fitness under randomness (SPEC 6)
+    :param episodes_per_genome: episodes every genome runs per generation (fresh,
+        common seeds for all genomes of a generation).
+    :param top_fraction: share of the population (best by the first episodes) that runs
+        ``top_extra_episodes`` more; a genome's fitness is the mean over all its episodes.
+    :param top_extra_episodes: the extra episodes of the top genomes.
+
+    Dual-stage schedule (SPEC 8)
+    :param stage1_fraction: share of the generation budget spent in stage 1.
+    :param stage2_seed_fraction: share of stage 1's final population (best first) that
+        seeds stage 2; the rest of stage 2's first population are their mutated children.
+
+    Evaluation
+    :param n_workers: processes stepping envs that have no native vector env
+        (``None``: one per CPU core).
+    :param max_nodes: capacity of a compiled network; a genome with more nodes is an
+        error, reported, never truncated.
+    """
+
+    population_size: int = 150
+    elite_fraction: float = 0.05
+    tournament_size: int = 3
+    initial_topology: str = "prescribed"
+    hidden_alpha: float = 1.0
+
+    crossover_prob: float = 0.85
+    disable_inherit_prob: float = 0.75
+    weight_mutation_prob: float = 0.5
+    weight_mutation_power: float = 0.3
+    weight_replace_prob: float = 0.05
+    weight_init_std: float = 1.0
+    weight_limit: float = 8.0
+    activation_mutation_prob: float = 0.02
+    activation_options: tuple[str, ...] = ("linear", "sigmoid", "tanh", "relu")
+    hidden_activation: str = "tanh"
+    add_node_prob: float = 0.05
+    add_edge_prob: float = 0.1
+    remove_node_prob: float = 0.02
+    remove_edge_prob: float = 0.05
+    structural_mutation: str = "per_genome"
+
+    compatibility_disjoint_coefficient: float = 1.0
+    compatibility_excess_coefficient: float = 1.0
+    compatibility_weight_coefficient: float = 0.5
+    compatibility_threshold: float = 3.0
+    target_niches: int = 6
+    interniche_mating_prob: float = 0.02
+
+    episodes_per_genome: int = 3
+    top_fraction: float = 0.2
+    top_extra_episodes: int = 7
+
+    stage1_fraction: float = 0.5
+    stage2_seed_fraction: float = 0.5
+
+    n_workers: int | None = None
+    max_nodes: int = 512
+
+    def __post_init__(self) -> None:
+        _check_int("population_size", self.population_size, minimum=2)
+        _check_int("tournament_size", self.tournament_size, minimum=1)
+        _check_int("episodes_per_genome", self.episodes_per_genome, minimum=1)
+        _check_int("top_extra_episodes", self.top_extra_episodes, minimum=0)
+        _check_int("target_niches", self.target_niches, minimum=0)
+        _check_int("max_nodes", self.max_nodes, minimum=2)
+        if self.n_workers is not None:
+            _check_int("n_workers", self.n_workers, minimum=0)
+        for name in _PROBABILITIES:
+            value = getattr(self, name)
+            if not isinstance(value, (int, float)) or not 0.0 <= float(value) <= 1.0 or math.isnan(value):
+                raise ValueError(f"{name} must be a probability in [0, 1], got {value!r}")
+        for name in (
+            "hidden_alpha",
+            "weight_mutation_power",
+            "weight_init_std",
+            "weight_limit",
+            "compatibility_threshold",
+        ):
+            value = getattr(self, name)
+            if not isinstance(value, (int, float)) or not value > 0 or math.isinf(value):
+                raise ValueError(f"{name} must be a positive finite number, got {value!r}")
+        for name in (
+            "compatibility_disjoint_coefficient",
+            "compatibility_excess_coefficient",
+            "compatibility_weight_coefficient",
+        ):
+            value = getattr(self, name)
+            if not isinstance(value, (int, float)) or value < 0 or math.isinf(value):
+                raise ValueError(f"{name} must be a non-negative finite number, got {value!r}")
+        if self.initial_topology not in ("prescribed", "minimal"):
+            raise ValueError(f"initial_topology must be 'prescribed' or 'minimal', got {self.initial_topology!r}")
+        if self.structural_mutation not in ("per_genome", "per_gene"):
+            raise ValueError(
+                f"structural_mutation must be 'per_genome' or 'per_gene', got {self.structural_mutation!r}"
+            )
+        if self.hidden_activation not in ACTIVATIONS:
+            raise ValueError(f"hidden_activation must be one of {ACTIVATIONS}, got {self.hidden_activation!r}")
+        options = tuple(self.activation_options)
+        if not options or any(a not in ACTIVATIONS for a in options):
+            raise ValueError(f"activation_options must be a non-empty subset of {ACTIVATIONS}, got {options!r}")
+        object.__setattr__(self, "activation_options", options)
+
+    @property
+    def n_elite(self) -> int:
+        """Genomes copied unchanged per generation."""
+        if self.elite_fraction == 0:
+            return 0
+        return min(self.population_size - 1, max(1, int(round(self.elite_fraction * self.population_size))))
+
+    def to_dict(self) -> dict[str, Any]:
+        data = dataclasses.asdict(self)
+        data["activation_options"] = list(self.activation_options)
+        return data
+
+    @classmethod
+    def from_dict(cls, data: dict[str, Any]) -> MENTORConfig:
+        known = {f.name for f in dataclasses.fields(cls)}
+        unknown = sorted(set(data) - known)
+        if unknown:
+            raise ValueError(f"unknown MENTOR hyperparameters {unknown}; allowed: {sorted(known)}")
+        values = dict(data)
+        if "activation_options" in values:
+            values["activation_options"] = tuple(values["activation_options"])
+        return cls(**values)
+
+    def replace(self, **changes: Any) -> MENTORConfig:
+        """A copy with some fields changed (validated again)."""
+        return self.from_dict({**self.to_dict(), **changes})
+
+
+def _check_int(name: str, value: Any, *, minimum: int) -> None:
+    if isinstance(value, bool) or not isinstance(value, int) or value < minimum:
+        raise ValueError(f"{name} must be an integer >= {minimum}, got {value!r}")
+
+
+#: The thesis's parameter tables (SPEC 3) as named presets, plus settings tuned here.
+#: Values not in the thesis tables keep the defaults above. "Generations" of the thesis
+#: is a budget, not a hyperparameter: it is given to ``learn(n_generations=...)`` and
+#: recorded in :data:`PRESET_GENERATIONS`.
+PRESETS: dict[str, dict[str, Any]] = {
+    "default": {},
+    "thesis-lunarlander": dict(
+        population_size=500,
+        elite_fraction=0.05,
+        crossover_prob=0.85,
+        weight_mutation_prob=0.085,
+        add_node_prob=0.05,
+        add_edge_prob=0.01,
+    ),
+    "thesis-pendulum": dict(
+        population_size=400,
+        elite_fraction=0.05,
+        crossover_prob=0.85,
+        weight_mutation_prob=0.085,
+        add_node_prob=0.05,
+        add_edge_prob=0.01,
+    ),
+    "thesis-ugv": dict(
+        population_size=100,
+        elite_fraction=0.02,
+        crossover_prob=0.85,
+        weight_mutation_prob=0.25,
+        add_node_prob=0.05,
+        add_edge_prob=0.03,
+    ),
+    "thesis-swarm": dict(
+        population_size=100,
+        elite_fraction=0.02,
+        crossover_prob=0.85,
+        weight_mutation_prob=0.25,
+        add_node_prob=0.08,
+        add_edge_prob=0.5,
+    ),
+}
+
+PRESET_GENERATIONS: dict[str, int] = {
+    "thesis-lunarlander": 100,
+    "thesis-pendulum": 100,
+    "thesis-ugv": 50,
+    "thesis-swarm": 50,
+}
+
+
+def make_config(preset: str | None = None, **overrides: Any) -> MENTORConfig:
+    """The config of ``preset`` (a name of :data:`PRESETS`) with ``overrides`` applied."""
+    name = preset or "default"
+    if name not in PRESETS:
+        raise ValueError(f"preset must be one of {sorted(PRESETS)}, got {preset!r}")
+    return MENTORConfig.from_dict({**PRESETS[name], **overrides})

@@ -1,0 +1,162 @@
+"""Compile genomes to padded torch tensors and evaluate them in one batched call.
+
+A population of P genomes becomes a weight tensor ``W [P, M, M]`` (``W[p, j, i]`` is the
+weight of the enabled edge ``i -> j`` of genome p) and per-node activation ids. Slots
+are the same for every genome: inputs ``0..n_in-1``, bias ``n_in``, outputs next, hidden
+nodes after them in id order. A feed-forward DAG of depth D is evaluated exactly by D
+synchronous updates ``h <- act(W h) + clamp`` (DESIGN.md): after k updates every node
+whose longest incoming path has k edges holds its final value.
+
+Inputs and the bias node have linear activation and no incoming edges, so ``act(W h)``
+is 0 there and adding the clamped values (observation, 1) keeps them fixed without a
+``where``. Activations are applied per activation id present in the population (a few
+elementwise ops on ``[B, M]``), never per node in Python.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+import torch
+
+from mentor_trainer.genome import ACTIVATION_FLOPS, ACTIVATION_IDS, ACTIVATIONS, Genome, GenomeLayout, NodeKind
+
+_TORCH_ACTIVATIONS = {
+    ACTIVATION_IDS["sigmoid"]: torch.sigmoid,
+    ACTIVATION_IDS["tanh"]: torch.tanh,
+    ACTIVATION_IDS["relu"]: torch.relu,
+    ACTIVATION_IDS["sin"]: torch.sin,
+    ACTIVATION_IDS["gauss"]: lambda z: torch.exp(-z * z),
+    ACTIVATION_IDS["abs"]: torch.abs,
+    ACTIVATION_IDS["step"]: lambda z: (z > 0).to(z.dtype),
+}
+
+
+@dataclass
+class BatchedNetwork:
+    """Networks ready for a batched forward pass, one row per network.
+
+    :param weights: ``[B, M, M]`` incoming weights per slot.
+    :param activation_masks: ``(activation id, bool mask [B, M])`` for every
+        non-linear activation present.
+    :param depth: number of synchronous updates (the deepest network's depth).
+    """
+
+    weights: torch.Tensor
+    activation_masks: list[tuple[int, torch.Tensor]]
+    depth: int
+    layout: GenomeLayout
+
+    @property
+    def batch_size(self) -> int:
+        return self.weights.shape[0]
+
+    def select(self, rows: np.ndarray | torch.Tensor) -> BatchedNetwork:
+        """The networks of ``rows`` (repeats allowed): one row per env that runs them."""
+        index = torch.as_tensor(np.asarray(rows), dtype=torch.long)
+        return BatchedNetwork(
+            weights=self.weights.index_select(0, index),
+            activation_masks=[(a, m.index_select(0, index)) for a, m in self.activation_masks],
+            depth=self.depth,
+            layout=self.layout,
+        )
+
+    @torch.no_grad()
+    def forward(self, observations: torch.Tensor | np.ndarray) -> torch.Tensor:
+        """Outputs ``[B, n_outputs]`` for observations ``[B, n_inputs]`` (row b -> net b)."""
+        obs = torch.as_tensor(observations, dtype=self.weights.dtype)
+        if obs.ndim != 2 or obs.shape != (self.batch_size, self.layout.n_inputs):
+            raise ValueError(
+                f"observations must have shape ({self.batch_size}, {self.layout.n_inputs}), got {tuple(obs.shape)}"
+            )
+        n_in = self.layout.n_inputs
+        clamp = torch.zeros(self.batch_size, self.weights.shape[1], dtype=self.weights.dtype)
+        clamp[:, :n_in] = obs
+        clamp[:, n_in] = 1.0
+        h = clamp
+        weights_t = self.weights.transpose(1, 2)  # h @ W^T as a batched row-vector product
+        for _ in range(self.depth):
+            z = torch.bmm(h.unsqueeze(1), weights_t).squeeze(1)
+            activated = z
+            for activation, mask in self.activation_masks:
+                activated = torch.where(mask, _TORCH_ACTIVATIONS[activation](z), activated)
+            h = activated + clamp
+        out = self.layout.output_ids
+        return h[:, out.start : out.stop]
+
+
+def hidden_slots(genome: Genome, layout: GenomeLayout) -> dict[int, int]:
+    """Slot of every node of ``genome`` (non-hidden nodes keep their id as slot)."""
+    slots = {n.id: n.id for n in genome.nodes.values() if n.kind != NodeKind.HIDDEN}
+    hidden = sorted(n.id for n in genome.nodes.values() if n.kind == NodeKind.HIDDEN)
+    for rank, node_id in enumerate(hidden):
+        slots[node_id] = layout.first_hidden_id + rank
+    return slots
+
+
+def compile_population(
+    genomes: list[Genome], layout: GenomeLayout, *, max_nodes: int = 512, dtype: torch.dtype = torch.float32
+) -> BatchedNetwork:
+    """Compile genomes into one :class:`BatchedNetwork` (row p = genome p).
+
+    :raises ValueError: if a genome has more than ``max_nodes`` nodes (capacity is
+        reported, never silently truncated) or a cycle.
+    """
+    if not genomes:
+        raise ValueError("genomes must not be empty")
+    sizes = [len(g.nodes) for g in genomes]
+    n_slots = max(max(sizes), layout.first_hidden_id)
+    if n_slots > max_nodes:
+        worst = int(np.argmax(sizes))
+        raise ValueError(
+            f"genome {genomes[worst].key} has {sizes[worst]} nodes, more than max_nodes={max_nodes}; "
+            "raise max_nodes or lower the node-addition probability"
+        )
+    rows, dst, src, values = [], [], [], []
+    activations = np.zeros((len(genomes), n_slots), dtype=np.int64)
+    depth = 0
+    for p, genome in enumerate(genomes):
+        slots = hidden_slots(genome, layout)
+        for node in genome.nodes.values():
+            activations[p, slots[node.id]] = node.activation
+        for c in genome.connections.values():
+            if c.enabled:
+                rows.append(p)
+                dst.append(slots[c.out_node])
+                src.append(slots[c.in_node])
+                values.append(c.weight)
+        depth = max(depth, genome.depth())
+    weights = np.zeros((len(genomes), n_slots, n_slots), dtype=np.float64)
+    np.add.at(weights, (np.array(rows, dtype=np.int64), np.array(dst, dtype=np.int64), np.array(src, dtype=np.int64)), values)
+    masks = []
+    for activation in np.unique(activations):
+        if ACTIVATIONS[int(activation)] == "linear":
+            continue
+        masks.append((int(activation), torch.as_tensor(activations == activation)))
+    return BatchedNetwork(
+        weights=torch.as_tensor(weights, dtype=dtype), activation_masks=masks, depth=max(depth, 1), layout=layout
+    )
+
+
+def forward_flops(genome: Genome) -> int:
+    """Estimated floating-point operations of one forward pass (SPEC 7):
+    a multiply and an add per enabled edge, plus the cost of each node's activation
+    (hidden and output nodes)."""
+    edges = sum(1 for c in genome.connections.values() if c.enabled)
+    activations = sum(
+        ACTIVATION_FLOPS[ACTIVATIONS[n.activation]]
+        for n in genome.nodes.values()
+        if n.kind in (NodeKind.HIDDEN, NodeKind.OUTPUT)
+    )
+    return 2 * edges + activations
+
+
+def minimal_flops(layout: GenomeLayout, output_activation: int) -> int:
+    """FLOPs of the minimal network: inputs and bias wired straight to the outputs."""
+    return 2 * (layout.n_inputs + 1) * layout.n_outputs + layout.n_outputs * ACTIVATION_FLOPS[ACTIVATIONS[output_activation]]
+
+
+def complexity(genome: Genome, layout: GenomeLayout, output_activation: int) -> float:
+    """The complexity measure of SPEC 7: :func:`forward_flops` over :func:`minimal_flops`."""
+    return forward_flops(genome) / minimal_flops(layout, output_activation)

@@ -1,0 +1,75 @@
+"""How network inputs and outputs map to Gymnasium spaces.
+
+* Observations: a ``Box`` is flattened to float32 (network inputs in order); a
+  ``Discrete`` observation is one-hot encoded.
+* Actions: ``Discrete(n)``: n output neurons, the action is the argmax. ``Box``: one
+  output per action dimension, squashed into the bounds by
+  ``low + (tanh(y) + 1) / 2 * (high - low)``; a dimension with an infinite bound gets
+  the raw output instead.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+import torch
+from gymnasium import spaces
+
+
+class ObservationAdapter:
+    """Batched env observations -> network inputs ``[B, n_inputs]`` (float32)."""
+
+    def __init__(self, space: spaces.Space) -> None:
+        if isinstance(space, spaces.Box):
+            self.n_inputs = int(np.prod(space.shape))
+            self.raw_shape = tuple(space.shape)
+            self._discrete = 0
+        elif isinstance(space, spaces.Discrete):
+            self.n_inputs = int(space.n)
+            self.raw_shape = ()
+            self._discrete = int(space.n)
+            self._start = int(space.start)
+        else:
+            raise ValueError(
+                f"observation space {space} is not supported: MENTOR needs a Box or a Discrete observation space"
+            )
+        self.space = space
+
+    def __call__(self, observations: np.ndarray) -> np.ndarray:
+        obs = np.asarray(observations)
+        if self._discrete:
+            one_hot = np.zeros((obs.shape[0], self._discrete), dtype=np.float32)
+            one_hot[np.arange(obs.shape[0]), obs.astype(np.int64).reshape(-1) - self._start] = 1.0
+            return one_hot
+        return obs.reshape(obs.shape[0], self.n_inputs).astype(np.float32, copy=False)
+
+
+class ActionAdapter:
+    """Network outputs ``[B, n_outputs]`` -> a batch of env actions."""
+
+    def __init__(self, space: spaces.Space) -> None:
+        self.space = space
+        if isinstance(space, spaces.Discrete):
+            self.n_outputs = int(space.n)
+            self._start = int(space.start)
+            self.discrete = True
+        elif isinstance(space, spaces.Box):
+            self.n_outputs = int(np.prod(space.shape))
+            self.discrete = False
+            low = space.low.reshape(-1).astype(np.float64)
+            high = space.high.reshape(-1).astype(np.float64)
+            self._bounded = np.isfinite(low) & np.isfinite(high)
+            self._low = torch.as_tensor(np.where(self._bounded, low, 0.0), dtype=torch.float32)
+            self._span = torch.as_tensor(np.where(self._bounded, high - low, 0.0), dtype=torch.float32)
+            self._bounded_t = torch.as_tensor(self._bounded)
+            self._shape = tuple(space.shape)
+            self._dtype = space.dtype
+        else:
+            raise ValueError(f"action space {space} is not supported: MENTOR needs a Box or a Discrete action space")
+
+    def __call__(self, outputs: torch.Tensor) -> np.ndarray:
+        if self.discrete:
+            # torch.argmax picks the first maximum, so ties are deterministic.
+            return (torch.argmax(outputs, dim=1) + self._start).numpy()
+        squashed = self._low + (torch.tanh(outputs) + 1.0) * 0.5 * self._span
+        actions = torch.where(self._bounded_t, squashed, outputs)
+        return actions.numpy().astype(self._dtype, copy=False).reshape(-1, *self._shape)
