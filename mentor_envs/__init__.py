@@ -1,0 +1,47 @@
+"""MENTOR's Gymnasium environments; importing this module registers them.
+
+* ``mentor/UGVNavigation-v0``: the indoor UGV (8 sensors, 12 m arena).
+* ``mentor/SwarmNavigation-v0``: the 8 cm x 6 cm Swarm-robot (3 sensors, 5 m arena).
+
+Both have an ``entry_point`` (:class:`NavigationEnv`) and a ``vector_entry_point``
+(:class:`NavigationVectorEnv`, built by ``gymnasium.make_vec(id, num_envs=N)``).
+See ``docs/navigation.md``.
+"""
+
+from __future__ import annotations
+
+import math
+
+from gymnasium.envs.registration import register, registry
+
+from mentor_envs.layouts import Layout, Scenario, ScenarioSuite, generate_layout, sample_start_goal
+from mentor_envs.navigation import NavigationEnv
+from mentor_envs.navigation_vector import NavigationVectorEnv
+from mentor_envs.robots import SWARM_ROBOT, UGV, RobotSpec, get_robot
+from mentor_envs.simulation import TIME_LIMIT
+
+__all__ = [
+    "RobotSpec", "UGV", "SWARM_ROBOT", "get_robot",
+    "Layout", "Scenario", "ScenarioSuite", "generate_layout", "sample_start_goal",
+    "NavigationEnv", "NavigationVectorEnv", "ENV_IDS",
+]
+
+ENV_IDS = {"mentor/UGVNavigation-v0": UGV, "mentor/SwarmNavigation-v0": SWARM_ROBOT}
+
+
+def _backstop_steps(robot: RobotSpec) -> int:
+    # Every move that does not end the episode lasts at least min_move_time, so the 50 s
+    # limit ends an episode within TIME_LIMIT / min_move_time moves; twice that is a
+    # backstop that never cuts an episode the time limit would not.
+    return 2 * math.ceil(TIME_LIMIT / robot.min_move_time)
+
+
+for _env_id, _robot in ENV_IDS.items():
+    if _env_id not in registry:
+        register(
+            id=_env_id,
+            entry_point="mentor_envs.navigation:NavigationEnv",
+            vector_entry_point="mentor_envs.navigation_vector:NavigationVectorEnv",
+            max_episode_steps=_backstop_steps(_robot),
+            kwargs={"robot": _robot.name},
+        )

@@ -1,0 +1,223 @@
+"""Robot path planning among rectangular obstacles (thesis chapter 4, SPEC section 9)."""
+
+from __future__ import annotations
+
+import math
+from typing import Any
+
+import gymnasium as gym
+import numpy as np
+
+from mentor_envs.layouts import ScenarioSuite
+from mentor_envs.rendering import NavigationRenderer
+from mentor_envs.robots import RobotSpec, get_robot
+from mentor_envs.simulation import TIME_LIMIT, BatchSimulator, action_space, observation_space, resolve_suite
+
+__all__ = ["NavigationEnv", "check_sensor_noise", "scenario_option"]
+
+RENDER_FPS = 10
+
+
+def check_sensor_noise(sensor_noise) -> float:
+    value = float(sensor_noise)
+    if not (math.isfinite(value) and value >= 0.0):
+        raise ValueError(f"sensor_noise must be a finite standard deviation >= 0 (m), got {sensor_noise!r}")
+    return value
+
+
+def check_time_limit(time_limit) -> float:
+    value = float(time_limit)
+    if not (math.isfinite(value) and value > 0.0):
+        raise ValueError(f"time_limit must be a positive number of seconds, got {time_limit!r}")
+    return value
+
+
+def scenario_option(value, n_scenarios: int, shape: tuple[int, ...] = ()) -> np.ndarray:
+    """Validate ``options["scenario"]``: integer indices into the suite, of ``shape``."""
+    arr = np.asarray(value)
+    if arr.shape != shape or not np.issubdtype(arr.dtype, np.integer):
+        raise ValueError(f"options['scenario'] must be {'an integer' if not shape else f'an integer array of shape {shape}'}, got {value!r}")
+    if np.any(arr < 0) or np.any(arr >= n_scenarios):
+        raise ValueError(f"options['scenario'] must index the suite's {n_scenarios} scenarios, got {value!r}")
+    return arr.astype(np.int64)
+
+
+class NavigationEnv(gym.Env):
+    r"""
+    ## Description
+
+    A rectangular robot moves among axis-aligned rectangular obstacles in a walled arena,
+    from a start pose to a goal it cannot see: it senses the obstacles with proximity
+    sensors and the goal only through a signal whose strength is ``1 / distance``. Each
+    action is one move, rotate in place then translate straight, as in the thesis
+    (SPEC section 9). Two robots are registered: ``mentor/UGVNavigation-v0`` (UGV, 8
+    sensors, 12 m arena) and ``mentor/SwarmNavigation-v0`` (Swarm-robot, 3 sensors, 5 m
+    arena); see :mod:`mentor_envs.robots` for their bodies, ranges and speeds.
+
+    ## Action Space
+
+    ``Box(2,)`` float32, values outside it are clipped:
+
+    | Num | Action    | Min (UGV / Swarm) | Max (UGV / Swarm) | Unit |
+    |-----|-----------|-------------------|-------------------|------|
+    | 0   | rotate    | -pi               | pi                | rad  |
+    | 1   | translate | 0.1 / 0.01        | 2.0 / 0.08        | m    |
+
+    A move takes ``|rotate| / angular_speed + translate / linear_speed`` simulated
+    seconds (UGV: pi/2 rad/s and 0.5 m/s; Swarm-robot: pi rad/s and 0.1 m/s).
+
+    ## Observation Space
+
+    ``Box(n,)`` float32 with ``n = n_sensors + 3 (+ 4 with the pose)``: 15 for the UGV
+    and 10 for the Swarm-robot, or 11 and 6 (the thesis's network inputs) with
+    ``include_pose=False``. ``d`` is the distance from the body centre to the goal and
+    ``d_f = goal_radius / 10`` (0.1 m UGV, 0.04 m Swarm-robot).
+
+    | Num           | Observation                                            | Min          | Max          | Unit  |
+    |---------------|--------------------------------------------------------|--------------|--------------|-------|
+    | 0 .. S-1      | sensor distances, in the robot's sensor order          | 0            | sensor range | m     |
+    | S             | signal strength ``1 / max(d, d_f)``                    | 0            | 1 / d_f      | 1/m   |
+    | S+1, S+2      | signal gradient x, y: the change of the signal over the last move, per metre moved, along the direction moved (``dS / s * (cos h, sin h)``; 0 after reset) | -1/d_f^2 | 1/d_f^2 | 1/m^2 |
+    | S+3, S+4      | pose: ``x / W``, ``y / H`` (arena size ``W x H``)      | 0            | 1            |       |
+    | S+5, S+6      | pose: ``cos(heading)``, ``sin(heading)``               | -1           | 1            |       |
+
+    Sensor order: UGV front-left, front-right, left-front, left-rear, rear-right,
+    rear-left, right-rear, right-front (counter-clockwise from the front); Swarm-robot
+    left (+45 deg), centre, right (-45 deg). A sensor reads the range when it sees
+    nothing, and 0 when its mount is inside an obstacle or outside the arena.
+
+    ## Rewards
+
+    Dense, for RL agents: ``(d_before - d_after) / max_translate`` every step (progress
+    toward the goal, at most 1 per move), ``+10`` on the step that reaches the goal,
+    ``-10`` on the step that collides. Neuroevolution uses the thesis performance
+    ``f_i`` from ``info`` instead.
+
+    ## Starting State
+
+    The robot starts at the pose of the scenario picked at reset: ``reset(seed=...)``
+    draws one from the suite with the env's ``np_random``; ``reset(options={"scenario":
+    i})`` runs scenario ``i``. The signal gradients are 0.
+
+    ## Episode End
+
+    A move stops at the first of these events:
+
+    1. Termination (success): the body centre comes within ``goal_radius`` of the goal
+       (1 m UGV; 0.4 m Swarm-robot, the 1 m scaled by the arena ratio 5/12), checked along
+       the move.
+    2. Termination (collision): the swept body touches an obstacle or a wall (the robot
+       stops at the contact point).
+    3. Truncation: ``time_limit`` (50 s) of simulated time is used.
+
+    ``info["is_success"]`` is on every step; at the episode's end ``info`` also holds
+    ``performance`` (``f_i = b (1 + T_rem / T_tot) + (1 - b) / (1 + S_f)``, SPEC 7),
+    ``final_distance`` (m), ``time_used`` (s) and ``collision`` (bool). ``reset`` gives
+    ``info["scenario"]``.
+
+    ## Arguments
+
+    ```python
+    gymnasium.make("mentor/UGVNavigation-v0", scenarios="train", sensor_noise=0.0,
+                   include_pose=True, time_limit=50.0, render_mode=None)
+    ```
+
+    * ``robot``: ``"ugv"``, ``"swarm_robot"`` or a :class:`RobotSpec` (set by the id).
+    * ``scenarios``: ``"train"`` (80 UGV / 20 Swarm-robot scenarios), ``"unseen"`` (10
+      on a new layout) or a :class:`ScenarioSuite`.
+    * ``sensor_noise``: standard deviation (m) of Gaussian noise on each reading, 0 = off.
+    * ``include_pose``: append the pose (4 values) to the observation.
+    * ``time_limit``: simulated seconds per episode.
+    * ``render_mode``: ``"rgb_array"`` or ``"human"`` (pygame).
+
+    ## Version History
+
+    * v0: initial version.
+    """
+
+    metadata = {"render_modes": ["human", "rgb_array"], "render_fps": RENDER_FPS}
+
+    def __init__(
+        self,
+        robot: RobotSpec | str = "ugv",
+        scenarios: ScenarioSuite | str = "train",
+        sensor_noise: float = 0.0,
+        include_pose: bool = True,
+        time_limit: float = TIME_LIMIT,
+        render_mode: str | None = None,
+    ) -> None:
+        self.robot = get_robot(robot)
+        self.scenarios = resolve_suite(scenarios, self.robot)
+        self.sensor_noise = check_sensor_noise(sensor_noise)
+        self.include_pose = bool(include_pose)
+        self.time_limit = check_time_limit(time_limit)
+        if render_mode is not None and render_mode not in self.metadata["render_modes"]:
+            raise ValueError(f"render_mode must be None or one of {self.metadata['render_modes']}, got {render_mode!r}")
+        self.render_mode = render_mode
+        self.action_space = action_space(self.robot)
+        self.observation_space = observation_space(self.robot, self.include_pose)
+        self._sim = BatchSimulator(self.robot, self.scenarios, 1, self.sensor_noise,
+                                   self.include_pose, self.time_limit)
+        self._all = slice(None)
+        self._path: list[tuple[float, float]] = []
+        self._renderer: NavigationRenderer | None = None
+
+    @property
+    def scenario_index(self) -> int:
+        """Index of the scenario being run."""
+        return int(self._sim.scenario[0])
+
+    @property
+    def pose(self) -> tuple[float, float, float]:
+        """The robot's ``(x, y, heading)`` now."""
+        s = self._sim
+        return float(s.x[0]), float(s.y[0]), float(s.heading[0])
+
+    def reset(self, *, seed: int | None = None, options: dict[str, Any] | None = None):
+        super().reset(seed=seed)
+        options = options or {}
+        if options.get("scenario") is not None:
+            scenario = int(scenario_option(options["scenario"], len(self.scenarios)))
+        else:
+            scenario = int(self.np_random.integers(len(self.scenarios)))
+        self._sim.reset(self._all, np.array([scenario]))
+        self._path = [self.pose[:2]]
+        obs = self._sim.observe(self._all, self.np_random)[0]
+        if self.render_mode == "human":
+            self.render()
+        return obs, {"scenario": scenario, "is_success": False}
+
+    def step(self, action):
+        out = self._sim.step(self._all, np.asarray(action, dtype=np.float64).reshape(1, 2))
+        obs = self._sim.observe(self._all, self.np_random)[0]
+        success, collision = bool(out["success"][0]), bool(out["collision"][0])
+        truncated = bool(out["truncated"][0])
+        info: dict[str, Any] = {"is_success": success}
+        if success or collision or truncated:
+            info.update(performance=float(out["performance"][0]), final_distance=float(out["distance"][0]),
+                        time_used=float(out["time"][0]), collision=collision)
+        self._path.append(self.pose[:2])
+        if self.render_mode == "human":
+            self.render()
+        return obs, float(out["reward"][0]), success or collision, truncated, info
+
+    def render(self):
+        if self.render_mode is None:
+            gym.logger.warn("render() called without a render_mode; pass render_mode='rgb_array' or 'human'")
+            return None
+        if self._renderer is None:
+            self._renderer = NavigationRenderer(self.render_mode, self.metadata["render_fps"])
+        scenario = self.scenarios[self.scenario_index]
+        return self._renderer.draw(scenario.layout, self.robot, self.pose, self._sim.readings[0],
+                                   scenario.start, scenario.goal, self._path)
+
+    def close(self) -> None:
+        if self._renderer is not None:
+            self._renderer.close()
+            self._renderer = None
+
+    def __getstate__(self) -> dict:
+        state = self.__dict__.copy()
+        state["_renderer"] = None  # pygame surfaces do not pickle; it is rebuilt on demand
+        return state
+

@@ -1,0 +1,226 @@
+"""The navigation task for N robots in lockstep, one array simulator for all of them."""
+
+from __future__ import annotations
+
+from typing import Any
+
+import numpy as np
+from gymnasium.vector import AutoresetMode, VectorEnv
+from gymnasium.vector.utils import batch_space
+
+from mentor_envs.layouts import ScenarioSuite
+from mentor_envs.navigation import NavigationEnv, check_sensor_noise, check_time_limit, scenario_option
+from mentor_envs.rendering import NavigationRenderer
+from mentor_envs.robots import RobotSpec, get_robot
+from mentor_envs.simulation import TIME_LIMIT, BatchSimulator, action_space, observation_space, resolve_suite
+
+__all__ = ["NavigationVectorEnv"]
+
+END_KEYS = ("performance", "final_distance", "time_used", "collision")
+
+
+class NavigationVectorEnv(VectorEnv):
+    """``num_envs`` copies of :class:`NavigationEnv` simulated as one batch.
+
+    Sub-env ``i`` computes exactly what a :class:`NavigationEnv` on the same scenario
+    computes (same floats, same flags, same ``info``); the spaces, rewards, episode end
+    and ``info`` keys are those documented there. ``info`` follows Gymnasium's
+    dict-of-arrays convention: ``info[key]`` is an ``(N,)`` array and ``info["_" + key]``
+    marks the sub-envs it holds for. ``is_success`` is set for every sub-env that moved;
+    ``performance``, ``final_distance``, ``time_used`` and ``collision`` for those whose
+    episode ended on this step.
+
+    ``reset(seed=None, options=None)`` options:
+
+    * ``"scenario"``: ``(N,)`` integer array, sub-env ``i`` runs scenario ``scenario[i]``
+      of the suite; without it scenarios are drawn from the env's ``np_random``.
+    * ``"reset_mask"``: ``(N,)`` bool array, reset only these sub-envs (the others keep
+      their state and return their current observation).
+
+    Autoreset modes:
+
+    * ``NEXT_STEP`` (default, Gymnasium's): the step after an episode ends resets that
+      sub-env to a scenario drawn from ``np_random``, ignoring its action (reward 0, flags
+      False).
+    * ``DISABLED``: a sub-env whose episode ended is frozen, not simulated at all, until
+      reset through ``reset_mask``: its action is ignored, its reward is 0, its
+      ``terminated`` / ``truncated`` stay as they ended and its observation is unchanged.
+      Only the active robots are simulated, so frozen ones cost nothing.
+
+    :param num_envs: number of sub-envs ``N``.
+    :param robot: ``"ugv"``, ``"swarm_robot"`` or a :class:`RobotSpec` (set by the id).
+    :param scenarios: ``"train"``, ``"unseen"`` or a :class:`ScenarioSuite`.
+    :param sensor_noise: standard deviation (m) of Gaussian noise on each reading.
+    :param include_pose: append the pose (4 values) to the observation.
+    :param time_limit: simulated seconds per episode.
+    :param max_episode_steps: a backstop on moves per episode (``make_vec`` passes the
+        registered one); the time limit ends episodes long before it.
+    :param autoreset_mode: ``AutoresetMode.NEXT_STEP`` or ``AutoresetMode.DISABLED``.
+    :param render_mode: ``None`` or ``"rgb_array"`` (``render()`` returns a tuple with
+        one frame per sub-env in ``render_envs``).
+    :param render_envs: the sub-envs drawn by ``render()``, default the first.
+    """
+
+    metadata = {"render_modes": ["rgb_array"], "render_fps": NavigationEnv.metadata["render_fps"],
+                "autoreset_mode": AutoresetMode.NEXT_STEP}
+
+    def __init__(
+        self,
+        num_envs: int = 1,
+        robot: RobotSpec | str = "ugv",
+        scenarios: ScenarioSuite | str = "train",
+        sensor_noise: float = 0.0,
+        include_pose: bool = True,
+        time_limit: float = TIME_LIMIT,
+        max_episode_steps: int | None = None,
+        autoreset_mode: AutoresetMode | str = AutoresetMode.NEXT_STEP,
+        render_mode: str | None = None,
+        render_envs: tuple[int, ...] = (0,),
+    ) -> None:
+        if int(num_envs) != num_envs or num_envs < 1:
+            raise ValueError(f"num_envs must be a positive integer, got {num_envs!r}")
+        try:
+            mode = AutoresetMode(autoreset_mode)
+        except ValueError:
+            mode = None
+        if mode not in (AutoresetMode.NEXT_STEP, AutoresetMode.DISABLED):
+            raise ValueError(f"autoreset_mode must be AutoresetMode.NEXT_STEP or DISABLED, got {autoreset_mode!r}")
+        if max_episode_steps is not None and (int(max_episode_steps) != max_episode_steps or max_episode_steps < 1):
+            raise ValueError(f"max_episode_steps must be a positive integer or None, got {max_episode_steps!r}")
+        if render_mode is not None and render_mode not in self.metadata["render_modes"]:
+            raise ValueError(f"render_mode must be None or 'rgb_array', got {render_mode!r}")
+        self.num_envs = int(num_envs)
+        self.robot = get_robot(robot)
+        self.scenarios = resolve_suite(scenarios, self.robot)
+        self.sensor_noise = check_sensor_noise(sensor_noise)
+        self.include_pose = bool(include_pose)
+        self.time_limit = check_time_limit(time_limit)
+        self.max_episode_steps = None if max_episode_steps is None else int(max_episode_steps)
+        self.autoreset_mode = mode
+        self.metadata = {**self.metadata, "autoreset_mode": mode}
+        self.render_mode = render_mode
+        self.render_envs = tuple(int(i) for i in render_envs)
+
+        self.single_observation_space = observation_space(self.robot, self.include_pose)
+        self.single_action_space = action_space(self.robot)
+        self.observation_space = batch_space(self.single_observation_space, self.num_envs)
+        self.action_space = batch_space(self.single_action_space, self.num_envs)
+
+        n = self.num_envs
+        self._sim = BatchSimulator(self.robot, self.scenarios, n, self.sensor_noise,
+                                   self.include_pose, self.time_limit)
+        self._obs = np.zeros((n, self.single_observation_space.shape[0]), dtype=np.float32)
+        self._terminated = np.zeros(n, dtype=bool)
+        self._truncated = np.zeros(n, dtype=bool)
+        self._ended = np.ones(n, dtype=bool)  # no episode running until reset
+        self._steps = np.zeros(n, dtype=np.int64)
+        self._paths: dict[int, list[tuple[float, float]]] = {}
+        self._renderer: NavigationRenderer | None = None
+
+    # -- reset -------------------------------------------------------------------------------
+    def reset(self, *, seed: int | list[int] | None = None, options: dict[str, Any] | None = None):
+        super().reset(seed=seed)
+        options = options or {}
+        n = self.num_envs
+        mask = options.get("reset_mask")
+        if mask is None:
+            mask = np.ones(n, dtype=bool)
+        else:
+            mask = np.asarray(mask)
+            if mask.shape != (n,) or mask.dtype != np.bool_:
+                raise ValueError(f"options['reset_mask'] must be a bool array of shape ({n},), got {options['reset_mask']!r}")
+        if options.get("scenario") is not None:
+            scenario = scenario_option(options["scenario"], len(self.scenarios), (n,))
+        else:
+            scenario = self.np_random.integers(len(self.scenarios), size=n)
+        self._reset_envs(mask, scenario)
+        info = {"scenario": np.where(mask, self._sim.scenario, 0), "_scenario": mask.copy()}
+        return self._obs.copy(), info
+
+    def _reset_envs(self, mask: np.ndarray, scenario: np.ndarray) -> None:
+        idx = slice(None) if mask.all() else np.flatnonzero(mask)
+        if isinstance(idx, np.ndarray) and len(idx) == 0:
+            return
+        self._sim.reset(idx, scenario[idx])
+        self._obs[idx] = self._sim.observe(idx, self.np_random)
+        self._terminated[idx] = False
+        self._truncated[idx] = False
+        self._ended[idx] = False
+        self._steps[idx] = 0
+        for i in self.render_envs if self.render_mode else ():
+            if mask[i]:
+                self._paths[i] = [(float(self._sim.x[i]), float(self._sim.y[i]))]
+
+    # -- step --------------------------------------------------------------------------------
+    def step(self, actions):
+        n = self.num_envs
+        actions = np.asarray(actions, dtype=np.float64).reshape(n, 2)
+        rewards = np.zeros(n, dtype=np.float64)
+        info: dict[str, Any] = {}
+        if self.autoreset_mode == AutoresetMode.NEXT_STEP and self._ended.any():
+            again = self._ended.copy()
+            self._reset_envs(again, self.np_random.integers(len(self.scenarios), size=n))
+            info["scenario"], info["_scenario"] = np.where(again, self._sim.scenario, 0), again
+            active = ~again
+        else:
+            active = ~self._ended
+        if active.any():
+            self._advance(active, actions, rewards, info)
+        if self.autoreset_mode == AutoresetMode.NEXT_STEP:
+            return self._obs.copy(), rewards, self._terminated & active, self._truncated & active, info
+        return self._obs.copy(), rewards, self._terminated.copy(), self._truncated.copy(), info
+
+    def _advance(self, active: np.ndarray, actions: np.ndarray, rewards: np.ndarray, info: dict) -> None:
+        """Simulate the active sub-envs only (a slice when all are, so nothing is copied)."""
+        n = self.num_envs
+        idx = slice(None) if active.all() else np.flatnonzero(active)
+        out = self._sim.step(idx, actions[idx])
+        self._obs[idx] = self._sim.observe(idx, self.np_random)
+        rewards[idx] = out["reward"]
+        self._steps[idx] += 1
+        terminated = out["success"] | out["collision"]
+        truncated = out["truncated"]
+        if self.max_episode_steps is not None:
+            truncated = truncated | (~terminated & (self._steps[idx] >= self.max_episode_steps))
+        self._terminated[idx], self._truncated[idx] = terminated, truncated
+        ended = np.zeros(n, dtype=bool)
+        ended[idx] = terminated | truncated
+        self._ended |= ended
+        success = np.zeros(n, dtype=bool)
+        success[idx] = out["success"]
+        info["is_success"], info["_is_success"] = success, active.copy()
+        values = {"performance": out["performance"], "final_distance": out["distance"],
+                  "time_used": out["time"], "collision": out["collision"]}
+        for key in END_KEYS:
+            full = np.zeros(n, dtype=values[key].dtype)
+            full[idx] = values[key]
+            info[key] = np.where(ended, full, np.zeros((), dtype=full.dtype))
+            info["_" + key] = ended
+        for i in self.render_envs if self.render_mode else ():
+            if active[i] and i in self._paths:
+                self._paths[i].append((float(self._sim.x[i]), float(self._sim.y[i])))
+
+    # -- rendering ------------------------------------------------------------------------
+    def render(self):
+        if self.render_mode is None:
+            return None
+        if self._renderer is None:
+            self._renderer = NavigationRenderer(self.render_mode, self.metadata["render_fps"])
+        frames = []
+        sim = self._sim
+        for i in self.render_envs:
+            scenario = self.scenarios[int(sim.scenario[i])]
+            frames.append(self._renderer.draw(scenario.layout, self.robot,
+                                              (sim.x[i], sim.y[i], sim.heading[i]), sim.readings[i],
+                                              scenario.start, scenario.goal, self._paths.get(i, [])))
+        return tuple(frames)
+
+    def close_extras(self, **kwargs: Any) -> None:
+        if self._renderer is not None:
+            self._renderer.close()
+            self._renderer = None
+
+    def __getstate__(self) -> dict:
+        state = self.__dict__.copy()
+        state["_renderer"] = None
+        return state
