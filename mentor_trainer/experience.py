@@ -148,8 +148,13 @@ def _group_mst_lengths(sets: list[np.ndarray], gram: torch.Tensor, device: torch
     counts = torch.tensor([s.shape[0] for s in sets], device=device)
     padding = torch.arange(m, device=device) >= counts[:, None]  # [g, m], at the end
 
-    # Squared distances from the Gram identity, |a|^2 + |b|^2 - 2 a.b, one matrix product;
-    # centring keeps |a|^2 small and with it the cancellation.
+    # Prim's algorithm needs, per step, the distances from the joining point to every
+    # point outside the tree. Reading them as rows of a precomputed Gram matrix is much
+    # cheaper than recomputing them from coordinates, but |a|^2 + |b|^2 - 2 a.b cancels:
+    # for points 1e-7 apart it picks wrong edges. So the Gram value only *filters*: its
+    # error is at most GRAM_ERROR (|a|^2 + |b|^2) (centred coordinates, Higham-style
+    # bound with margin), and only pairs whose lower bound beats the current nearest
+    # distance are measured exactly from coordinates. The tree is thus exactly Prim's.
     centred = points - (points.sum(1) / counts[:, None])[:, None]
     centred.masked_fill_(padding[..., None], 0.0)
     squared = (centred * centred).sum(-1)
@@ -157,35 +162,39 @@ def _group_mst_lengths(sets: list[np.ndarray], gram: torch.Tensor, device: torch
     dot_rows = dot.view(g * m, m)
     row_base = torch.arange(g, device=device) * m
     in_set = torch.arange(g, device=device)
+    shrink = 1.0 - (4 * d + 32) * torch.finfo(torch.float64).eps
+    # Lower bound of |a - b|^2 = low_a + low_b - 2 a.b, +inf for points to ignore
+    # (padding, and tree members as they join).
+    low = squared * shrink
+    low_outside = low.masked_fill(padding, torch.inf)
 
-    # |b|^2 plus +inf where a point must be ignored: to_outside ignores tree members and
-    # padding, to_tree ignores everything but tree members. Cheaper than torch.where.
-    to_outside = squared.masked_fill(padding, torch.inf)
-    to_tree = torch.full((g, m), torch.inf, dtype=torch.float64, device=device)
-    joining = torch.zeros(g, dtype=torch.long, device=device)  # every tree starts at point 0
-    nearest = torch.full((g, m), torch.inf, dtype=torch.float64, device=device)
-    child = torch.empty((g, m - 1), dtype=torch.long, device=device)
-    parent = torch.empty((g, m - 1), dtype=torch.long, device=device)
+    # The loop works on flat [g * m] views: index_select / index_put_ on one dimension
+    # cost a fraction of two-dimensional advanced indexing.
+    nearest = torch.full((g * m,), torch.inf, dtype=torch.float64, device=device)  # exact
+    low, low_outside, flat_points = low.view(-1), low_outside.view(-1), points.view(g * m, d)
+    joined_d2 = torch.zeros((g, m), dtype=torch.float64, device=device)
+    joining = row_base  # flat index of the joining point; every tree starts at point 0
     for step in range(m):
-        dot_joining = dot_rows.index_select(0, row_base + joining)
         if step > 0:
-            child[:, step - 1] = joining
-            parent[:, step - 1] = torch.add(to_tree, dot_joining, alpha=-2.0).argmin(1)
-        to_outside[in_set, joining] = torch.inf
-        to_tree[in_set, joining] = squared[in_set, joining]
-        nearest[in_set, joining] = torch.inf
+            joining = nearest.view(g, m).argmin(1).add_(row_base)
+            joined_d2[:, step] = nearest.index_select(0, joining)
+        nearest.index_fill_(0, joining, torch.inf)
+        low_outside.index_fill_(0, joining, torch.inf)
         if step == m - 1:
             break
-        candidate = torch.add(to_outside, dot_joining, alpha=-2.0).add_(squared[in_set, joining][:, None])
-        torch.minimum(nearest, candidate, out=nearest)
-        joining = nearest.argmin(1)
+        bound = torch.add(low_outside.view(g, m), dot_rows.index_select(0, joining), alpha=-2.0)
+        bound.add_(low.index_select(0, joining)[:, None])
+        which, point = (bound < nearest.view(g, m)).nonzero(as_tuple=True)
+        candidate = point.add_(which * m)
+        offset = flat_points.index_select(0, candidate) - flat_points.index_select(0, joining.index_select(0, which))
+        exact = torch.minimum(nearest.index_select(0, candidate), (offset * offset).sum(-1))
+        nearest.index_copy_(0, candidate, exact)
 
     # A set of n points is done after n - 1 steps; its later steps join padding and are
-    # dropped. Edge lengths come from coordinates, not from the Gram identity.
-    real_step = torch.arange(m - 1, device=device) < (counts - 1)[:, None]
-    edge = points[in_set[:, None], child] - points[in_set[:, None], parent]
-    edge_length = torch.sqrt((edge * edge).sum(-1)) * real_step
-    return edge_length.sum(1).cpu().numpy()
+    # dropped (padding sits at inf, so those steps read inf or a tree member's 0).
+    real_step = torch.arange(m, device=device) <= (counts - 1)[:, None]
+    real_step[:, 0] = False
+    return torch.where(real_step, joined_d2, 0.0).sqrt().sum(1).cpu().numpy()
 
 
 def subsample_points(rng: np.random.Generator, points: np.ndarray, max_points: int) -> np.ndarray:
