@@ -1,0 +1,126 @@
+"""The array geometry core agrees with pymunk, and pins the simulator's conventions."""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+import pytest
+
+from mentor_envs import SWARM_ROBOT, UGV, ScenarioSuite
+from mentor_envs.geometry import cast_rays, goal_entry, sensor_origins, sweep_collisions
+from mentor_envs.reference import PymunkWorld
+
+N_POSES = 2000
+
+
+def _batch(layout, n):
+    rects = layout.obstacle_array
+    return tuple(np.broadcast_to(rects[:, i], (n, len(rects))) for i in range(4))
+
+
+def _random_poses(rng, layout, n, robot):
+    w, h = layout.arena_size
+    margin = robot.length  # some poses poke through the walls
+    x = rng.uniform(-margin, w + margin, n)
+    y = rng.uniform(-margin, h + margin, n)
+    heading = rng.uniform(-math.pi, math.pi, n)
+    heading[: n // 20] = rng.choice([0.0, 0.5 * math.pi, math.pi, -0.5 * math.pi], n // 20)  # axis-parallel rays
+    return x, y, heading
+
+
+def _array_readings(layout, robot, x, y, heading):
+    n = len(x)
+    w, h = layout.arena_size
+    ox, oy, dx, dy = sensor_origins(x, y, np.cos(heading), np.sin(heading), robot.mounts, robot.directions)
+    return cast_rays(ox, oy, dx, dy, _batch(layout, n), np.full(n, w), np.full(n, h), robot.sensor_range)
+
+
+CASES = [(robot, name) for robot in (UGV, SWARM_ROBOT) for name in ("train", "unseen")]
+
+
+@pytest.mark.parametrize("robot,suite_name", CASES, ids=[f"{r.name}-{s}" for r, s in CASES])
+def test_rays_agree_with_pymunk_segment_queries(robot, suite_name):
+    layout = ScenarioSuite.builtin(suite_name, robot).layouts[0]
+    rng = np.random.default_rng(1)
+    x, y, heading = _random_poses(rng, layout, N_POSES, robot)
+    ours = _array_readings(layout, robot, x, y, heading)
+    world = PymunkWorld(layout.obstacle_array, layout.arena_size, robot)
+    ref = np.array([world.sensor_readings(*p) for p in zip(x, y, heading)])
+    # The sample must exercise every regime: free rays, hits, and mounts inside things.
+    assert (ref == robot.sensor_range).mean() > 0.05
+    assert ((ref > 0) & (ref < robot.sensor_range)).mean() > 0.2
+    assert (ref == 0).mean() > 0.01
+    np.testing.assert_allclose(ours, ref, rtol=0, atol=1e-9)
+
+
+@pytest.mark.parametrize("robot,suite_name", CASES, ids=[f"{r.name}-{s}" for r, s in CASES])
+def test_swept_collisions_agree_with_pymunk_shape_queries(robot, suite_name):
+    layout = ScenarioSuite.builtin(suite_name, robot).layouts[0]
+    rng = np.random.default_rng(2)
+    x, y, heading = _random_poses(rng, layout, N_POSES, robot)
+    move = rng.uniform(0.0, robot.translate_range[1], N_POSES)
+    w, h = layout.arena_size
+    collided, free = sweep_collisions(x, y, np.cos(heading), np.sin(heading), move, 0.5 * robot.length,
+                                      0.5 * robot.width, _batch(layout, N_POSES), np.full(N_POSES, w),
+                                      np.full(N_POSES, h))
+    world = PymunkWorld(layout.obstacle_array, layout.arena_size, robot)
+    ref = np.array([world.body_collides(*p) for p in zip(x, y, heading, move)])
+    assert 0.1 < ref.mean() < 0.9
+    np.testing.assert_array_equal(collided, ref)
+    np.testing.assert_array_equal(free[~collided], move[~collided])
+    # The contact distance is where pymunk starts to see the collision.
+    eps = 1e-7 * robot.translate_range[1]
+    for i in np.flatnonzero(collided & (free > 2 * eps))[:300]:
+        assert not world.body_collides(x[i], y[i], heading[i], free[i] - eps)
+        assert world.body_collides(x[i], y[i], heading[i], free[i] + eps)
+
+
+def _one(*values):
+    return tuple(np.array([float(v)]) for v in values)
+
+
+ARENA = _one(10.0, 10.0)
+BOX = tuple(np.array([[v]]) for v in (4.0, 4.0, 6.0, 6.0))  # one 2 m x 2 m obstacle
+
+
+def test_touching_an_obstacle_or_wall_is_a_collision():
+    # Binary-exact numbers, so "touching" is exact in floating point.
+    # Body 0.5 m long heading +x from x = 3.0: its front reaches the box at x = 4 after 0.75 m.
+    x, y, c, s = _one(3.0, 5.0, 1.0, 0.0)
+    collided, free = sweep_collisions(x, y, c, s, np.array([0.75]), 0.25, 0.125, BOX, *ARENA)
+    assert collided[0] and free[0] == 0.75
+    collided, _ = sweep_collisions(x, y, c, s, np.array([0.75 - 1e-9]), 0.25, 0.125, BOX, *ARENA)
+    assert not collided[0]
+    # Side by side exactly touching (y + half width = ymin) collides at once.
+    collided, free = sweep_collisions(*_one(5.0, 3.875, 1.0, 0.0), np.array([0.125]), 0.25, 0.125, BOX, *ARENA)
+    assert collided[0] and free[0] == 0.0
+    collided, _ = sweep_collisions(*_one(5.0, 3.875 - 1e-9, 1.0, 0.0), np.array([0.125]), 0.25, 0.125, BOX, *ARENA)
+    assert not collided[0]
+    # The wall: the front at x = 9.75 reaches x = 10 after 0.25 m.
+    collided, free = sweep_collisions(*_one(9.5, 8.0, 1.0, 0.0), np.array([0.25]), 0.25, 0.125, BOX, *ARENA)
+    assert collided[0] and free[0] == 0.25
+    collided, _ = sweep_collisions(*_one(9.5, 8.0, 1.0, 0.0), np.array([0.25 - 1e-9]), 0.25, 0.125, BOX, *ARENA)
+    assert not collided[0]
+
+
+def test_sensor_inside_obstacle_reads_zero_and_readings_are_clipped_to_range():
+    ox, oy = np.array([[5.0, 1.0, 1.0, 1.0]]), np.array([[5.0, 5.0, 5.0, 0.5]])
+    dx, dy = np.array([[1.0, 1.0, -1.0, 0.0]]), np.array([[0.0, 0.0, 0.0, 1.0]])
+    d = cast_rays(ox, oy, dx, dy, BOX, *ARENA, max_range=4.0)
+    # inside the box; 3 m to the box; 1 m to the left wall; 4 m clipped (9.5 m to the top wall)
+    np.testing.assert_allclose(d[0], [0.0, 3.0, 1.0, 4.0])
+    outside = cast_rays(np.array([[-0.1]]), np.array([[5.0]]), np.array([[1.0]]), np.array([[0.0]]),
+                        BOX, *ARENA, max_range=4.0)
+    assert outside[0, 0] == 0.0
+
+
+def test_goal_entry_along_the_move():
+    x, y, c, s = _one(0.0, 0.0, 1.0, 0.0)
+    gx, gy = np.array([5.0]), np.array([0.6])
+    reached, travel = goal_entry(x, y, c, s, np.array([6.0]), gx, gy, 1.0)
+    assert reached[0] and travel[0] == pytest.approx(5.0 - math.sqrt(1 - 0.36))
+    reached, travel = goal_entry(x, y, c, s, np.array([3.0]), gx, gy, 1.0)  # stops short
+    assert not reached[0] and travel[0] == 3.0
+    reached, _ = goal_entry(x, y, c, s, np.array([9.0]), gx, np.array([1.2]), 1.0)  # passes by
+    assert not reached[0]
