@@ -83,24 +83,25 @@ def batched_mst_lengths(
     """:func:`mst_length` of many point sets at once (one per genome), in torch float64.
 
     Each set is deduplicated; sets are sorted by size and grouped so that a group's
-    padded squared-distance matrices ``[g, m, m]`` fit in ``max_matrix_bytes``. A group
-    runs Prim's algorithm on all its sets in lockstep: ``m - 1`` steps, each one
-    ``[g, m]`` update. The tree is chosen with distances from the Gram identity (one
-    batched matrix product, centred coordinates) and the length of every chosen edge is
-    recomputed from coordinate differences, so results agree with :func:`mst_length` to
-    about 1e-15 relative. A set too large for the budget on its own (``8 n^2`` bytes)
+    padded ``[g, m, m]`` Gram matrices fit in ``max_matrix_bytes``. A group runs Prim's
+    algorithm on all its sets in lockstep: ``m`` steps, each a ``[g, m]`` update. The
+    Gram matrix only bounds distances from below; every distance that can change the tree
+    is measured from coordinates, so the tree is exact and the lengths agree with
+    :func:`mst_length` to rounding (about 1e-15 relative), also for points 1e-7 apart or
+    far from the origin. A set too large for the budget on its own (``8 n^2`` bytes)
     falls back to :func:`mst_length` on the CPU.
 
     Args:
-        point_sets: ``P`` arrays ``[n_p, d]`` (sizes may differ, ``d`` may not).
+        point_sets: ``P`` arrays ``[n_p, d]`` (sizes may differ, ``d`` may not), or one
+            ``[P, n, d]`` array.
         device: torch device for the work, e.g. ``"cpu"`` or ``"cuda"``.
-        max_matrix_bytes: memory allowed for one group's distance matrices.
+        max_matrix_bytes: memory for one group's Gram matrices (default 256 MiB).
 
     Returns:
         ``float64 [P]`` MST lengths (0 for sets with fewer than two distinct points).
 
-    Runs on torch's current thread setting; about 0.5 s for 100 sets of 1,000 points in
-    18-D on one CPU core.
+    Uses torch's current thread setting. Cost is about ``P n^2`` float64 reads and
+    writes plus ``n`` small steps per group; see ``benchmarks/mst_cost.py``.
     """
     if isinstance(point_sets, np.ndarray) and point_sets.ndim == 3:
         point_sets = list(point_sets)
@@ -129,8 +130,9 @@ def batched_mst_lengths(
             groups.append(order[start : start + group_size])
             start += len(groups[-1])
     if groups:
-        # One buffer for every group's Gram matrices: groups shrink, so the first is largest.
-        gram = torch.empty(len(groups[0]) * int(sizes[groups[0][0]]) ** 2, dtype=torch.float64, device=device)
+        # One scratch buffer for every group's Gram matrices.
+        largest = max(len(group) * int(sizes[group[0]]) ** 2 for group in groups)
+        gram = torch.empty(largest, dtype=torch.float64, device=device)
         for group in groups:
             lengths[group] = _group_mst_lengths([sets[i] for i in group], gram, device)
     return lengths
@@ -152,9 +154,10 @@ def _group_mst_lengths(sets: list[np.ndarray], gram: torch.Tensor, device: torch
     # point outside the tree. Reading them as rows of a precomputed Gram matrix is much
     # cheaper than recomputing them from coordinates, but |a|^2 + |b|^2 - 2 a.b cancels:
     # for points 1e-7 apart it picks wrong edges. So the Gram value only *filters*: its
-    # error is at most GRAM_ERROR (|a|^2 + |b|^2) (centred coordinates, Higham-style
-    # bound with margin), and only pairs whose lower bound beats the current nearest
-    # distance are measured exactly from coordinates. The tree is thus exactly Prim's.
+    # rounding error is below (4 d + 32) eps (|a|^2 + |b|^2) for centred coordinates (a
+    # Higham-style bound, about twice what the operations below need), and only pairs
+    # whose lower bound beats the current nearest distance are measured from
+    # coordinates. The tree is thus the one Prim's algorithm picks on exact distances.
     centred = points - (points.sum(1) / counts[:, None])[:, None]
     centred.masked_fill_(padding[..., None], 0.0)
     squared = (centred * centred).sum(-1)
@@ -191,7 +194,7 @@ def _group_mst_lengths(sets: list[np.ndarray], gram: torch.Tensor, device: torch
         nearest.index_copy_(0, candidate, exact)
 
     # A set of n points is done after n - 1 steps; its later steps join padding and are
-    # dropped (padding sits at inf, so those steps read inf or a tree member's 0).
+    # dropped (every point left is padding or in the tree, so those steps read inf).
     real_step = torch.arange(m, device=device) <= (counts - 1)[:, None]
     real_step[:, 0] = False
     return torch.where(real_step, joined_d2, 0.0).sqrt().sum(1).cpu().numpy()
