@@ -1,0 +1,205 @@
+"""The single navigation env: API checks, episode logic, observation, noise, rendering."""
+
+from __future__ import annotations
+
+import math
+import os
+import pickle
+import warnings
+
+import gymnasium as gym
+import numpy as np
+import pytest
+from gymnasium.utils.env_checker import check_env
+
+import mentor_envs
+from mentor_envs import SWARM_ROBOT, UGV, Layout, Scenario, ScenarioSuite
+from mentor_envs.reference import PymunkWorld
+
+IDS = list(mentor_envs.ENV_IDS)
+
+
+def _suite(layout, start, goal, name="hand"):
+    return ScenarioSuite(name, [Scenario(layout, start, goal)])
+
+
+@pytest.mark.parametrize("env_id", IDS)
+@pytest.mark.parametrize("include_pose", [True, False])
+def test_gymnasium_and_sb3_check_env(env_id, include_pose):
+    from stable_baselines3.common.env_checker import check_env as sb3_check_env
+
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore")  # the robots' action ranges are not [-1, 1] on purpose
+        check_env(gym.make(env_id, include_pose=include_pose).unwrapped, skip_render_check=True)
+        sb3_check_env(gym.make(env_id, include_pose=include_pose).unwrapped, warn=False)
+
+
+@pytest.mark.parametrize("env_id,full,thesis", [(IDS[0], 15, 11), (IDS[1], 10, 6)])
+def test_spec_spaces_and_attributes(env_id, full, thesis):
+    env = gym.make(env_id)
+    robot = mentor_envs.ENV_IDS[env_id]
+    assert env.spec.max_episode_steps >= math.ceil(50.0 / robot.min_move_time)
+    assert env.spec.vector_entry_point is not None
+    assert env.observation_space.shape == (full,)
+    assert gym.make(env_id, include_pose=False).observation_space.shape == (thesis,)
+    assert env.unwrapped.robot is robot and env.unwrapped.robot.n_sensors == thesis - 3
+    assert len(env.unwrapped.scenarios) == (80 if robot is UGV else 20)
+    np.testing.assert_allclose(env.action_space.low, [-math.pi, robot.translate_range[0]], rtol=1e-6)
+    np.testing.assert_allclose(env.action_space.high, [math.pi, robot.translate_range[1]], rtol=1e-6)
+    assert len(gym.make(env_id, scenarios="unseen").unwrapped.scenarios) == 10
+
+
+@pytest.mark.parametrize("env_id", IDS)
+def test_observation_terms(env_id):
+    env = gym.make(env_id).unwrapped
+    robot = env.robot
+    obs, info = env.reset(seed=4)
+    scenario = env.scenarios[info["scenario"]]
+    x, y, heading = scenario.start
+    n = robot.n_sensors
+    ref = PymunkWorld(scenario.layout.obstacle_array, scenario.layout.arena_size, robot).sensor_readings(x, y, heading)
+    np.testing.assert_allclose(obs[:n], ref, rtol=1e-6, atol=1e-6)
+    d = math.dist(scenario.start[:2], scenario.goal)
+    assert obs[n] == pytest.approx(1.0 / d, rel=1e-6)
+    assert obs[n + 1] == 0.0 and obs[n + 2] == 0.0  # no move yet
+    w, h = scenario.layout.arena_size
+    np.testing.assert_allclose(obs[n + 3:], [x / w, y / h, math.cos(heading), math.sin(heading)], rtol=1e-6, atol=1e-7)
+    # The gradient after a move: the signal change per metre, along the direction moved.
+    obs2, *_ = env.step(np.array([0.0, robot.translate_range[0]], dtype=np.float32))
+    if env.pose[:2] != scenario.start[:2]:
+        moved = math.dist(env.pose[:2], scenario.start[:2])
+        slope = (obs2[n] - obs[n]) / moved
+        np.testing.assert_allclose(obs2[n + 1:n + 3], slope * np.array([math.cos(heading), math.sin(heading)]),
+                                   rtol=1e-3, atol=1e-6)
+
+
+def test_success_episode_and_thesis_performance():
+    # Straight at the goal 6 m ahead: 2 m, 2 m, then the 1 m goal disc is entered after 1 m.
+    env = gym.make("mentor/UGVNavigation-v0", scenarios=_suite(Layout((10.0, 10.0)), (2.0, 5.0, 0.0), (8.0, 5.0)))
+    obs, info = env.reset(seed=0)
+    rewards = []
+    for expect_end in (False, False, True):
+        obs, reward, terminated, truncated, info = env.step(np.array([0.0, 2.0]))
+        rewards.append(reward)
+        assert terminated is expect_end and truncated is False
+        assert info["is_success"] is expect_end
+        if not expect_end:
+            assert set(info) == {"is_success"}
+    assert info["collision"] is False
+    assert info["time_used"] == pytest.approx(5.0 / 0.5)
+    assert info["final_distance"] == pytest.approx(1.0)
+    assert info["performance"] == pytest.approx(1.0 + (50.0 - 10.0) / 50.0)
+    assert rewards == pytest.approx([1.0, 1.0, 0.5 + 10.0])
+
+
+def test_collision_episode_stops_at_contact():
+    layout = Layout((10.0, 10.0), ((5.0, 4.0, 6.0, 6.0),))
+    env = gym.make("mentor/UGVNavigation-v0", scenarios=_suite(layout, (2.0, 5.0, 0.0), (8.0, 8.0)))
+    env.reset(seed=0)
+    *_, terminated, truncated, info = env.step(np.array([0.0, 2.0]))
+    assert not terminated
+    *_, terminated, truncated, info = env.step(np.array([0.0, 2.0]))
+    assert terminated and not truncated and info["collision"] and not info["is_success"]
+    assert env.unwrapped.pose[0] == pytest.approx(5.0 - 0.2)  # front of the body on the box
+    assert info["time_used"] == pytest.approx(2.8 / 0.5)
+    d = math.hypot(8.0 - 4.8, 8.0 - 5.0)
+    assert info["final_distance"] == pytest.approx(d)
+    assert info["performance"] == pytest.approx(1.0 / (1.0 + d))
+
+
+def test_time_limit_truncates_at_50_simulated_seconds():
+    # Shortest moves (0.2 s each) in a big empty arena: exactly 250 moves fill 50 s.
+    env = gym.make("mentor/UGVNavigation-v0", scenarios=_suite(Layout((40.0, 40.0)), (2.0, 20.0, 0.0), (39.0, 39.0)))
+    env.reset(seed=0)
+    for step in range(1, 300):
+        *_, terminated, truncated, info = env.step(np.array([0.0, 0.1]))
+        if terminated or truncated:
+            break
+    assert step == 250 and truncated and not terminated
+    assert info["time_used"] == pytest.approx(50.0)
+    assert not info["collision"] and not info["is_success"]
+    # A turn that outlasts the time left is cut short, and ends the episode at 50 s.
+    env.reset(seed=0)
+    for step in range(1, 100):
+        *_, terminated, truncated, info = env.step(np.array([math.pi, 0.1]))  # 2.2 s per move
+        if terminated or truncated:
+            break
+    assert step == 23 and truncated and info["time_used"] == pytest.approx(50.0)
+
+
+@pytest.mark.parametrize("env_id", IDS)
+def test_same_seed_same_rollout(env_id):
+    def rollout(seed):
+        env = gym.make(env_id, sensor_noise=0.01)
+        env.action_space.seed(seed)
+        obs, _ = env.reset(seed=seed)
+        trace = [obs]
+        for _ in range(40):
+            obs, r, te, tr, _ = env.step(env.action_space.sample())
+            trace.append(np.append(obs, [r, te, tr]))
+            if te or tr:
+                obs, _ = env.reset()
+                trace.append(obs)
+        return np.concatenate(trace)
+
+    np.testing.assert_array_equal(rollout(3), rollout(3))
+    assert not np.array_equal(rollout(3), rollout(4))
+
+
+@pytest.mark.parametrize("env_id", IDS)
+def test_pickle_round_trip_mid_episode(env_id):
+    env = gym.make(env_id, render_mode="rgb_array")
+    env.reset(seed=1)
+    env.step(np.array([0.1, 0.5 * env.unwrapped.robot.translate_range[0] + 0.01], dtype=np.float32))
+    env.render()  # a live pygame renderer must not stop pickling
+    clone = pickle.loads(pickle.dumps(env))
+    action = np.array([-0.2, env.unwrapped.robot.translate_range[0]], dtype=np.float32)
+    for _ in range(3):
+        a = env.step(action)
+        b = clone.step(action)
+        np.testing.assert_array_equal(a[0], b[0])
+        assert a[1:4] == b[1:4]
+
+
+def test_sensor_noise_option():
+    robot = UGV
+    quiet = gym.make("mentor/UGVNavigation-v0").unwrapped
+    noisy = gym.make("mentor/UGVNavigation-v0", sensor_noise=0.05).unwrapped
+    n = robot.n_sensors
+    clean, _ = quiet.reset(seed=0, options={"scenario": 3})
+    samples = np.array([noisy.reset(seed=s, options={"scenario": 3})[0] for s in range(400)])
+    free = (clean[:n] > 0.2) & (clean[:n] < robot.sensor_range - 0.2)  # away from the clipping
+    assert free.any()
+    deviation = samples[:, :n][:, free] - clean[:n][free]
+    assert abs(deviation.std() - 0.05) < 0.005 and abs(deviation.mean()) < 0.005
+    assert samples[:, :n].min() >= 0 and samples[:, :n].max() <= robot.sensor_range
+    np.testing.assert_array_equal(samples[:, n:], np.broadcast_to(clean[n:], samples[:, n:].shape))
+
+
+@pytest.mark.parametrize("env_id", IDS)
+def test_render_rgb_array_headless(env_id, monkeypatch):
+    monkeypatch.setenv("SDL_VIDEODRIVER", "dummy")
+    env = gym.make(env_id, render_mode="rgb_array")
+    env.reset(seed=2)
+    before = env.render()
+    for _ in range(5):
+        env.step(env.action_space.sample())
+    frame = env.render()
+    assert frame.dtype == np.uint8 and frame.ndim == 3 and frame.shape[2] == 3 and frame.shape[0] >= 400
+    colours = {tuple(c) for c in frame.reshape(-1, 3)[::7]}
+    from mentor_envs import rendering
+
+    for colour in (rendering.OBSTACLE, rendering.ROBOT, rendering.BACKGROUND):
+        assert colour in colours
+    assert not np.array_equal(before, frame)  # the robot and its path moved
+    env.close()
+
+
+def test_render_human_headless(monkeypatch):
+    monkeypatch.setenv("SDL_VIDEODRIVER", "dummy")
+    monkeypatch.setenv("SDL_AUDIODRIVER", "dummy")
+    env = gym.make("mentor/SwarmNavigation-v0", render_mode="human")
+    env.reset(seed=0)
+    env.step(env.action_space.sample())
+    assert env.unwrapped._renderer.window is not None
+    env.close()
