@@ -164,8 +164,7 @@ class NavigationVectorEnv(VectorEnv):
             active = ~again
         else:
             active = ~self._ended
-        if active.any():
-            self._advance(active, actions, rewards, info)
+        self._advance(active, actions, rewards, info)
         if self.autoreset_mode == AutoresetMode.NEXT_STEP:
             return self._obs.copy(), rewards, self._terminated & active, self._truncated & active, info
         return self._obs.copy(), rewards, self._terminated.copy(), self._truncated.copy(), info
@@ -174,6 +173,11 @@ class NavigationVectorEnv(VectorEnv):
         """Simulate the active sub-envs only (a slice when all are, so nothing is copied)."""
         n = self.num_envs
         idx = slice(None) if active.all() else np.flatnonzero(active)
+        if not active.any():  # nothing to simulate; the info keys are there all the same
+            for key in ("is_success",) + END_KEYS:
+                info[key] = np.zeros(n, dtype=np.float64 if key in END_KEYS[:3] else bool)
+                info["_" + key] = np.zeros(n, dtype=bool)
+            return
         out = self._sim.step(idx, actions[idx])
         self._obs[idx] = self._sim.observe(idx, self.np_random)
         rewards[idx] = out["reward"]
