@@ -196,6 +196,10 @@ class MENTOR:
                 self._vec_env = DummyVecEnv([lambda: Monitor(gym.make(source, **self.env_kwargs))])
         return self._vec_env
 
+    def get_vec_normalize_env(self) -> None:
+        """SB3 callbacks ask for it; MENTOR never normalises observations."""
+        return None
+
     def set_random_seed(self, seed: int) -> None:
         """Re-seed the run's generator (as SB3's ``set_random_seed``)."""
         self.seed = int(seed)

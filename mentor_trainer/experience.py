@@ -164,34 +164,34 @@ def _group_mst_lengths(sets: list[np.ndarray], gram: torch.Tensor, device: torch
     dot = torch.bmm(centred, centred.mT, out=gram[: g * m * m].view(g, m, m))
     dot_rows = dot.view(g * m, m)
     row_base = torch.arange(g, device=device) * m
-    in_set = torch.arange(g, device=device)
     shrink = 1.0 - (4 * d + 32) * torch.finfo(torch.float64).eps
-    # Lower bound of |a - b|^2 = low_a + low_b - 2 a.b, +inf for points to ignore
-    # (padding, and tree members as they join).
-    low = squared * shrink
-    low_outside = low.masked_fill(padding, torch.inf)
-
-    # The loop works on flat [g * m] views: index_select / index_put_ on one dimension
-    # cost a fraction of two-dimensional advanced indexing.
+    low = (squared * shrink).view(-1)  # |a - b|^2 >= low_a + low_b - 2 a.b
+    # Point c outside the tree is a candidate when low_c + low_j - 2 a_j.a_c < nearest_c,
+    # i.e. a_j.a_c - low_j / 2 > threshold_c = (low_c - nearest_c) / 2; +inf for padding
+    # and tree members, so one comparison per step finds the candidates.
     nearest = torch.full((g * m,), torch.inf, dtype=torch.float64, device=device)  # exact
-    low, low_outside, flat_points = low.view(-1), low_outside.view(-1), points.view(g * m, d)
+    threshold = torch.full((g * m,), -torch.inf, dtype=torch.float64, device=device)
+    threshold.masked_fill_(padding.view(-1), torch.inf)
+    flat_points = points.view(g * m, d)
     joined_d2 = torch.zeros((g, m), dtype=torch.float64, device=device)
     joining = row_base  # flat index of the joining point; every tree starts at point 0
+    # The loop works on flat [g * m] views: index_select / index_copy_ on one dimension
+    # cost a fraction of two-dimensional advanced indexing.
     for step in range(m):
         if step > 0:
             joining = nearest.view(g, m).argmin(1).add_(row_base)
             joined_d2[:, step] = nearest.index_select(0, joining)
         nearest.index_fill_(0, joining, torch.inf)
-        low_outside.index_fill_(0, joining, torch.inf)
+        threshold.index_fill_(0, joining, torch.inf)
         if step == m - 1:
             break
-        bound = torch.add(low_outside.view(g, m), dot_rows.index_select(0, joining), alpha=-2.0)
-        bound.add_(low.index_select(0, joining)[:, None])
-        which, point = (bound < nearest.view(g, m)).nonzero(as_tuple=True)
+        row = dot_rows.index_select(0, joining).sub_(low.index_select(0, joining)[:, None] / 2)
+        which, point = (row > threshold.view(g, m)).nonzero(as_tuple=True)
         candidate = point.add_(which * m)
         offset = flat_points.index_select(0, candidate) - flat_points.index_select(0, joining.index_select(0, which))
         exact = torch.minimum(nearest.index_select(0, candidate), (offset * offset).sum(-1))
         nearest.index_copy_(0, candidate, exact)
+        threshold.index_copy_(0, candidate, (low.index_select(0, candidate) - exact) / 2)
 
     # A set of n points is done after n - 1 steps; its later steps join padding and are
     # dropped (every point left is padding or in the tree, so those steps read inf).

@@ -99,9 +99,10 @@ def _space_from_json(data: dict[str, Any]) -> gym.Space:
         return gym.spaces.Discrete(int(data["n"]), start=int(data["start"]))
     if data["type"] == "Box":
         shape = tuple(data["shape"])
-        low = np.array(data["low"], dtype=np.float64).reshape(shape)
-        high = np.array(data["high"], dtype=np.float64).reshape(shape)
-        return gym.spaces.Box(low, high, shape=shape, dtype=np.dtype(data["dtype"]))
+        dtype = np.dtype(data["dtype"])
+        low = np.array(data["low"], dtype=dtype).reshape(shape)
+        high = np.array(data["high"], dtype=dtype).reshape(shape)
+        return gym.spaces.Box(low, high, shape=shape, dtype=dtype)
     raise ValueError(f"corrupt MENTOR file: unknown space type {data['type']!r}")
 
 

@@ -1,0 +1,291 @@
+"""The MENTOR API: SB3 names and meanings, determinism, resume, callbacks, errors."""
+
+import json
+import zipfile
+
+import gymnasium as gym
+import numpy as np
+import pytest
+from stable_baselines3.common.callbacks import (
+    BaseCallback,
+    CallbackList,
+    CheckpointCallback,
+    EvalCallback,
+    StopTrainingOnRewardThreshold,
+)
+from stable_baselines3.common.evaluation import evaluate_policy
+
+from mentor_trainer import MENTOR
+from mentor_trainer.serialization import FORMAT_VERSION
+
+SMALL = dict(population_size=16, episodes_per_genome=2, top_extra_episodes=2, top_fraction=0.25, n_workers=0)
+
+
+def small_model(env="CartPole-v1", seed=0, **kwargs):
+    return MENTOR(env, seed=seed, **{**SMALL, **kwargs})
+
+
+def history_without_times(model):
+    drop = {"eval_seconds", "generation_seconds", "steps_per_second"}
+    return [{k: v for k, v in h.items() if k not in drop} for h in model.history]
+
+
+def genome_arrays(genome):
+    return {k: v.tolist() for k, v in genome.to_arrays().items()}
+
+
+def test_learn_counts_generations_and_timesteps():
+    model = small_model()
+    model.learn(n_generations=3)
+    assert model.generation == 3 and len(model.history) == 3
+    assert model.num_timesteps == sum(h["env_steps"] for h in model.history) > 0
+    assert len(model.population) == 16
+    first = model.history[0]
+    assert first["episodes"] == 16 * 2 + 4 * 2  # everyone 2 episodes, the top quarter 2 more
+    model.learn(total_timesteps=500)
+    assert model.num_timesteps >= 500  # the budget restarts at 0 (reset_num_timesteps=True)
+    model.close()
+
+
+def test_same_seed_same_run_and_other_seed_differs():
+    a, b, c = small_model(seed=3), small_model(seed=3), small_model(seed=4)
+    for m in (a, b, c):
+        m.learn(n_generations=3)
+    assert history_without_times(a) == history_without_times(b)
+    assert genome_arrays(a.best_genome) == genome_arrays(b.best_genome)
+    assert history_without_times(a) != history_without_times(c)
+
+
+def test_worker_processes_give_the_same_run_as_in_process():
+    inline = small_model(seed=5)
+    sharded = small_model(seed=5, n_workers=2)
+    inline.learn(n_generations=2)
+    sharded.learn(n_generations=2)
+    assert sharded._runner.n_workers == 2
+    assert history_without_times(inline) == history_without_times(sharded)
+    sharded.close()
+
+
+def test_resume_from_checkpoint_ends_where_unbroken_run_ends(tmp_path):
+    unbroken = small_model(seed=11)
+    unbroken.learn(n_generations=4)
+
+    first = small_model(seed=11)
+    first.learn(n_generations=2)
+    first.save(tmp_path / "ckpt.zip")
+    resumed = MENTOR.load(tmp_path / "ckpt.zip", env="CartPole-v1")
+    resumed.learn(n_generations=2, reset_num_timesteps=False)
+
+    assert history_without_times(resumed) == history_without_times(unbroken)
+    assert genome_arrays(resumed.best_genome) == genome_arrays(unbroken.best_genome)
+    assert [genome_arrays(g) for g in resumed.population] == [genome_arrays(g) for g in unbroken.population]
+    assert resumed.num_timesteps == unbroken.num_timesteps
+
+
+def test_predict_single_and_batched_and_load_round_trip(tmp_path):
+    model = small_model()
+    model.learn(n_generations=2)
+    env = gym.make("CartPole-v1")
+    obs, _ = env.reset(seed=0)
+    action, state = model.predict(obs, deterministic=True)
+    assert state is None and env.action_space.contains(int(action))
+    batch = np.stack([obs, obs * 0.5, obs * -1])
+    actions, _ = model.predict(batch)
+    assert actions.shape == (3,)
+    assert actions[0] == action
+    path = model.save(tmp_path / "model")  # SB3 adds .zip
+    assert path.name == "model.zip"
+    loaded = MENTOR.load(tmp_path / "model")
+    assert np.array_equal(loaded.predict(batch)[0], actions)
+    assert loaded.num_timesteps == model.num_timesteps and loaded.generation == 2
+
+
+def test_box_actions_are_squashed_into_bounds():
+    model = small_model("Pendulum-v1", episodes_per_genome=1, top_extra_episodes=0)
+    model.learn(n_generations=1)
+    obs = np.random.default_rng(0).normal(size=(50, 3)).astype(np.float32) * 100
+    actions, _ = model.predict(obs)
+    assert actions.shape == (50, 1)
+    assert np.all(actions >= -2.0) and np.all(actions <= 2.0)
+
+
+def test_sb3_evaluate_policy_and_callbacks_work_unmodified(tmp_path):
+    model = small_model()
+    eval_env = gym.make("CartPole-v1")
+    stop = StopTrainingOnRewardThreshold(reward_threshold=-1.0, verbose=0)  # stops at the first eval
+    eval_cb = EvalCallback(eval_env, callback_on_new_best=stop, eval_freq=1, n_eval_episodes=2,
+                           best_model_save_path=str(tmp_path / "best"), verbose=0)
+    ckpt_cb = CheckpointCallback(save_freq=1, save_path=str(tmp_path / "ckpt"), name_prefix="mentor")
+    model.learn(n_generations=5, callback=CallbackList([ckpt_cb, eval_cb]))
+    assert model.generation == 1  # stopped by StopTrainingOnRewardThreshold after one generation
+    assert eval_cb.best_mean_reward > 0
+    assert (tmp_path / "best" / "best_model.zip").exists()
+    checkpoints = list((tmp_path / "ckpt").glob("mentor_*_steps.zip"))
+    assert len(checkpoints) == 1
+    MENTOR.load(checkpoints[0])  # a checkpoint loads
+    mean, std = evaluate_policy(model, model.get_env(), n_eval_episodes=3)
+    assert mean > 0
+
+
+def test_callback_on_step_fires_once_per_generation_and_can_stop():
+    calls = []
+
+    class Stopper(BaseCallback):
+        def _on_step(self):
+            calls.append((self.n_calls, self.num_timesteps, self.locals["stats"].generation))
+            return self.n_calls < 3
+
+    model = small_model()
+    model.learn(n_generations=10, callback=Stopper())
+    assert [c[0] for c in calls] == [1, 2, 3]
+    assert [c[2] for c in calls] == [1, 2, 3]
+    assert calls[-1][1] == model.num_timesteps
+    assert model.generation == 3
+
+
+def test_tensorboard_scalars_are_written(tmp_path):
+    from tensorboard.backend.event_processing.event_accumulator import EventAccumulator
+
+    model = small_model(tensorboard_log=str(tmp_path))
+    model.learn(n_generations=2, tb_log_name="run")
+    run_dirs = list(tmp_path.glob("run_*"))
+    assert len(run_dirs) == 1
+    events = EventAccumulator(str(run_dirs[0]))
+    events.Reload()
+    tags = set(events.Tags()["scalars"])
+    for tag in ("objectives/best_return", "objectives/mean_return", "objectives/median_return", "niches/count",
+                "niches/largest_share", "population/mean_complexity", "time/evaluations", "time/fps",
+                "rollout/ep_rew_mean"):
+        assert tag in tags, tag
+    assert len(events.Scalars("objectives/best_return")) == 2
+
+
+def test_env_instance_and_progress_bar():
+    env = gym.make("CartPole-v1")
+    model = MENTOR(env, seed=0, **SMALL)
+    model.learn(total_timesteps=300, progress_bar=True)
+    assert model.num_timesteps >= 300
+    assert model.get_env().num_envs == 1
+
+
+@pytest.mark.parametrize(
+    "kwargs, match",
+    [
+        (dict(env="NoSuchEnv-v0"), "env"),
+        (dict(population_size=1), "population_size"),
+        (dict(crossover_prob=1.5), "crossover_prob"),
+        (dict(weight_mutation_prob=-0.1), "weight_mutation_prob"),
+        (dict(preset="nope"), "preset"),
+        (dict(schedule="triple"), "schedule"),
+        (dict(objectives=["nope"]), "objectives"),
+        (dict(initial_topology="dense"), "initial_topology"),
+        (dict(seed=-1), "seed"),
+        (dict(tournament_size=0), "tournament_size"),
+        (dict(unknown_option=3), "unknown"),
+    ],
+)
+def test_bad_arguments_raise_value_error_naming_them(kwargs, match):
+    env = kwargs.pop("env", "CartPole-v1")
+    with pytest.raises(ValueError, match=match):
+        MENTOR(env, **{"n_workers": 0, **kwargs})
+
+
+def test_unsupported_spaces_are_rejected():
+    class TupleObs(gym.Env):
+        observation_space = gym.spaces.Tuple((gym.spaces.Discrete(2), gym.spaces.Discrete(2)))
+        action_space = gym.spaces.Discrete(2)
+
+    class MultiAction(gym.Env):
+        observation_space = gym.spaces.Box(-1, 1, (2,))
+        action_space = gym.spaces.MultiDiscrete([2, 2])
+
+    with pytest.raises(ValueError, match="observation space"):
+        MENTOR(TupleObs(), n_workers=0)
+    with pytest.raises(ValueError, match="action space"):
+        MENTOR(MultiAction(), n_workers=0)
+
+
+def test_learn_rejects_bad_budgets():
+    model = small_model()
+    with pytest.raises(ValueError, match="total_timesteps"):
+        model.learn(total_timesteps=0)
+    with pytest.raises(ValueError, match="n_generations"):
+        model.learn(n_generations=-2)
+    with pytest.raises(ValueError, match="learn needs"):
+        model.learn()
+
+
+def test_bad_files_give_clear_errors(tmp_path):
+    model = small_model()
+    model.learn(n_generations=1)
+    good = model.save(tmp_path / "good.zip")
+
+    truncated = tmp_path / "truncated.zip"
+    truncated.write_bytes(good.read_bytes()[:200])
+    with pytest.raises(ValueError, match="truncated|not a MENTOR"):
+        MENTOR.load(truncated)
+
+    foreign = tmp_path / "foreign.zip"
+    with zipfile.ZipFile(foreign, "w") as z:
+        z.writestr("data", "{}")
+    with pytest.raises(ValueError, match="not a MENTOR"):
+        MENTOR.load(foreign)
+
+    newer = tmp_path / "newer.zip"
+    with zipfile.ZipFile(good) as src, zipfile.ZipFile(newer, "w") as dst:
+        payload = json.loads(src.read("mentor.json"))
+        payload["format_version"] = FORMAT_VERSION + 1
+        dst.writestr("mentor.json", json.dumps(payload))
+        dst.writestr("arrays.npz", src.read("arrays.npz"))
+    with pytest.raises(ValueError, match="newer"):
+        MENTOR.load(newer)
+
+    with pytest.raises(ValueError, match="spaces"):
+        MENTOR.load(good, env="Acrobot-v1")
+    with pytest.raises(FileNotFoundError):
+        MENTOR.load(tmp_path / "missing.zip")
+
+
+def test_loading_never_unpickles(tmp_path):
+    """An object array (which only pickle can restore) in the file is refused."""
+    import io
+
+    model = small_model()
+    model.learn(n_generations=1)
+    good = model.save(tmp_path / "good.zip")
+    evil = tmp_path / "evil.zip"
+    buffer = io.BytesIO()
+    np.savez(buffer, **{"population/keys": np.array([object()], dtype=object)})
+    with zipfile.ZipFile(good) as src, zipfile.ZipFile(evil, "w") as dst:
+        dst.writestr("mentor.json", src.read("mentor.json"))
+        dst.writestr("arrays.npz", buffer.getvalue())
+    with pytest.raises(ValueError, match="non-numeric|damaged"):
+        MENTOR.load(evil)
+
+
+def test_save_is_atomic(tmp_path, monkeypatch):
+    """A save that fails half-way leaves the previous file intact and no temp file."""
+    model = small_model()
+    model.learn(n_generations=1)
+    path = model.save(tmp_path / "model.zip")
+    before = path.read_bytes()
+
+    import mentor_trainer.serialization as serialization
+
+    def boom(*args, **kwargs):
+        raise RuntimeError("disk full")
+
+    monkeypatch.setattr(serialization.json, "dumps", boom)
+    with pytest.raises(RuntimeError):
+        model.save(path)
+    assert path.read_bytes() == before
+    assert [p.name for p in tmp_path.iterdir()] == ["model.zip"]
+
+
+def test_presets_and_empty_start():
+    model = MENTOR("CartPole-v1", preset="thesis-lunarlander", population_size=10, n_workers=0)
+    assert model.config.weight_mutation_prob == 0.085 and model.config.population_size == 10
+    minimal = small_model(initial_topology="minimal")
+    assert all(g.num_hidden == 0 for g in minimal.population)
+    prescribed = small_model()
+    assert all(g.num_hidden == 3 for g in prescribed.population)  # round(sqrt(4 inputs * 2 outputs))

@@ -1,0 +1,90 @@
+"""Batched forward pass == a reference per-genome evaluation in topological order."""
+
+import math
+
+import numpy as np
+import pytest
+import torch
+
+from mentor_trainer.config import make_config
+from mentor_trainer.genome import ACTIVATIONS, NodeKind
+from mentor_trainer.network import compile_population, complexity, forward_flops, minimal_flops
+from mentor_trainer.variation import mutate
+from tests.test_genome_variation import LAYOUT, make_population
+
+REFERENCE = {
+    "linear": lambda z: z,
+    "sigmoid": lambda z: 1 / (1 + math.exp(-z)),
+    "tanh": math.tanh,
+    "relu": lambda z: max(0.0, z),
+    "sin": math.sin,
+    "gauss": lambda z: math.exp(-z * z),
+    "abs": abs,
+    "step": lambda z: float(z > 0),
+}
+
+
+def reference_forward(genome, obs):
+    values = {i: float(obs[i]) for i in LAYOUT.input_ids}
+    values[LAYOUT.bias_id] = 1.0
+    for node_id in genome.topological_order():
+        node = genome.nodes[node_id]
+        if node.kind in (NodeKind.INPUT, NodeKind.BIAS):
+            continue
+        z = sum(values[c.in_node] * c.weight for c in genome.connections.values() if c.enabled and c.out_node == node_id)
+        values[node_id] = REFERENCE[ACTIVATIONS[node.activation]](z)
+    return np.array([values[o] for o in LAYOUT.output_ids])
+
+
+def evolved_population(seed=0):
+    genomes, registry, rng = make_population(12, seed=seed)
+    config = make_config(add_node_prob=0.6, add_edge_prob=0.8, remove_edge_prob=0.1,
+                         activation_mutation_prob=0.3, activation_options=ACTIVATIONS)
+    for _ in range(8):
+        for g in genomes:
+            mutate(rng, g, registry, config)
+    return genomes
+
+
+def test_batched_forward_matches_reference_evaluation():
+    genomes = evolved_population()
+    assert len({g.depth() for g in genomes}) > 1  # networks of different depths in one batch
+    net = compile_population(genomes, LAYOUT, dtype=torch.float64)
+    rng = np.random.default_rng(0)
+    obs = rng.normal(size=(len(genomes), LAYOUT.n_inputs))
+    out = net.forward(obs).numpy()
+    expected = np.stack([reference_forward(g, o) for g, o in zip(genomes, obs)])
+    np.testing.assert_allclose(out, expected, atol=1e-12)
+
+
+def test_select_repeats_rows_for_several_episodes():
+    genomes = evolved_population(1)
+    net = compile_population(genomes, LAYOUT, dtype=torch.float64)
+    rows = np.array([3, 3, 0, 7])
+    obs = np.random.default_rng(1).normal(size=(4, LAYOUT.n_inputs))
+    out = net.select(rows).forward(obs).numpy()
+    for k, r in enumerate(rows):
+        np.testing.assert_allclose(out[k], reference_forward(genomes[r], obs[k]), atol=1e-12)
+
+
+def test_capacity_overflow_is_reported():
+    genomes = evolved_population()
+    with pytest.raises(ValueError, match="max_nodes"):
+        compile_population(genomes, LAYOUT, max_nodes=LAYOUT.first_hidden_id + 2)
+
+
+def test_bad_observation_shape():
+    genomes, _, _ = make_population(2)
+    net = compile_population(genomes, LAYOUT)
+    with pytest.raises(ValueError, match="observations"):
+        net.forward(np.zeros((2, 3)))
+
+
+def test_complexity_ratio():
+    genomes, _, _ = make_population(1, hidden=False)
+    linear = 0
+    assert forward_flops(genomes[0]) == minimal_flops(LAYOUT, linear)
+    assert complexity(genomes[0], LAYOUT, linear) == 1.0
+    prescribed, _, _ = make_population(1)
+    # 82 edges (9*6 + 6*4 + 4 bias->output) * 2 flops + 6 tanh * 12 flops, over 36 edges * 2 flops
+    assert complexity(prescribed[0], LAYOUT, linear) == pytest.approx((82 * 2 + 6 * 12) / 72)
