@@ -73,13 +73,30 @@ class PymunkWorld:
         return len(self.space.shape_query(shape)) > 0
 
     def step(self, x: float, y: float, heading: float, rotate: float, translate: float):
-        """One move as a pymunk-based simulator would do it: sweep, then read the sensors.
+        """One move as a lean pymunk-based simulator would do it (the throughput baseline).
 
-        Used by the throughput benchmark; returns ``(x, y, heading, collided, readings)``.
+        One shape query with a reused swept box, then one segment query per sensor (pymunk
+        itself reports alpha 0 for a segment that starts inside a shape). Returns
+        ``(x, y, heading, collided, readings)``.
         """
+        robot, space, filt = self.robot, self.space, self._filter
         heading = heading + rotate
-        collided = self.body_collides(x, y, heading, translate)
+        c, s = math.cos(heading), math.sin(heading)
+        if not hasattr(self, "_sweep"):
+            self._sweep = self._pymunk.Poly.create_box(self._body, (robot.length, robot.width))
+        half_l, half_w = 0.5 * (robot.length + translate), 0.5 * robot.width
+        self._sweep.unsafe_set_vertices([(-half_l, -half_w), (half_l, -half_w), (half_l, half_w), (-half_l, half_w)])
+        self._body.position = (x + 0.5 * translate * c, y + 0.5 * translate * s)
+        self._body.angle = heading
+        self._sweep.cache_bb()
+        collided = len(space.shape_query(self._sweep)) > 0
         if not collided:
-            x += translate * math.cos(heading)
-            y += translate * math.sin(heading)
-        return x, y, heading, collided, self.sensor_readings(x, y, heading)
+            x, y = x + translate * c, y + translate * s
+        r = robot.sensor_range
+        readings = []
+        for (mx, my), d in zip(robot.sensor_mounts, robot.sensor_directions):
+            ox, oy = x + c * mx - s * my, y + s * mx + c * my
+            end = (ox + r * math.cos(heading + d), oy + r * math.sin(heading + d))
+            hit = space.segment_query_first((ox, oy), end, 0.0, filt)
+            readings.append(r if hit is None else hit.alpha * r)
+        return x, y, heading, collided, readings
