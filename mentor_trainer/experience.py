@@ -15,6 +15,7 @@ the same way (:func:`subsample_points`).
 
 from __future__ import annotations
 
+import math
 from collections.abc import Sequence
 
 import numpy as np
@@ -23,6 +24,9 @@ import torch
 __all__ = ["unique_points", "mst_length", "batched_mst_lengths", "subsample_points"]
 
 _DEFAULT_MATRIX_BYTES = 256 * 2**20
+# On the CPU a step of the batched Prim costs about 25 torch calls of ~6 us whatever the
+# group size, so a group of fewer sets than this runs faster as separate mst_length calls.
+_MIN_CPU_GROUP = 8
 
 
 def _check_points(points: np.ndarray, name: str = "points") -> np.ndarray:
@@ -88,8 +92,9 @@ def batched_mst_lengths(
     Gram matrix only bounds distances from below; every distance that can change the tree
     is measured from coordinates, so the tree is exact and the lengths agree with
     :func:`mst_length` to rounding (about 1e-15 relative), also for points 1e-7 apart or
-    far from the origin. A set too large for the budget on its own (``8 n^2`` bytes)
-    falls back to :func:`mst_length` on the CPU.
+    far from the origin. A set too large for the budget on its own (``8 n^2`` bytes),
+    and on the CPU a group of fewer than 8 sets (there the numpy loop is faster), runs
+    through :func:`mst_length` instead.
 
     Args:
         point_sets: ``P`` arrays ``[n_p, d]`` (sizes may differ, ``d`` may not), or one
@@ -118,17 +123,17 @@ def batched_mst_lengths(
     groups: list[list[int]] = []
     start = 0
     while start < len(order):
-        m = int(sizes[order[start]])
-        capacity = max_matrix_bytes // (8 * m * m)
-        if capacity == 0:
-            lengths[order[start]] = mst_length(sets[order[start]])
-            start += 1
+        left = len(order) - start
+        capacity = max_matrix_bytes // (8 * int(sizes[order[start]]) ** 2)
+        # Even groups: 100 sets of a capacity of 33 run as 4 x 25, not 33, 33, 33, 1.
+        size = math.ceil(left / math.ceil(left / capacity)) if capacity else 1
+        group = order[start : start + size]
+        start += size
+        if capacity == 0 or (device.type == "cpu" and len(group) < _MIN_CPU_GROUP):
+            for i in group:
+                lengths[i] = mst_length(sets[i])
         else:
-            # Even groups: 100 sets of a capacity of 33 run as 4 x 25, not 33, 33, 33, 1.
-            left = len(order) - start
-            group_size = -(-left // -(-left // capacity))
-            groups.append(order[start : start + group_size])
-            start += len(groups[-1])
+            groups.append(group)
     if groups:
         # One scratch buffer for every group's Gram matrices.
         largest = max(len(group) * int(sizes[group[0]]) ** 2 for group in groups)
@@ -179,16 +184,15 @@ def _group_mst_lengths(sets: list[np.ndarray], gram: torch.Tensor, device: torch
     # cost a fraction of two-dimensional advanced indexing.
     for step in range(m):
         if step > 0:
-            joining = nearest.view(g, m).argmin(1).add_(row_base)
-            joined_d2[:, step] = nearest.index_select(0, joining)
+            joining, joined_d2[:, step] = _row_argmin(nearest.view(g, m))
+            joining.add_(row_base)
         nearest.index_fill_(0, joining, torch.inf)
         threshold.index_fill_(0, joining, torch.inf)
         if step == m - 1:
             break
         row = dot_rows.index_select(0, joining).sub_(low.index_select(0, joining)[:, None] / 2)
-        which, point = (row > threshold.view(g, m)).nonzero(as_tuple=True)
-        candidate = point.add_(which * m)
-        offset = flat_points.index_select(0, candidate) - flat_points.index_select(0, joining.index_select(0, which))
+        candidate = _flat_nonzero(row > threshold.view(g, m))
+        offset = flat_points.index_select(0, candidate) - flat_points.index_select(0, joining.index_select(0, candidate // m))
         exact = torch.minimum(nearest.index_select(0, candidate), (offset * offset).sum(-1))
         nearest.index_copy_(0, candidate, exact)
         threshold.index_copy_(0, candidate, (low.index_select(0, candidate) - exact) / 2)
@@ -198,6 +202,25 @@ def _group_mst_lengths(sets: list[np.ndarray], gram: torch.Tensor, device: torch
     real_step = torch.arange(m, device=device) <= (counts - 1)[:, None]
     real_step[:, 0] = False
     return torch.where(real_step, joined_d2, 0.0).sqrt().sum(1).cpu().numpy()
+
+
+# On the CPU, numpy's argmin and flatnonzero are several times faster than torch's for
+# [g, m] arrays of tens of thousands of entries, and these two calls dominate a step.
+def _row_argmin(values: torch.Tensor) -> tuple[torch.Tensor, torch.Tensor]:
+    """Index and value of each row's minimum (the first on ties)."""
+    if values.device.type == "cpu":
+        array = values.numpy()
+        index = array.argmin(1)
+        return torch.from_numpy(index), torch.from_numpy(array[np.arange(array.shape[0]), index])
+    minimum = values.min(1)
+    return minimum.indices, minimum.values
+
+
+def _flat_nonzero(mask: torch.Tensor) -> torch.Tensor:
+    """Flat indices of the true entries of ``mask``, ascending."""
+    if mask.device.type == "cpu":
+        return torch.from_numpy(np.flatnonzero(mask.numpy()))
+    return mask.view(-1).nonzero().squeeze(1)
 
 
 def subsample_points(rng: np.random.Generator, points: np.ndarray, max_points: int) -> np.ndarray:

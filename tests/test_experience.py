@@ -6,6 +6,7 @@ import torch
 from scipy.sparse.csgraph import minimum_spanning_tree
 from scipy.spatial.distance import cdist
 
+from mentor_trainer import experience
 from mentor_trainer.experience import batched_mst_lengths, mst_length, subsample_points, unique_points
 
 UNIT_SQUARE = np.array([[0.0, 0.0], [1.0, 0.0], [1.0, 1.0], [0.0, 1.0]])
@@ -14,6 +15,15 @@ UNIT_SQUARE = np.array([[0.0, 0.0], [1.0, 0.0], [1.0, 1.0], [0.0, 1.0]])
 def scipy_mst_length(points: np.ndarray) -> float:
     """scipy on a dense distance matrix: right only when no two points coincide."""
     return float(minimum_spanning_tree(cdist(points, points)).sum())
+
+
+@pytest.fixture(params=["torch", "default"])
+def batched_path(request, monkeypatch):
+    """Run a batched test twice: every group through the torch Prim, and with the
+    default CPU dispatch (groups of fewer than 8 sets go through mst_length)."""
+    if request.param == "torch":
+        monkeypatch.setattr(experience, "_MIN_CPU_GROUP", 1)
+    return request.param
 
 
 def random_sets(seed: int) -> list[np.ndarray]:
@@ -44,7 +54,7 @@ def test_grid_of_nine_points():
     assert mst_length(grid) == pytest.approx(8 * 0.5, abs=1e-12)
 
 
-def test_fewer_than_two_distinct_points_give_zero():
+def test_fewer_than_two_distinct_points_give_zero(batched_path):
     assert mst_length(np.zeros((0, 4))) == 0.0
     assert mst_length(np.ones((1, 4))) == 0.0
     assert mst_length(np.ones((50, 4))) == 0.0
@@ -54,7 +64,7 @@ def test_fewer_than_two_distinct_points_give_zero():
     assert batched_mst_lengths([]).shape == (0,)
 
 
-def test_duplicates_do_not_change_the_length_but_fool_dense_scipy():
+def test_duplicates_do_not_change_the_length_but_fool_dense_scipy(batched_path):
     rng = np.random.default_rng(0)
     distinct = rng.normal(size=(40, 3))
     duplicated = np.vstack([distinct, distinct[:25], distinct[:5]])[rng.permutation(70)]
@@ -93,14 +103,14 @@ def test_does_not_modify_its_input():
 # --- batched == single ---------------------------------------------------------------
 
 
-def test_batched_equals_single():
+def test_batched_equals_single(batched_path):
     sets = random_sets(3)
     expected = np.array([mst_length(s) for s in sets])
     np.testing.assert_allclose(batched_mst_lengths(sets), expected, rtol=1e-9, atol=0)
 
 
 @pytest.mark.parametrize("max_matrix_bytes", [8 * 60**2, 8 * 3 * 120**2, 1])
-def test_batched_equals_single_for_any_memory_budget(max_matrix_bytes):
+def test_batched_equals_single_for_any_memory_budget(max_matrix_bytes, batched_path):
     # Small budgets split the sets into many groups; 1 byte sends every set to the
     # O(n)-memory fallback.
     sets = random_sets(4)
@@ -109,13 +119,13 @@ def test_batched_equals_single_for_any_memory_budget(max_matrix_bytes):
     np.testing.assert_allclose(lengths, expected, rtol=1e-9, atol=0)
 
 
-def test_batched_accepts_a_3d_array_and_a_torch_device():
+def test_batched_accepts_a_3d_array_and_a_torch_device(batched_path):
     stacked = np.random.default_rng(5).normal(size=(4, 30, 6))
     expected = [mst_length(s) for s in stacked]
     np.testing.assert_allclose(batched_mst_lengths(stacked, torch.device("cpu")), expected, rtol=1e-9)
 
 
-def test_batched_is_accurate_far_from_the_origin_and_for_close_points():
+def test_batched_is_accurate_far_from_the_origin_and_for_close_points(batched_path):
     # The batched path picks edges with the Gram identity |a|^2 + |b|^2 - 2 a.b, which
     # cancels badly for large offsets and tiny distances; centring and recomputing each
     # chosen edge from coordinates keep it exact.
