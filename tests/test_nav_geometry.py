@@ -124,3 +124,25 @@ def test_goal_entry_along_the_move():
     assert not reached[0] and travel[0] == 3.0
     reached, _ = goal_entry(x, y, c, s, np.array([9.0]), gx, np.array([1.2]), 1.0)  # passes by
     assert not reached[0]
+
+
+def test_batch_results_do_not_depend_on_batch_size_or_chunking():
+    # The vector env's robots go through the chunked passes, a single env's one robot does
+    # not: both must give the same floats.
+    robot = UGV
+    layout = ScenarioSuite.builtin("train", robot).layouts[1]
+    rng = np.random.default_rng(7)
+    n = 1300  # more than one chunk of rays and of swept bodies
+    x, y, heading = _random_poses(rng, layout, n, robot)
+    move = rng.uniform(0.0, 2.0, n)
+    w, h = layout.arena_size
+    args = (0.5 * robot.length, 0.5 * robot.width)
+    batch = _array_readings(layout, robot, x, y, heading)
+    col, free = sweep_collisions(x, y, np.cos(heading), np.sin(heading), move, *args, _batch(layout, n),
+                                 np.full(n, w), np.full(n, h))
+    for i in rng.choice(n, 60, replace=False):
+        one = slice(i, i + 1)
+        np.testing.assert_array_equal(_array_readings(layout, robot, x[one], y[one], heading[one]), batch[one])
+        c1, f1 = sweep_collisions(x[one], y[one], np.cos(heading[one]), np.sin(heading[one]), move[one], *args,
+                                  _batch(layout, 1), np.full(1, w), np.full(1, h))
+        assert c1[0] == col[i] and f1[0] == free[i]
