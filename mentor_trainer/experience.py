@@ -170,9 +170,9 @@ def _group_mst_lengths(sets: list[np.ndarray], gram: torch.Tensor, device: torch
     dot_rows = dot.view(g * m, m)
     row_base = torch.arange(g, device=device) * m
     shrink = 1.0 - (4 * d + 32) * torch.finfo(torch.float64).eps
-    low = (squared * shrink).view(-1)  # |a - b|^2 >= low_a + low_b - 2 a.b
-    # Point c outside the tree is a candidate when low_c + low_j - 2 a_j.a_c < nearest_c,
-    # i.e. a_j.a_c - low_j / 2 > threshold_c = (low_c - nearest_c) / 2; +inf for padding
+    half_low = (squared * (shrink / 2)).view(-1)  # |a - b|^2 >= 2 (half_low_a + half_low_b - a.b)
+    # Point c outside the tree is a candidate when that bound is below nearest_c, i.e.
+    # a_j.a_c - half_low_j > threshold_c = half_low_c - nearest_c / 2; +inf for padding
     # and tree members, so one comparison per step finds the candidates.
     nearest = torch.full((g * m,), torch.inf, dtype=torch.float64, device=device)  # exact
     threshold = torch.full((g * m,), -torch.inf, dtype=torch.float64, device=device)
@@ -190,12 +190,12 @@ def _group_mst_lengths(sets: list[np.ndarray], gram: torch.Tensor, device: torch
         threshold.index_fill_(0, joining, torch.inf)
         if step == m - 1:
             break
-        row = dot_rows.index_select(0, joining).sub_(low.index_select(0, joining)[:, None] / 2)
+        row = dot_rows.index_select(0, joining).sub_(half_low.index_select(0, joining)[:, None])
         candidate = _flat_nonzero(row > threshold.view(g, m))
         offset = flat_points.index_select(0, candidate) - flat_points.index_select(0, joining.index_select(0, candidate // m))
         exact = torch.minimum(nearest.index_select(0, candidate), (offset * offset).sum(-1))
         nearest.index_copy_(0, candidate, exact)
-        threshold.index_copy_(0, candidate, (low.index_select(0, candidate) - exact) / 2)
+        threshold.index_copy_(0, candidate, torch.sub(half_low.index_select(0, candidate), exact, alpha=0.5))
 
     # A set of n points is done after n - 1 steps; its later steps join padding and are
     # dropped (every point left is padding or in the tree, so those steps read inf).
