@@ -8,20 +8,21 @@ forward pass; finished episodes are masked, never stepped again.
 Two backends, picked by :func:`make_runner`:
 
 * :class:`VectorEnvRunner` -- envs registered with a ``vector_entry_point`` that
-  accepts ``autoreset_mode`` (the navigation tasks): built with ``gymnasium.make_vec`` in this process; all E episodes
-  are sub-envs of one native batched env in ``AutoresetMode.DISABLED``, which stops
-  simulating finished sub-envs.
-* :class:`ShardedRunner` -- every other env (LunarLander, Pendulum, ...): W worker
-  processes each hold a shard of single envs made from the env's spec and step only
-  the episodes still running. Gymnasium's ``AsyncVectorEnv`` would run one process per
-  sub-env (hundreds of processes on 2 cores for a generation) and steps finished
-  sub-envs too, so it is not used here; ``benchmarks/throughput.py`` measures both.
-  The episodes are split in two groups that alternate, so while the workers step one
-  group the main process computes the other group's actions: the workers never wait
-  for the network.
+  accepts ``autoreset_mode`` (the navigation tasks): built with ``gymnasium.make_vec``
+  in this process; all E episodes are sub-envs of one native batched env in
+  ``AutoresetMode.DISABLED``, which stops simulating finished sub-envs.
+* :class:`ShardedRunner` -- every other env (LunarLander, Pendulum, ...): the episodes
+  are dealt round-robin to W worker processes; each worker receives the compiled
+  weights of its genomes once per call and runs its episodes to the end, with one
+  batched forward pass over its running episodes per env step. Nothing crosses a
+  process boundary per step: a first version that computed actions in the main
+  process and exchanged observations every step spent most of its time in that
+  exchange once only a few long episodes were left. Gymnasium's ``AsyncVectorEnv``
+  is not used: it runs one process per sub-env (hundreds for a generation on 2
+  cores) and steps finished sub-envs too; ``benchmarks/throughput.py`` measures it.
 
 Both produce identical results for the same requests: every episode is seeded, and
-nothing depends on which process or group ran it.
+nothing depends on which process ran it.
 """
 
 from __future__ import annotations
@@ -39,10 +40,6 @@ import torch
 from mentor_trainer.network import BatchedNetwork
 from mentor_trainer.spaces import ActionAdapter, ObservationAdapter
 
-#: ``on_transition(episodes, observations, actions, next_observations)``: called after
-#: every step with the episodes that stepped and their raw (env-space) arrays.
-TransitionHook = Callable[[np.ndarray, np.ndarray, np.ndarray, np.ndarray], None]
-
 
 @dataclass
 class EpisodeResults:
@@ -52,11 +49,15 @@ class EpisodeResults:
     :param lengths: env steps per episode.
     :param info: for each requested key, the value in the episode's final ``info``
         (NaN where the env did not report it).
+    :param transitions: with ``record_transitions=True``, per episode an array
+        ``[T, 2 * obs_dim + act_dim]`` of ``(observation, action, next observation)``
+        rows in the env's own units (flattened).
     """
 
     returns: np.ndarray
     lengths: np.ndarray
     info: dict[str, np.ndarray] = field(default_factory=dict)
+    transitions: list[np.ndarray] | None = None
 
     @property
     def total_steps(self) -> int:
@@ -64,21 +65,42 @@ class EpisodeResults:
 
 
 class _EpisodeBook:
-    """Returns, lengths and final infos of running episodes (shared by both backends)."""
+    """Returns, lengths, final infos and transitions of running episodes."""
 
-    def __init__(self, n_episodes: int, info_keys: Sequence[str]) -> None:
+    def __init__(self, n_episodes: int, info_keys: Sequence[str], record_transitions: bool) -> None:
         self.returns = np.zeros(n_episodes, dtype=np.float64)
         self.lengths = np.zeros(n_episodes, dtype=np.int64)
         self.active = np.ones(n_episodes, dtype=bool)
         self.info = {k: np.full(n_episodes, np.nan) for k in info_keys}
+        self._record = record_transitions
+        self._rows: list[np.ndarray] = []
+        self._owners: list[np.ndarray] = []
 
     def record(self, episodes: np.ndarray, rewards: np.ndarray, done: np.ndarray) -> None:
         self.returns[episodes] += rewards
         self.lengths[episodes] += 1
         self.active[episodes[done]] = False
 
+    def record_transitions(self, episodes: np.ndarray, obs: np.ndarray, actions: np.ndarray, next_obs: np.ndarray) -> None:
+        if self._record:
+            n = len(episodes)
+            self._rows.append(
+                np.concatenate([obs.reshape(n, -1), actions.reshape(n, -1), next_obs.reshape(n, -1)], axis=1)
+            )
+            self._owners.append(episodes)
+
     def results(self) -> EpisodeResults:
-        return EpisodeResults(self.returns, self.lengths, self.info)
+        transitions = None
+        if self._record:
+            n = len(self.returns)
+            if self._rows:
+                rows, owners = np.concatenate(self._rows), np.concatenate(self._owners)
+                order = np.argsort(owners, kind="stable")  # keeps time order within an episode
+                bounds = np.cumsum(np.bincount(owners, minlength=n))[:-1]
+                transitions = np.split(rows[order], bounds)
+            else:
+                transitions = [np.zeros((0, 0)) for _ in range(n)]
+        return EpisodeResults(self.returns, self.lengths, self.info, transitions)
 
 
 class VectorEnvRunner:
@@ -119,12 +141,12 @@ class VectorEnvRunner:
         scenarios: np.ndarray | None = None,
         *,
         info_keys: Sequence[str] = (),
-        on_transition: TransitionHook | None = None,
+        record_transitions: bool = False,
     ) -> EpisodeResults:
         n = len(seeds)
         env = self._env(n)
         nets = network.select(genome_index)
-        book = _EpisodeBook(n, info_keys)
+        book = _EpisodeBook(n, info_keys, record_transitions)
         options = None if scenarios is None else {"scenario": np.asarray(scenarios, dtype=np.int64)}
         obs, _ = env.reset(seed=[int(s) for s in seeds], options=options)
         episodes = np.arange(n)
@@ -135,8 +157,7 @@ class VectorEnvRunner:
             done = (terminated | truncated)[running]
             stepped = episodes[running]
             book.record(stepped, np.asarray(rewards, dtype=np.float64)[running], done)
-            if on_transition is not None:
-                on_transition(stepped, obs[running], actions[running], next_obs[running])
+            book.record_transitions(stepped, obs[running], actions[running], next_obs[running])
             finished = stepped[done]
             for key in info_keys:
                 if key in info:
@@ -153,33 +174,61 @@ class VectorEnvRunner:
 
 
 class _EnvShard:
-    """Single envs, made on demand from a spec, stepped by slot (runs in a worker)."""
+    """Single envs made on demand, each running one episode at a time (in a worker)."""
 
     def __init__(self, make_env: Callable[[], gym.Env]) -> None:
         self.make_env = make_env
         self.envs: list[gym.Env] = []
+        probe = make_env()
+        self.observation_adapter = ObservationAdapter(probe.observation_space)
+        self.action_adapter = ActionAdapter(probe.action_space)
+        self.envs.append(probe)
 
-    def reset(self, slots: np.ndarray, seeds: np.ndarray, scenarios: np.ndarray | None) -> np.ndarray:
-        while len(self.envs) <= int(slots.max(initial=-1)):
+    def run(
+        self,
+        network: BatchedNetwork,
+        genome_index: np.ndarray,
+        seeds: np.ndarray,
+        scenarios: np.ndarray | None,
+        info_keys: Sequence[str],
+        record_transitions: bool,
+    ) -> EpisodeResults:
+        """Run episode k with ``network`` row ``genome_index[k]`` until all have ended."""
+        n = len(seeds)
+        while len(self.envs) < n:
             self.envs.append(self.make_env())
+        book = _EpisodeBook(n, info_keys, record_transitions)
         observations = []
-        for k, slot in enumerate(slots):
+        for k in range(n):
             options = None if scenarios is None else {"scenario": int(scenarios[k])}
-            obs, _ = self.envs[slot].reset(seed=int(seeds[k]), options=options)
+            obs, _ = self.envs[k].reset(seed=int(seeds[k]), options=options)
             observations.append(obs)
-        return np.stack(observations)
-
-    def step(self, slots: np.ndarray, actions: np.ndarray, info_keys: Sequence[str]) -> tuple:
-        observations, rewards, dones = [], np.empty(len(slots)), np.empty(len(slots), dtype=bool)
-        final_info: dict[int, dict[str, float]] = {}
-        for k, slot in enumerate(slots):
-            obs, reward, terminated, truncated, info = self.envs[slot].step(actions[k])
-            observations.append(obs)
-            rewards[k] = reward
-            dones[k] = terminated or truncated
-            if dones[k] and info_keys:
-                final_info[k] = {key: float(info[key]) for key in info_keys if key in info}
-        return np.stack(observations), rewards, dones, final_info
+        obs_all = np.stack(observations)
+        running = np.arange(n)  # episodes still running, in the row order of `nets`
+        nets = network.select(genome_index)
+        while len(running):
+            actions = self.action_adapter(nets.forward(self.observation_adapter(obs_all[running])))
+            rewards = np.empty(len(running))
+            done = np.zeros(len(running), dtype=bool)
+            previous = obs_all[running].copy() if record_transitions else None
+            for j, k in enumerate(running):
+                obs, reward, terminated, truncated, info = self.envs[k].step(actions[j])
+                obs_all[k] = obs
+                rewards[j] = reward
+                if terminated or truncated:
+                    done[j] = True
+                    for key in info_keys:
+                        if key in info:
+                            book.info[key][k] = float(info[key])
+            book.record(running, rewards, done)
+            if previous is not None:
+                book.record_transitions(running, previous, actions, obs_all[running])
+            if done.any():
+                keep = ~done
+                running = running[keep]
+                # Drop finished rows so the forward pass only covers running episodes.
+                nets = nets.select(np.flatnonzero(keep))
+        return book.results()
 
     def close(self) -> None:
         for env in self.envs:
@@ -195,15 +244,17 @@ def _make_from_spec(spec: gym.envs.registration.EnvSpec, kwargs: dict[str, Any])
 
 
 def _worker_main(conn: Any, spec: gym.envs.registration.EnvSpec, kwargs: dict[str, Any]) -> None:
-    # Each worker steps envs on one core; torch is never used here.
+    # One core per worker: torch's own thread pool would only fight the other workers.
+    torch.set_num_threads(1)
     shard = _EnvShard(_make_from_spec(spec, kwargs))
     try:
         while True:
             command, payload = conn.recv()
-            if command == "reset":
-                conn.send(shard.reset(*payload))
-            elif command == "step":
-                conn.send(shard.step(*payload))
+            if command == "run":
+                try:
+                    conn.send(("ok", shard.run(*payload)))
+                except Exception as error:  # report env errors to the trainer, keep serving
+                    conn.send(("error", f"{type(error).__name__}: {error}"))
             elif command == "close":
                 break
     except (EOFError, KeyboardInterrupt):
@@ -213,35 +264,12 @@ def _worker_main(conn: Any, spec: gym.envs.registration.EnvSpec, kwargs: dict[st
         conn.close()
 
 
-class _InlineWorker:
-    """A shard in this process with the pipe protocol of a worker (``n_workers=0``)."""
-
-    def __init__(self, make_env: Callable[[], gym.Env]) -> None:
-        self.shard = _EnvShard(make_env)
-        self._replies: list[Any] = []
-
-    def send(self, message: tuple[str, tuple]) -> None:
-        command, payload = message
-        if command == "reset":
-            self._replies.append(self.shard.reset(*payload))
-        elif command == "step":
-            self._replies.append(self.shard.step(*payload))
-
-    def recv(self) -> Any:
-        return self._replies.pop(0)
-
-    def close(self) -> None:
-        self.shard.close()
-
-
 class ShardedRunner:
     """Episodes of single envs spread over ``n_workers`` processes (0: this process).
 
-    :param make_env: used in this process when ``n_workers == 0`` (and to read the spaces).
+    :param make_env: makes one env; used in this process when ``n_workers == 0``.
     :param spec: the env's spec; workers make their envs from it (so it needs an
         importable entry point). Required when ``n_workers > 0``.
-    :param groups: episodes are split in this many alternating groups (2 overlaps the
-        network forward of one group with the env steps of the other).
     """
 
     def __init__(
@@ -251,25 +279,22 @@ class ShardedRunner:
         spec: gym.envs.registration.EnvSpec | None = None,
         env_kwargs: dict[str, Any] | None = None,
         n_workers: int = 0,
-        groups: int = 2,
     ) -> None:
-        probe = make_env()
+        self._inline = _EnvShard(make_env) if n_workers == 0 else None
+        probe = self._inline.envs[0] if self._inline else make_env()
         self.observation_adapter = ObservationAdapter(probe.observation_space)
         self.action_adapter = ActionAdapter(probe.action_space)
-        probe.close()
-        self.groups = max(1, int(groups))
+        if self._inline is None:
+            probe.close()
+        self._workers: list[Any] = []
         self._processes: list[mp.Process] = []
-        if n_workers == 0:
-            self._workers: list[Any] = [_InlineWorker(make_env)]
-        else:
+        if n_workers > 0:
             if spec is None:
                 raise ValueError("n_workers > 0 needs an env with a spec (made by gymnasium.make or an id)")
             # "fork" (Linux's default, as in Gymnasium's AsyncVectorEnv) starts workers in
-            # milliseconds and needs no ``if __name__ == "__main__"`` guard in user scripts;
-            # the workers never touch torch, so its threads are no hazard to them.
+            # milliseconds and needs no ``if __name__ == "__main__"`` guard in user scripts.
             methods = mp.get_all_start_methods()
             context = mp.get_context("fork" if "fork" in methods else "spawn")
-            self._workers = []
             for _ in range(n_workers):
                 parent, child = context.Pipe()
                 process = context.Process(target=_worker_main, args=(child, spec, dict(env_kwargs or {})), daemon=True)
@@ -290,80 +315,54 @@ class ShardedRunner:
         scenarios: np.ndarray | None = None,
         *,
         info_keys: Sequence[str] = (),
-        on_transition: TransitionHook | None = None,
+        record_transitions: bool = False,
     ) -> EpisodeResults:
-        n = len(seeds)
-        n_workers = len(self._workers)
-        book = _EpisodeBook(n, info_keys)
-        episode_ids = np.arange(n)
-        worker_of = episode_ids % n_workers
-        slot_of = episode_ids // n_workers
-        group_of = slot_of % self.groups
+        genome_index = np.asarray(genome_index)
+        seeds = np.asarray(seeds)
+        scenarios = None if scenarios is None else np.asarray(scenarios)
         info_keys = tuple(info_keys)
-        observation_shape = self.observation_adapter.raw_shape
-        observations = np.zeros((n, *observation_shape), dtype=np.float64)
-
-        groups = []
-        for g in range(self.groups):
-            members = episode_ids[group_of == g]
-            if len(members):
-                groups.append((members, network.select(genome_index[members])))
-        # pending[g][w]: the episodes whose reply from worker w for group g is awaited.
-        pending: list[dict[int, np.ndarray]] = []
-        for members, _ in groups:
-            expected = {}
-            for w in range(n_workers):
-                mine = members[worker_of[members] == w]
-                if len(mine):
-                    sc = None if scenarios is None else np.asarray(scenarios)[mine]
-                    self._workers[w].send(("reset", (slot_of[mine], np.asarray(seeds)[mine], sc)))
-                    expected[w] = mine
-            pending.append(expected)
-        first_reply = [True] * len(groups)
-        last_actions: list[np.ndarray | None] = [None] * len(groups)
-        while any(pending):
-            for g, (members, nets) in enumerate(groups):
-                if not pending[g]:
-                    continue
-                previous = observations[members].copy() if on_transition is not None else None
-                for w, episodes in pending[g].items():
-                    reply = self._workers[w].recv()
-                    if first_reply[g]:
-                        observations[episodes] = reply
-                        continue
-                    obs, rewards, dones, final_info = reply
-                    observations[episodes] = obs
-                    book.record(episodes, rewards, dones)
-                    for k, values in final_info.items():
-                        for key, value in values.items():
-                            book.info[key][episodes[k]] = value
-                if on_transition is not None and not first_reply[g]:
-                    stepped = np.concatenate(list(pending[g].values()))
-                    position = np.searchsorted(members, stepped)
-                    on_transition(stepped, previous[position], last_actions[g][position], observations[stepped])
-                first_reply[g] = False
-                running = book.active[members]
-                pending[g] = {}
-                if not running.any():
-                    continue
-                actions = self.action_adapter(nets.forward(self.observation_adapter(observations[members])))
-                last_actions[g] = actions
-                for w in range(n_workers):
-                    mask = running & (worker_of[members] == w)
-                    if mask.any():
-                        episodes = members[mask]
-                        self._workers[w].send(("step", (slot_of[episodes], actions[mask], info_keys)))
-                        pending[g][w] = episodes
-        return book.results()
+        if self._inline is not None:
+            return self._inline.run(network, genome_index, seeds, scenarios, info_keys, record_transitions)
+        n = len(seeds)
+        shards = [np.arange(w, n, len(self._workers)) for w in range(len(self._workers))]
+        busy = []
+        for worker, episodes in zip(self._workers, shards, strict=True):
+            if len(episodes) == 0:
+                continue
+            genomes, local = np.unique(genome_index[episodes], return_inverse=True)
+            sc = None if scenarios is None else scenarios[episodes]
+            worker.send(("run", (network.select(genomes), local, seeds[episodes], sc, info_keys, record_transitions)))
+            busy.append((worker, episodes))
+        book = _EpisodeBook(n, info_keys, False)
+        transitions: list[np.ndarray] | None = [np.zeros((0, 0))] * n if record_transitions else None
+        errors = []
+        for worker, episodes in busy:
+            status, part = worker.recv()
+            if status != "ok":
+                errors.append(part)
+                continue
+            book.returns[episodes] = part.returns
+            book.lengths[episodes] = part.lengths
+            for key in info_keys:
+                book.info[key][episodes] = part.info[key]
+            if transitions is not None:
+                for k, episode in enumerate(episodes):
+                    transitions[episode] = part.transitions[k]
+        if errors:
+            raise RuntimeError(f"an env raised in a worker process: {errors[0]}")
+        results = book.results()
+        results.transitions = transitions
+        return results
 
     def close(self) -> None:
+        if self._inline is not None:
+            self._inline.close()
         for worker in self._workers:
             try:
                 worker.send(("close", ()))
             except (BrokenPipeError, OSError):
                 pass
-            if hasattr(worker, "close"):
-                worker.close()
+            worker.close()
         for process in self._processes:
             process.join(timeout=5)
             if process.is_alive():
