@@ -11,6 +11,7 @@ The loop lives in :meth:`MENTOR.learn`; the pieces are pure functions in their m
 
 from __future__ import annotations
 
+import json
 import time
 from collections.abc import Callable
 from dataclasses import dataclass
@@ -35,7 +36,13 @@ from mentor_trainer.niching import (
     update_niche_state,
 )
 from mentor_trainer.objectives import GenerationRecord, Objective, resolve_objectives
-from mentor_trainer.selection import elite_indices, multi_objective_scores, rank_proportionate_select, tournament_select
+from mentor_trainer.selection import (
+    elite_indices,
+    multi_objective_scores,
+    non_dominated_ranks,
+    rank_proportionate_select,
+    tournament_select,
+)
 from mentor_trainer.spaces import ActionAdapter, ObservationAdapter
 from mentor_trainer.variation import crossover, mutate
 
@@ -64,6 +71,7 @@ class GenerationStats:
     generation_seconds: float
     steps_per_second: float
     stage: int
+    time_split: dict[str, float]
 
     def to_dict(self) -> dict[str, Any]:
         data = dict(self.__dict__)
@@ -81,10 +89,17 @@ class MENTOR:
     :param objectives: objective names or objects (see :mod:`mentor_trainer.objectives`);
         the first one is the performance objective.
     :param schedule: ``"single"``: the first objective only, tournament selection.
+        ``"dual"`` (SPEC 8): stage 1 selects on all objectives (non-dominated rank and
+        crowding feeding the tournament) for ``stage1_fraction`` of the budget; the best
+        ``stage2_seed_fraction`` of its final population seed stage 2, which selects on
+        the first objective by rank-proportionate selection. Both schedules run the
+        same episodes per generation, so equal budgets mean equal evaluations.
     :param seed: seeds every random draw of the run (``None``: a fresh random seed).
     :param env_kwargs: keyword arguments for ``gymnasium.make`` of the env id.
     :param tensorboard_log: folder for TensorBoard logs (``None``: none).
     :param verbose: 0 silent, 1 a table per generation (SB3's stdout logger).
+    :param run_dir: folder for ``generations.jsonl`` (every genome's objectives, Pareto
+        ranks, niches and complexity, one line per generation); ``None``: not written.
     :param hyperparameters: any field of :class:`mentor_trainer.config.MENTORConfig`.
     """
 
@@ -99,15 +114,20 @@ class MENTOR:
         env_kwargs: dict[str, Any] | None = None,
         tensorboard_log: str | None = None,
         verbose: int = 0,
+        run_dir: str | Path | None = None,
         _setup_population: bool = True,
         **hyperparameters: Any,
     ) -> None:
         self.config: MENTORConfig = make_config(preset, **hyperparameters)
         self.preset = preset
-        if schedule not in ("single",):
-            raise ValueError(f"schedule must be 'single', got {schedule!r}")
+        if schedule not in ("single", "dual"):
+            raise ValueError(f"schedule must be 'single' or 'dual', got {schedule!r}")
         self.schedule = schedule
         self.objectives: list[Objective] = resolve_objectives(objectives)
+        if schedule == "dual" and len(self.objectives) < 2:
+            raise ValueError(
+                "objectives: schedule='dual' needs at least two objectives (e.g. ['performance', 'experience'])"
+            )
         if seed is not None and (isinstance(seed, bool) or not isinstance(seed, (int, np.integer)) or seed < 0):
             raise ValueError(f"seed must be a non-negative integer or None, got {seed!r}")
         self.seed = int(np.random.SeedSequence().entropy % _SEED_LIMIT) if seed is None else int(seed)
@@ -125,7 +145,10 @@ class MENTOR:
         self.observation_space = self.observation_adapter.space
         self.action_space = self.action_adapter.space
         self.layout = GenomeLayout(self.observation_adapter.n_inputs, self.action_adapter.n_outputs)
-        self._scenario_count = _scenario_count(env, self.env_kwargs)
+        self._scenario_count, self.n_sensors = _probe_env(env, self.env_kwargs)
+        for objective in self.objectives:
+            if hasattr(objective, "setup"):
+                objective.setup(self)
 
         self.rng = np.random.default_rng(self.seed)
         self.registry = InnovationRegistry(self.layout.first_hidden_id)
@@ -141,6 +164,10 @@ class MENTOR:
         self._logger: Logger | None = None
         self._vec_env: Any = None
         self._total_timesteps_target = 0
+        self.stage = 1
+        self._switch: dict[str, int | None] | None = None
+        self._last_generation: dict[str, np.ndarray] = {}
+        self.run_dir = None if run_dir is None else Path(run_dir)
         if _setup_population:
             self._init_population()
 
@@ -271,6 +298,7 @@ class MENTOR:
         self._total_timesteps_target = target or 0
         if self._logger is None or self.tensorboard_log is not None:
             self._logger = configure_logger(self.verbose, self.tensorboard_log, tb_log_name, reset_num_timesteps)
+        self._plan_schedule(total_timesteps, n_generations, reset_num_timesteps)
         callback = self._init_callback(callback)
         callback.on_training_start(
             {"total_timesteps": total_timesteps, "n_generations": n_generations}, {}
@@ -318,13 +346,26 @@ class MENTOR:
         cfg = self.config
         population = self.population
         n = len(population)
+        stage = self.stage
         network = compile_population(population, self.layout, max_nodes=cfg.max_nodes)
 
         record, results = self._evaluate(network, n)
         eval_seconds = time.perf_counter() - started
-        fitness = np.stack([objective(record) for objective in self.objectives], axis=1)
-        scores = multi_objective_scores(fitness)
-        self.num_timesteps += record.lengths.sum().item()
+        objective_seconds = {}
+        columns = []
+        for objective in self.objectives:
+            t0 = time.perf_counter()
+            columns.append(np.asarray(objective(record), dtype=np.float64))
+            objective_seconds[objective.name] = time.perf_counter() - t0
+        fitness = np.stack(columns, axis=1)
+        if not np.all(np.isfinite(fitness)):
+            raise ValueError("an objective returned NaN or inf; objectives must be finite")
+        # Single stage and dual stage 2 select on the performance objective alone; dual
+        # stage 1 on all objectives (non-dominated rank, then crowding).
+        multi = self.schedule == "dual" and stage == 1
+        scores = multi_objective_scores(fitness if multi else fitness[:, :1])
+        ranks = non_dominated_ranks(fitness)
+        self.num_timesteps += int(record.lengths.sum())
 
         # The best genome is chosen among the most-evaluated ones (the top group), whose
         # mean is the least noisy estimate.
@@ -335,6 +376,7 @@ class MENTOR:
         self.best_fitness = float(fitness[best, 0])
         self._best_network = None
 
+        t0 = time.perf_counter()
         niche_of = assign_niches(population, self.niche_state, self._distance_kwargs())
         sizes = niche_sizes(niche_of)
         complexities = np.array([complexity(g, self.layout, self.output_activation) for g in population])
@@ -346,9 +388,16 @@ class MENTOR:
             }
             for k, o in enumerate(self.objectives)
         }
-        self.population = self._reproduce(population, scores, niche_of)
-        self.niche_state = update_niche_state(self.niche_state, population, niche_of, scores, cfg.target_niches)
         self.generation += 1
+        switching = self._stage_switch_due()
+        if switching:
+            self.population = self._seed_stage2(population, scores, fitness[:, 0], niche_of)
+            self.stage = 2
+        else:
+            selection = "rank_proportionate" if (self.schedule == "dual" and stage == 2) else "tournament"
+            self.population = self._reproduce(population, scores, niche_of, selection)
+        self.niche_state = update_niche_state(self.niche_state, population, niche_of, scores, cfg.target_niches)
+        variation_seconds = time.perf_counter() - t0
         elapsed = time.perf_counter() - started
         stats = GenerationStats(
             generation=self.generation,
@@ -368,10 +417,44 @@ class MENTOR:
             eval_seconds=eval_seconds,
             generation_seconds=elapsed,
             steps_per_second=float(record.lengths.sum() / max(eval_seconds, 1e-9)),
-            stage=1,
+            stage=stage,
+            time_split={
+                "simulation_and_forward": eval_seconds,
+                **{f"objective_{k}": v for k, v in objective_seconds.items()},
+                "niching_selection_variation": variation_seconds,
+            },
         )
         self.history.append(stats.to_dict())
+        self._last_generation = {
+            "fitness": fitness,
+            "ranks": ranks,
+            "niche_of": niche_of,
+            "complexity": complexities,
+            "keys": np.array([g.key for g in population]),
+            "episodes": record.episodes_per_genome,
+        }
+        if self.run_dir is not None:
+            self._append_generation_record(stats)
         return stats
+
+    def _append_generation_record(self, stats: GenerationStats) -> None:
+        """One JSON line per generation in ``run_dir/generations.jsonl`` (every genome)."""
+        last = self._last_generation
+        line = {
+            **stats.to_dict(),
+            "objective_names": [o.name for o in self.objectives],
+            "genome_keys": last["keys"].tolist(),
+            "genome_objectives": last["fitness"].tolist(),
+            "genome_ranks": last["ranks"].tolist(),
+            "pareto_front": np.flatnonzero(last["ranks"] == 0).tolist(),
+            "genome_niches": last["niche_of"].tolist(),
+            "genome_complexity": last["complexity"].tolist(),
+            "genome_episodes": last["episodes"].tolist(),
+            "wall_time": time.time(),
+        }
+        self.run_dir.mkdir(parents=True, exist_ok=True)
+        with open(self.run_dir / "generations.jsonl", "a", encoding="utf-8") as handle:
+            handle.write(json.dumps(line) + "\n")
 
     def _distance_kwargs(self) -> dict[str, float]:
         cfg = self.config
@@ -395,17 +478,34 @@ class MENTOR:
         ``top_fraction`` run ``top_extra_episodes`` more; fitness is the mean of all."""
         cfg = self.config
         info_keys = sorted({k for o in self.objectives for k in o.info_keys})
+        record_transitions = any(o.needs_transitions for o in self.objectives)
         s = cfg.episodes_per_genome
         seeds, scenarios = self._episode_plan(s)
         genome_index = np.repeat(np.arange(n), s)
         first = self._runner.run(
-            network, genome_index, np.tile(seeds, n), None if scenarios is None else np.tile(scenarios, n), info_keys=info_keys
+            network,
+            genome_index,
+            np.tile(seeds, n),
+            None if scenarios is None else np.tile(scenarios, n),
+            info_keys=info_keys,
+            record_transitions=record_transitions,
         )
-        record = GenerationRecord(n, genome_index, first.returns, first.lengths, first.info)
+        record = GenerationRecord(
+            n,
+            genome_index,
+            first.returns,
+            first.lengths,
+            first.info,
+            transitions=first.transitions,
+            phase=np.zeros(len(genome_index), dtype=np.int64),
+            rng=self.rng,
+        )
         n_top = int(np.ceil(cfg.top_fraction * n)) if cfg.top_extra_episodes > 0 else 0
         if n_top > 0:
-            provisional = np.stack([o(record) for o in self.objectives], axis=1)
-            top = np.sort(elite_indices(multi_objective_scores(provisional), n_top))
+            # The top group is chosen by the performance objective alone: the others may
+            # be costly (experience gain) and only the first one decides the best genome.
+            provisional = self.objectives[0](record)
+            top = np.sort(elite_indices(multi_objective_scores(provisional[:, None]), n_top))
             extra = cfg.top_extra_episodes
             seeds2, scenarios2 = self._episode_plan(extra)
             index2 = np.repeat(top, extra)
@@ -415,6 +515,7 @@ class MENTOR:
                 np.tile(seeds2, n_top),
                 None if scenarios2 is None else np.tile(scenarios2, n_top),
                 info_keys=info_keys,
+                record_transitions=record_transitions,
             )
             record = GenerationRecord(
                 n,
@@ -422,35 +523,103 @@ class MENTOR:
                 np.concatenate([first.returns, second.returns]),
                 np.concatenate([first.lengths, second.lengths]),
                 {k: np.concatenate([first.info[k], second.info[k]]) for k in info_keys},
+                transitions=None if not record_transitions else [*first.transitions, *second.transitions],
+                phase=np.concatenate([record.phase, np.ones(len(index2), dtype=np.int64)]),
+                rng=self.rng,
             )
         return record, first
 
-    def _reproduce(self, population: list[Genome], scores: np.ndarray, niche_of: np.ndarray) -> list[Genome]:
-        """Elitism, then per-niche quotas filled by tournament, crossover and mutation."""
+    def _reproduce(
+        self, population: list[Genome], scores: np.ndarray, niche_of: np.ndarray, selection: str = "tournament"
+    ) -> list[Genome]:
+        """Elitism, then per-niche quotas filled by selection, crossover and mutation.
+
+        ``selection``: ``"tournament"`` or ``"rank_proportionate"`` (dual stage 2).
+        """
         cfg = self.config
         rng = self.rng
         children: list[Genome] = [population[i].copy() for i in elite_indices(scores, cfg.n_elite)]
         quotas = offspring_quotas(niche_of, scores, cfg.population_size - len(children))
         everyone = np.arange(len(population))
+
+        def select(count: int, candidates: np.ndarray) -> np.ndarray:
+            if selection == "rank_proportionate":
+                return rank_proportionate_select(rng, scores, count, candidates=candidates)
+            return tournament_select(rng, scores, count, cfg.tournament_size, candidates=candidates)
+
         for niche_id, quota in quotas.items():
             if quota == 0:
                 continue
             members = np.flatnonzero(niche_of == niche_id)
-            first = tournament_select(rng, scores, quota, cfg.tournament_size, candidates=members)
+            first = select(quota, members)
             cross = rng.random(quota) < cfg.crossover_prob
             outside = rng.random(quota) < cfg.interniche_mating_prob
-            second_local = tournament_select(rng, scores, quota, cfg.tournament_size, candidates=members)
-            second_any = tournament_select(rng, scores, quota, cfg.tournament_size, candidates=everyone)
+            second_local = select(quota, members)
+            second_any = select(quota, everyone)
             for k in range(quota):
                 a = int(first[k])
                 if cross[k]:
                     b = int(second_any[k] if outside[k] else second_local[k])
-                    better, other = (a, b) if scores[a] >= scores[b] else (b, a)
-                    child = crossover(rng, population[better], population[other], self._new_key(), cfg.disable_inherit_prob)
+                    children.append(self._child(population, scores, a, b))
                 else:
-                    child = population[a].copy(self._new_key())
-                mutate(rng, child, self.registry, cfg)
-                children.append(child)
+                    children.append(self._child(population, scores, a, None))
+        return children
+
+    def _child(self, population: list[Genome], scores: np.ndarray, a: int, b: int | None) -> Genome:
+        """A crossover of ``a`` and ``b`` (or a copy of ``a``), mutated."""
+        cfg = self.config
+        if b is None:
+            child = population[a].copy(self._new_key())
+        else:
+            better, other = (a, b) if scores[a] >= scores[b] else (b, a)
+            child = crossover(self.rng, population[better], population[other], self._new_key(), cfg.disable_inherit_prob)
+        mutate(self.rng, child, self.registry, cfg)
+        return child
+
+    # --- dual-stage schedule (SPEC 8) -----------------------------------------------------
+    def _plan_schedule(self, total_timesteps: int | None, n_generations: int | None, reset: bool) -> None:
+        """Fix when dual stage 1 ends: after ``stage1_fraction`` of this call's budget.
+
+        The switch point is kept across ``learn(..., reset_num_timesteps=False)`` calls
+        (resuming a checkpoint), so a resumed run switches where the unbroken run does.
+        """
+        if self.schedule != "dual" or self.stage != 1:
+            return
+        if self._switch is not None and not reset:
+            return
+        fraction = self.config.stage1_fraction
+        self._switch = {
+            "generation": None if n_generations is None else self.generation + max(1, round(fraction * n_generations)),
+            "timesteps": None if total_timesteps is None else self.num_timesteps + int(fraction * total_timesteps),
+        }
+
+    def _stage_switch_due(self) -> bool:
+        if self.schedule != "dual" or self.stage != 1 or self._switch is None:
+            return False
+        generation, timesteps = self._switch["generation"], self._switch["timesteps"]
+        return (generation is not None and self.generation >= generation) or (
+            timesteps is not None and self.num_timesteps >= timesteps
+        )
+
+    def _seed_stage2(
+        self, population: list[Genome], scores: np.ndarray, performance: np.ndarray, niche_of: np.ndarray
+    ) -> list[Genome]:
+        """Stage 2's first population: the best ``stage2_seed_fraction`` of stage 1's final
+        population by stage 1's order (Pareto rank, then crowding) pass unchanged; the
+        rest are their children, parents drawn by rank-proportionate selection on
+        performance, as in stage 2 itself."""
+        cfg = self.config
+        n_seed = max(1, int(round(cfg.stage2_seed_fraction * len(population))))
+        seeds = elite_indices(scores, n_seed)
+        children = [population[i].copy() for i in seeds]
+        performance_scores = multi_objective_scores(performance[:, None])
+        n_children = cfg.population_size - len(children)
+        first = rank_proportionate_select(self.rng, performance_scores, n_children, candidates=seeds)
+        second = rank_proportionate_select(self.rng, performance_scores, n_children, candidates=seeds)
+        cross = self.rng.random(n_children) < cfg.crossover_prob
+        for k in range(n_children):
+            partner = int(second[k]) if cross[k] else None
+            children.append(self._child(population, performance_scores, int(first[k]), partner))
         return children
 
     def _log(self, stats: GenerationStats) -> None:
@@ -473,11 +642,12 @@ class MENTOR:
         logger.dump(step=stats.num_timesteps)
 
     def _schedule_state(self) -> dict[str, Any]:
-        """Schedule bookkeeping that a checkpoint must carry (none for "single")."""
-        return {}
+        """Schedule bookkeeping that a checkpoint must carry."""
+        return {"stage": self.stage, "switch": self._switch}
 
     def _restore_schedule_state(self, state: dict[str, Any]) -> None:
-        return None
+        self.stage = int(state.get("stage", 1))
+        self._switch = state.get("switch")
 
     # --- files -----------------------------------------------------------------------
     def save(self, path: str | Path) -> Path:
@@ -514,18 +684,21 @@ class MENTOR:
             pass
 
 
-def _scenario_count(env: Any, env_kwargs: dict[str, Any]) -> int:
-    """Number of scenarios of an env with a scenario suite (0 for ordinary envs)."""
+def _probe_env(env: Any, env_kwargs: dict[str, Any]) -> tuple[int, int | None]:
+    """(number of scenarios of the env's suite or 0, its robot's sensor count or None)."""
+    if isinstance(env, str):
+        probe = gym.make(env, disable_env_checker=True, **env_kwargs)
+        unwrapped = probe.unwrapped
+        probe.close()
+    else:
+        unwrapped = env.unwrapped
+    suite = getattr(unwrapped, "scenarios", None)
+    robot = getattr(unwrapped, "robot", None)
     try:
-        if isinstance(env, str):
-            probe = gym.make(env, disable_env_checker=True, **env_kwargs)
-            suite = getattr(probe.unwrapped, "scenarios", None)
-            probe.close()
-        else:
-            suite = getattr(env.unwrapped, "scenarios", None)
-        return len(suite) if suite is not None else 0
+        count = len(suite) if suite is not None else 0
     except TypeError:
-        return 0
+        count = 0
+    return count, getattr(robot, "n_sensors", None)
 
 
 def _progress_bar(enabled: bool, target: int | None, n_generations: int | None, start: int) -> Any:

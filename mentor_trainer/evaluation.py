@@ -148,7 +148,9 @@ class VectorEnvRunner:
         nets = network.select(genome_index)
         book = _EpisodeBook(n, info_keys, record_transitions)
         options = None if scenarios is None else {"scenario": np.asarray(scenarios, dtype=np.int64)}
-        obs, _ = env.reset(seed=[int(s) for s in seeds], options=options)
+        # Native vector envs take one seed for the batch (Gymnasium's convention for
+        # vector_entry_point envs); the scenario of every sub-env is set explicitly.
+        obs, _ = env.reset(seed=int(seeds[0]), options=options)
         episodes = np.arange(n)
         while book.active.any():
             running = book.active.copy()

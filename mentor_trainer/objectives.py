@@ -11,7 +11,12 @@ into one value per genome. The protocol is small so users can add their own::
         def __call__(self, record: GenerationRecord) -> np.ndarray:   # shape [P]
             return record.per_genome_mean(record.lengths)
 
-Built in: ``"return"`` (:class:`EpisodeReturn`, the mean episode return, SPEC 6).
+Built in: ``"return"`` (:class:`EpisodeReturn`, the mean episode return, SPEC 6),
+``"performance"`` (:class:`NavigationPerformance`, the thesis's ``f_i`` averaged over the
+scenarios, SPEC 7) and ``"experience"`` (:class:`ExperienceGain`, SPEC 7).
+
+An objective may also define ``setup(model)``; MENTOR calls it once at construction
+(before training), so an objective can read the env's spaces or robot.
 """
 
 from __future__ import annotations
@@ -31,8 +36,12 @@ class GenerationRecord:
     :param returns: episode returns ``[E]``.
     :param lengths: episode lengths in env steps ``[E]``.
     :param info: final-info values per requested key ``[E]`` (NaN where missing).
-    :param transitions: per genome, the list of ``[T, d]`` arrays of transition
-        features gathered (only when an objective asked for them).
+    :param transitions: per episode, the ``[T, 2 * obs_dim + act_dim]`` array of
+        ``(observation, action, next observation)`` rows (only when an objective asked
+        for them), see :class:`mentor_trainer.evaluation.EpisodeResults`.
+    :param phase: per episode, 0 for the episodes every genome ran, 1 for the top
+        genomes' extra episodes.
+    :param rng: the run's generator, for objectives that sub-sample.
     """
 
     n_genomes: int
@@ -40,7 +49,9 @@ class GenerationRecord:
     returns: np.ndarray
     lengths: np.ndarray
     info: dict[str, np.ndarray] = field(default_factory=dict)
-    transitions: list[list[np.ndarray]] | None = None
+    transitions: list[np.ndarray] | None = None
+    phase: np.ndarray | None = None
+    rng: np.random.Generator | None = None
 
     def per_genome_mean(self, values: np.ndarray) -> np.ndarray:
         """Mean of a per-episode quantity over each genome's episodes (SPEC 6)."""
@@ -75,7 +86,100 @@ class EpisodeReturn:
         return record.per_genome_mean(record.returns)
 
 
-BUILTIN_OBJECTIVES: dict[str, type] = {"return": EpisodeReturn}
+class NavigationPerformance:
+    """The thesis's performance ``F = mean_i f_i`` (SPEC 7) over the genome's scenarios.
+
+    Reads ``info["performance"]`` at each episode's end (the navigation envs report it).
+    """
+
+    name = "performance"
+    info_keys: tuple[str, ...] = ("performance",)
+    needs_transitions = False
+
+    def __call__(self, record: GenerationRecord) -> np.ndarray:
+        values = record.info["performance"]
+        if np.isnan(values).any():
+            raise ValueError(
+                "objective 'performance' needs info['performance'] at every episode end: use it with the "
+                "mentor/ navigation envs (or an env that reports it)"
+            )
+        return record.per_genome_mean(values)
+
+
+class ExperienceGain:
+    """Experience gain (SPEC 7): length of the minimum spanning tree of the genome's
+    experience points ``[U(t), A(t), U(t+1)]`` over all its scenarios.
+
+    * ``U`` are the sensor readings: the first ``robot.n_sensors`` observation entries
+      for the navigation envs (``setup`` reads the robot), the whole observation for
+      other envs. Each coordinate is divided by the width of its space bounds (where
+      finite), so that metres, radians and translation ranges weigh alike.
+    * Only the episodes every genome ran (phase 0) count: the top genomes' extra
+      episodes would give them more points, and an MST over more points is longer.
+    * The union is de-duplicated, then capped at ``max_points`` by uniform sub-sampling
+      (the run's generator): the exact MST costs O(n^2) per genome, and the cap keeps
+      a generation's MSTs a small share of its time (``benchmarks/generalization.py``
+      prints the split). Every genome is capped alike, so gains stay comparable.
+    """
+
+    name = "experience"
+    info_keys: tuple[str, ...] = ()
+    needs_transitions = True
+
+    def __init__(self, max_points: int = 400) -> None:
+        if not isinstance(max_points, int) or max_points < 2:
+            raise ValueError(f"max_points must be an integer >= 2, got {max_points!r}")
+        self.max_points = max_points
+        self._columns: np.ndarray | None = None
+        self._scale: np.ndarray | None = None
+
+    def setup(self, model: object) -> None:
+        obs_space = model.observation_space  # type: ignore[attr-defined]
+        act_space = model.action_space  # type: ignore[attr-defined]
+        obs_dim = int(np.prod(obs_space.shape))
+        act_dim = int(np.prod(act_space.shape)) if act_space.shape else 1
+        n_sensors = getattr(model, "n_sensors", None) or obs_dim
+        sensors = np.arange(n_sensors)
+        self._columns = np.concatenate([sensors, obs_dim + np.arange(act_dim), obs_dim + act_dim + sensors])
+        self._scale = np.concatenate(
+            [_bound_widths(obs_space)[:n_sensors], _bound_widths(act_space), _bound_widths(obs_space)[:n_sensors]]
+        )
+
+    def points(self, record: GenerationRecord, genome: int) -> np.ndarray:
+        """The genome's experience points (before de-duplication and capping)."""
+        if record.transitions is None:
+            raise ValueError("objective 'experience' needs the transitions of the generation")
+        episodes = np.flatnonzero(record.genome_index == genome)
+        if record.phase is not None:
+            episodes = episodes[record.phase[episodes] == 0]
+        parts = [record.transitions[e] for e in episodes if len(record.transitions[e])]
+        if not parts:
+            return np.zeros((0, len(self._columns)))
+        rows = np.concatenate(parts)
+        return rows[:, self._columns] / self._scale
+
+    def __call__(self, record: GenerationRecord) -> np.ndarray:
+        from mentor_trainer.experience import batched_mst_lengths, subsample_points
+
+        if self._columns is None:
+            raise ValueError("ExperienceGain.setup(model) must run before it is used")
+        rng = record.rng if record.rng is not None else np.random.default_rng(0)
+        point_sets = [subsample_points(rng, self.points(record, p), self.max_points) for p in range(record.n_genomes)]
+        return batched_mst_lengths(point_sets)
+
+
+def _bound_widths(space: object) -> np.ndarray:
+    low = np.asarray(getattr(space, "low", [0.0]), dtype=np.float64).reshape(-1)
+    high = np.asarray(getattr(space, "high", [1.0]), dtype=np.float64).reshape(-1)
+    width = high - low
+    return np.where(np.isfinite(width) & (width > 0), width, 1.0)
+
+
+BUILTIN_OBJECTIVES: dict[str, type] = {
+    "return": EpisodeReturn,
+    "performance": NavigationPerformance,
+    "experience": ExperienceGain,
+}
 
 
 def resolve_objectives(objectives: object) -> list[Objective]:
