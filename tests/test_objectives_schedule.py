@@ -1,0 +1,136 @@
+"""Objectives (performance, experience gain, custom) and the single / dual schedules."""
+
+import json
+
+import numpy as np
+import pytest
+
+import mentor_envs  # noqa: F401  (registers the navigation envs)
+from mentor_trainer import MENTOR
+from mentor_trainer.experience import mst_length
+from mentor_trainer.objectives import ExperienceGain, GenerationRecord
+
+SWARM = "mentor/SwarmNavigation-v0"
+TINY = dict(population_size=10, episodes_per_genome=3, top_extra_episodes=2, top_fraction=0.2, n_workers=0)
+
+
+def strip_times(history):
+    drop = {"eval_seconds", "generation_seconds", "steps_per_second", "time_split"}
+    return [{k: v for k, v in h.items() if k not in drop} for h in history]
+
+
+def test_performance_objective_reads_thesis_f_i():
+    model = MENTOR(SWARM, objectives=["performance"], seed=0, **TINY)
+    model.learn(n_generations=1)
+    perf = model.history[0]["objectives"]["performance"]
+    # f_i is in (0, 1] for a failure and in [1, 2] for a success
+    assert 0 < perf["mean"] <= 2 and perf["best"] >= perf["median"]
+    assert model.n_sensors == 3
+
+
+def test_experience_gain_is_the_mst_of_the_union_of_scaled_points():
+    class FakeModel:
+        import gymnasium as gym
+
+        observation_space = gym.spaces.Box(0.0, 2.0, (4,))
+        action_space = gym.spaces.Box(-1.0, 1.0, (1,))
+        n_sensors = 2
+
+    objective = ExperienceGain(max_points=1000)
+    objective.setup(FakeModel())
+    rng = np.random.default_rng(0)
+    # rows: obs(4) action(1) next_obs(4); genome 0 has two episodes, genome 1 one (plus a phase-1 extra)
+    episodes = [rng.uniform(0, 2, size=(t, 9)) for t in (5, 7, 6, 4)]
+    episodes[1][:3] = episodes[0][:3]  # duplicated experience across scenarios counts once
+    record = GenerationRecord(
+        n_genomes=2,
+        genome_index=np.array([0, 0, 1, 1]),
+        returns=np.zeros(4),
+        lengths=np.array([5, 7, 6, 4]),
+        transitions=episodes,
+        phase=np.array([0, 0, 0, 1]),
+        rng=rng,
+    )
+    gains = objective(record)
+    columns = [0, 1, 4, 5, 6]  # two sensors, the action, two next sensors
+    scale = np.array([2.0, 2.0, 2.0, 2.0, 2.0])
+    union0 = np.concatenate(episodes[:2])[:, columns] / scale
+    expected0 = mst_length(union0)
+    expected1 = mst_length(episodes[2][:, columns] / scale)  # the phase-1 extra episode is left out
+    assert gains[0] == pytest.approx(expected0, rel=1e-9)
+    assert gains[1] == pytest.approx(expected1, rel=1e-9)
+
+
+def test_experience_gain_cap_bounds_points():
+    objective = ExperienceGain(max_points=5)
+    with pytest.raises(ValueError, match="max_points"):
+        ExperienceGain(max_points=1)
+    assert objective.max_points == 5
+
+
+def test_custom_objective_protocol():
+    class Survival:
+        name = "survival"
+        info_keys = ()
+        needs_transitions = False
+
+        def __call__(self, record):
+            return record.per_genome_mean(record.lengths.astype(float))
+
+    model = MENTOR("CartPole-v1", objectives=[Survival()], seed=0, **TINY)
+    model.learn(n_generations=2)
+    assert model.history[-1]["objectives"]["survival"]["best"] > 0
+    with pytest.raises(ValueError, match="objectives"):
+        MENTOR("CartPole-v1", objectives=[object()], **TINY)
+
+
+def test_dual_schedule_switches_stage_and_keeps_evaluations_equal(tmp_path):
+    dual = MENTOR(SWARM, schedule="dual", objectives=["performance", "experience"], seed=1,
+                  stage2_seed_fraction=0.5, run_dir=tmp_path / "dual", **TINY)
+    single = MENTOR(SWARM, schedule="single", objectives=["performance", "experience"], seed=1, **TINY)
+    dual.learn(n_generations=4)
+    single.learn(n_generations=4)
+    assert [h["stage"] for h in dual.history] == [1, 1, 2, 2]
+    assert [h["stage"] for h in single.history] == [1, 1, 1, 1]
+    assert [h["episodes"] for h in dual.history] == [h["episodes"] for h in single.history]
+
+    lines = [json.loads(line) for line in (tmp_path / "dual" / "generations.jsonl").read_text().splitlines()]
+    assert len(lines) == 4
+    for line in lines:
+        assert len(line["genome_objectives"]) == 10 and len(line["genome_objectives"][0]) == 2
+        assert line["objective_names"] == ["performance", "experience"]
+        assert all(line["genome_ranks"][i] == 0 for i in line["pareto_front"])
+        assert len(line["genome_niches"]) == 10 and len(line["genome_complexity"]) == 10
+    # stage 2's first population holds stage 1's best half (Pareto rank, then crowding) unchanged
+    from mentor_trainer.selection import elite_indices, multi_objective_scores
+
+    last_stage1 = lines[1]
+    seeds = elite_indices(multi_objective_scores(np.array(last_stage1["genome_objectives"])), 5)
+    seed_keys = {last_stage1["genome_keys"][i] for i in seeds}
+    assert seed_keys <= set(lines[2]["genome_keys"])
+    others = set(last_stage1["genome_keys"]) - seed_keys
+    assert not others & set(lines[2]["genome_keys"])  # the rest are new children
+
+
+def test_dual_schedule_resume_matches_unbroken(tmp_path):
+    from stable_baselines3.common.callbacks import BaseCallback
+
+    kwargs = dict(schedule="dual", objectives=["performance", "experience"], seed=2, **TINY)
+    unbroken = MENTOR(SWARM, **kwargs)
+    unbroken.learn(n_generations=4)
+
+    class StopAfterOne(BaseCallback):
+        def _on_step(self):
+            return False
+
+    first = MENTOR(SWARM, **kwargs)
+    first.learn(n_generations=4, callback=StopAfterOne())  # the full budget fixes the stage switch
+    first.save(tmp_path / "ckpt.zip")
+    resumed = MENTOR.load(tmp_path / "ckpt.zip")
+    resumed.learn(n_generations=3, reset_num_timesteps=False)
+    assert strip_times(resumed.history) == strip_times(unbroken.history)
+
+
+def test_dual_needs_two_objectives():
+    with pytest.raises(ValueError, match="dual"):
+        MENTOR(SWARM, schedule="dual", objectives=["performance"], **TINY)
