@@ -1,0 +1,8 @@
+"""PPO and SAC baselines on MENTOR's tasks, and the comparison harness.
+
+* ``python -m baselines.ppo`` / ``python -m baselines.sac``: one run, CleanRL style.
+* ``python -m baselines.compare``: MENTOR vs PPO vs SAC at the same env-step budget,
+  one table, one plot, one TensorBoard (see ``docs/baselines.md``).
+
+Hyperparameters live in ``baselines/hyperparams/*.yml`` (RL-Zoo layout).
+"""

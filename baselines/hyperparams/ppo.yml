@@ -1,0 +1,59 @@
+# PPO hyperparameters, RL-Zoo layout (one entry per env id; see docs/baselines.md).
+# Differences from the RL Zoo's files: policy_kwargs is a YAML mapping (not a Python
+# string), and n_timesteps is only the default budget of `python -m baselines.ppo`
+# (`compare` replaces it with --budget-timesteps).
+
+# RL Zoo, tuned there (hyperparams/ppo.yml, "# Tuned").
+Pendulum-v1:
+  n_envs: 4
+  n_timesteps: !!float 1e5
+  policy: 'MlpPolicy'
+  n_steps: 1024
+  gae_lambda: 0.95
+  gamma: 0.9
+  n_epochs: 10
+  ent_coef: 0.0
+  learning_rate: !!float 1e-3
+  clip_range: 0.2
+  use_sde: True
+  sde_sample_freq: 4
+
+# RL Zoo's LunarLander-v2 entry (v3 only fixed bugs of the env), not marked tuned there.
+LunarLander-v3:
+  n_envs: 16
+  n_timesteps: !!float 1e6
+  policy: 'MlpPolicy'
+  n_steps: 1024
+  batch_size: 64
+  gae_lambda: 0.98
+  gamma: 0.999
+  n_epochs: 4
+  ent_coef: 0.01
+
+# Navigation: no RL Zoo entry. Set here, NOT tuned: SB3's PPO defaults (64-64 tanh
+# MLP, lr 3e-4, clip 0.2) with shorter rollouts (4 envs x 256 steps) so that small
+# budgets still give several updates; gamma 0.99 (UGV episodes last ~10-40 moves).
+mentor/UGVNavigation-v0:
+  n_envs: 4
+  n_timesteps: !!float 2e5
+  policy: 'MlpPolicy'
+  n_steps: 256
+  batch_size: 64
+  gae_lambda: 0.95
+  gamma: 0.99
+  n_epochs: 10
+  ent_coef: 0.0
+  learning_rate: !!float 3e-4
+
+# Same as the UGV (set here, not tuned); Swarm-robot episodes are longer (~40-300 moves).
+mentor/SwarmNavigation-v0:
+  n_envs: 4
+  n_timesteps: !!float 2e5
+  policy: 'MlpPolicy'
+  n_steps: 256
+  batch_size: 64
+  gae_lambda: 0.95
+  gamma: 0.99
+  n_epochs: 10
+  ent_coef: 0.0
+  learning_rate: !!float 3e-4
