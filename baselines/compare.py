@@ -1,0 +1,407 @@
+"""MENTOR vs PPO vs SAC on one task at the same env-step budget: one table, one plot,
+one TensorBoard.
+
+    python -m baselines.compare --env mentor/UGVNavigation-v0 \\
+        --algos mentor-single,mentor-dual,ppo,sac --seeds 5 --budget-timesteps 50000 --out runs/compare_ugv
+
+For every algorithm and seed ``0 .. seeds-1``: train with the budget (each algorithm
+stops at its first update boundary past it; the steps it really used are reported),
+time the training (learning-curve evaluations excluded), save the final model, evaluate
+it on the train and unseen suites (benchmarks: fresh seeds) through the one rule,
+:func:`baselines.common.evaluate_suites`, and measure its size
+(:func:`baselines.common.policy_size`). Writes to ``--out``:
+
+* ``summary.md`` / ``summary.csv``: one row per algorithm, mean and std over seeds;
+* ``runs.csv``: one row per (algorithm, seed); ``curves.csv`` and ``curves.png``: the
+  learning curves (evaluation return vs env steps, mean and std over seeds);
+* ``tensorboard/<algo>_s<seed>_1/``: every run in one TensorBoard folder;
+  ``models/<algo>_s<seed>.zip``: the final models.
+
+``add_compare_arguments`` / ``run_compare`` let ``mentor compare`` reuse this CLI.
+"""
+
+from __future__ import annotations
+
+import argparse
+import csv
+import json
+import platform
+import shlex
+import sys
+import time
+from collections.abc import Sequence
+from pathlib import Path
+from typing import Any
+
+import gymnasium as gym
+import numpy as np
+
+from baselines import ppo, sac
+from baselines.common import (
+    HYPERPARAMS_DIR,
+    HyperparameterTextCallback,
+    RunResult,
+    SeededCurveCallback,
+    configure_torch,
+    finish_run,
+    is_navigation,
+    load_hyperparameters,
+    print_result,
+    train_env_kwargs,
+)
+
+ALGOS = ("mentor-single", "mentor-dual", "ppo", "sac")
+
+
+# --- which algorithms apply where -----------------------------------------------------------
+def mentor_schedule(algo: str, env_id: str) -> tuple[str, list[str]]:
+    """MENTOR's ``schedule`` and ``objectives`` for ``algo`` (SPEC 8).
+
+    Navigation: single stage on performance ``f``; dual stage on (performance,
+    experience gain). Benchmarks: single stage on the episode return.
+    """
+    if not is_navigation(env_id):
+        return "single", ["return"]
+    if algo == "mentor-dual":
+        return "dual", ["performance", "experience"]
+    return "single", ["performance"]
+
+
+def skip_reason(algo: str, env_id: str) -> str | None:
+    """Why ``algo`` does not run on ``env_id`` (``None``: it runs)."""
+    if algo not in ALGOS:
+        raise ValueError(f"algos: unknown algorithm {algo!r}; choose from {', '.join(ALGOS)}")
+    if algo == "sac" and not isinstance(gym.make(env_id).action_space, gym.spaces.Box):
+        return "SAC needs a continuous action space"
+    if algo == "mentor-dual" and not is_navigation(env_id):
+        return "the dual stage needs the navigation objectives (performance, experience gain)"
+    return None
+
+
+def _known_objectives(names: list[str]) -> list[str]:
+    from mentor_trainer.objectives import BUILTIN_OBJECTIVES
+
+    return [n for n in names if n in BUILTIN_OBJECTIVES]
+
+
+# --- one run ----------------------------------------------------------------------------------
+def train_mentor(
+    algo: str,
+    env_id: str,
+    seed: int,
+    budget: int,
+    *,
+    tensorboard_log: Path,
+    model_path: Path,
+    hyperparams: str | Path,
+    eval_episodes: int,
+    train_eval_episodes: int | None,
+    curve_points: int,
+    curve_episodes: int,
+) -> RunResult:
+    """Train MENTOR (single or dual stage) with the budget and evaluate it."""
+    from mentor_trainer import MENTOR
+
+    schedule, objectives = mentor_schedule(algo, env_id)
+    notes = ""
+    known = _known_objectives(objectives)
+    if known != objectives and schedule == "single":
+        # The navigation objective "performance" is being added to mentor_trainer; until
+        # it exists the single stage falls back to the return, and the table says so.
+        notes = f"objective {objectives} not available, used ['return']"
+        objectives = ["return"]
+    settings = load_hyperparameters("mentor", env_id, hyperparams)
+    preset = settings.pop("preset", None)
+    model = MENTOR(
+        env_id,
+        preset=preset,
+        schedule=schedule,
+        objectives=objectives,
+        seed=seed,
+        env_kwargs=train_env_kwargs(env_id),
+        tensorboard_log=str(tensorboard_log),
+        **settings,
+    )
+    curve = SeededCurveCallback(env_id, eval_freq=max(1, budget // curve_points), n_episodes=curve_episodes)
+    table = HyperparameterTextCallback(
+        {"algo": algo, "preset": preset, "schedule": schedule, "objectives": objectives, **model.config.to_dict()}
+    )
+    try:
+        started = time.perf_counter()
+        model.learn(total_timesteps=budget, callback=[table, curve], tb_log_name=f"{algo}_s{seed}")
+        wall_seconds = time.perf_counter() - started - curve.eval_seconds
+        model.save(model_path)
+        return finish_run(
+            algo,
+            env_id,
+            seed,
+            model,
+            wall_seconds=wall_seconds,
+            curve=curve,
+            model_path=model_path,
+            eval_episodes=eval_episodes,
+            train_eval_episodes=train_eval_episodes,
+            notes=notes,
+        )
+    finally:
+        model.close()
+
+
+def train_one(algo: str, env_id: str, seed: int, args: argparse.Namespace, out: Path) -> RunResult:
+    """Train and evaluate one (algorithm, seed) with the budget of ``args``."""
+    tensorboard_log = out / "tensorboard"
+    models = out / "models"
+    models.mkdir(parents=True, exist_ok=True)
+    common = dict(
+        eval_episodes=args.eval_episodes,
+        train_eval_episodes=args.train_eval_episodes,
+        curve_points=args.curve_points,
+        curve_episodes=args.curve_episodes,
+    )
+    if algo.startswith("mentor"):
+        return train_mentor(
+            algo,
+            env_id,
+            seed,
+            args.budget_timesteps,
+            tensorboard_log=tensorboard_log,
+            model_path=models / f"{algo}_s{seed}.zip",
+            hyperparams=args.hyperparams,
+            **common,
+        )
+    script = {"ppo": ppo, "sac": sac}[algo]
+    run_args = script.Args(
+        env_id=env_id,
+        seed=seed,
+        total_timesteps=args.budget_timesteps,
+        out=str(out / "runs" / f"{algo}_s{seed}"),
+        tensorboard_log=str(tensorboard_log),
+        tb_log_name=f"{algo}_s{seed}",
+        hyperparams=str(args.hyperparams),
+        torch_threads=args.torch_threads,
+        **common,
+    )
+    result = script.train(run_args)
+    target = models / f"{algo}_s{seed}.zip"
+    Path(result.model_path).replace(target)
+    result.model_path = str(target)
+    return result
+
+
+# --- tables -----------------------------------------------------------------------------------
+def run_metrics(result: RunResult) -> dict[str, float]:
+    """The numbers of one run that the table aggregates, by column name."""
+    metrics: dict[str, float] = {}
+    for name, suite in result.suites.items():
+        metrics[f"success_{name}"] = suite.success_rate
+        if is_navigation(result.env_id):
+            metrics[f"performance_{name}"] = suite.mean_performance
+        metrics[f"return_{name}"] = suite.mean_return
+    metrics.update(
+        env_steps=float(result.env_steps),
+        wall_seconds=result.wall_seconds,
+        parameters=float(result.parameters),
+        flops=float(result.flops),
+    )
+    return metrics
+
+
+def summarize(results: list[RunResult]) -> list[dict[str, Any]]:
+    """One row per algorithm (in run order): mean and std over seeds of every metric."""
+    rows = []
+    for algo in dict.fromkeys(r.algo for r in results):
+        runs = [run_metrics(r) for r in results if r.algo == algo]
+        row: dict[str, Any] = {"algo": algo, "seeds": len(runs)}
+        for key in runs[0]:
+            values = np.array([m[key] for m in runs], dtype=float)
+            row[f"{key}_mean"] = float(values.mean())
+            row[f"{key}_std"] = float(values.std())
+        notes = sorted({r.notes for r in results if r.algo == algo and r.notes})
+        row["notes"] = "; ".join(notes)
+        rows.append(row)
+    return rows
+
+
+_HEADERS = {
+    "success": "success {}",
+    "performance": "f {}",
+    "return": "return {}",
+    "env_steps": "env steps",
+    "wall_seconds": "wall s",
+    "parameters": "params",
+    "flops": "FLOPs",
+}
+
+
+def _header(metric: str) -> str:
+    for prefix, label in _HEADERS.items():
+        if metric == prefix:
+            return label
+        if metric.startswith(prefix + "_"):
+            return label.format(metric[len(prefix) + 1 :])
+    return metric
+
+
+def _cell(mean: float, std: float, metric: str) -> str:
+    if metric in ("env_steps", "parameters", "flops"):
+        return f"{mean:,.0f}" if std == 0 else f"{mean:,.0f} ± {std:,.0f}"
+    digits = 1 if metric.startswith(("return", "wall")) else 2
+    return f"{mean:.{digits}f} ± {std:.{digits}f}"
+
+
+def metric_names(rows: list[dict[str, Any]]) -> list[str]:
+    return [k[: -len("_mean")] for k in rows[0] if k.endswith("_mean")]
+
+
+def markdown_table(rows: list[dict[str, Any]]) -> str:
+    """The summary as a Markdown table, ``mean ± std`` over seeds."""
+    metrics = metric_names(rows)
+    lines = [
+        "| algo | seeds | " + " | ".join(_header(m) for m in metrics) + " |",
+        "|---|---|" + "---|" * len(metrics),
+    ]
+    for row in rows:
+        cells = [_cell(row[f"{m}_mean"], row[f"{m}_std"], m) for m in metrics]
+        lines.append(f"| {row['algo']} | {row['seeds']} | " + " | ".join(cells) + " |")
+    return "\n".join(lines)
+
+
+def _write_csv(path: Path, rows: list[dict[str, Any]]) -> None:
+    with path.open("w", newline="") as handle:
+        writer = csv.DictWriter(handle, fieldnames=list(rows[0]))
+        writer.writeheader()
+        writer.writerows(rows)
+
+
+# --- learning curves --------------------------------------------------------------------------
+def curve_rows(results: list[RunResult]) -> list[dict[str, Any]]:
+    return [
+        {"algo": r.algo, "seed": r.seed, "env_steps": steps, "mean_return": ret, "success_rate": success}
+        for r in results
+        for steps, ret, success in r.curve
+    ]
+
+
+def plot_curves(results: list[RunResult], path: Path, title: str) -> None:
+    """Evaluation return vs env steps, every algorithm; mean over seeds and a ±std band.
+
+    Seeds' points fall on different steps (MENTOR evaluates once per generation), so
+    each curve is interpolated onto a common grid before averaging.
+    """
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    figure, axes = plt.subplots(figsize=(7, 4.2))
+    for algo in dict.fromkeys(r.algo for r in results):
+        runs = [np.array(r.curve, dtype=float) for r in results if r.algo == algo]
+        end = min(run[-1, 0] for run in runs)
+        grid = np.linspace(0.0, end, 50)
+        values = np.stack([np.interp(grid, run[:, 0], run[:, 1]) for run in runs])
+        mean, std = values.mean(axis=0), values.std(axis=0)
+        (line,) = axes.plot(grid, mean, label=f"{algo} ({len(runs)} seeds)")
+        axes.fill_between(grid, mean - std, mean + std, color=line.get_color(), alpha=0.2)
+    axes.set_xlabel("env steps")
+    axes.set_ylabel("evaluation return (mean over episodes)")
+    axes.set_title(title)
+    axes.grid(alpha=0.3)
+    axes.legend()
+    figure.tight_layout()
+    figure.savefig(path, dpi=120)
+    plt.close(figure)
+
+
+# --- CLI --------------------------------------------------------------------------------------
+def add_compare_arguments(parser: argparse.ArgumentParser) -> argparse.ArgumentParser:
+    """The comparison's options (shared by ``python -m baselines.compare`` and ``mentor compare``)."""
+    parser.add_argument("--env", required=True, help="env id, e.g. mentor/UGVNavigation-v0 or Pendulum-v1")
+    parser.add_argument("--algos", default="mentor-single,mentor-dual,ppo,sac", help=f"comma-separated, from {', '.join(ALGOS)}")
+    parser.add_argument("--seeds", type=int, default=5, help="runs per algorithm, seeds 0 .. N-1")
+    parser.add_argument("--budget-timesteps", type=int, required=True, help="env steps of training per run")
+    parser.add_argument("--out", default=None, help="output folder (default runs/compare/<env>)")
+    parser.add_argument("--eval-episodes", type=int, default=50, help="final-evaluation episodes on benchmarks")
+    parser.add_argument("--train-eval-episodes", type=int, default=None, help="evaluate only the first N train scenarios")
+    parser.add_argument("--curve-points", type=int, default=10, help="learning-curve evaluations per run")
+    parser.add_argument("--curve-episodes", type=int, default=10, help="episodes per learning-curve point")
+    parser.add_argument("--hyperparams", default=str(HYPERPARAMS_DIR), help="folder with ppo.yml, sac.yml, mentor.yml")
+    parser.add_argument("--torch-threads", type=int, default=1, help="torch threads for every algorithm (0: default)")
+    return parser
+
+
+def _validate(args: argparse.Namespace) -> list[str]:
+    algos = [a.strip() for a in args.algos.split(",") if a.strip()]
+    if not algos:
+        raise ValueError("algos must name at least one algorithm")
+    for name in ("seeds", "budget_timesteps", "eval_episodes", "curve_points", "curve_episodes"):
+        if getattr(args, name) < 1:
+            raise ValueError(f"{name.replace('_', '-')} must be >= 1, got {getattr(args, name)}")
+    try:
+        gym.spec(args.env)
+    except gym.error.Error as error:
+        raise ValueError(f"env: unknown env id {args.env!r} ({error})") from error
+    return algos
+
+
+def run_compare(args: argparse.Namespace, command: str | None = None) -> list[dict[str, Any]]:
+    """Run the comparison described by ``args``; write and print the table; return its rows."""
+    algos = _validate(args)
+    configure_torch(args.torch_threads)
+    out = Path(args.out or Path("runs") / "compare" / args.env.replace("/", "_"))
+    out.mkdir(parents=True, exist_ok=True)
+    skipped = {a: reason for a in algos if (reason := skip_reason(a, args.env))}
+    for algo, reason in skipped.items():
+        print(f"compare: skipping {algo} on {args.env}: {reason}")
+    results: list[RunResult] = []
+    for algo in (a for a in algos if a not in skipped):
+        for seed in range(args.seeds):
+            result = train_one(algo, args.env, seed, args, out)
+            print_result(result)
+            results.append(result)
+    if not results:
+        raise ValueError(f"none of the algorithms {algos} runs on {args.env}")
+
+    rows = summarize(results)
+    _write_csv(out / "summary.csv", rows)
+    _write_csv(out / "runs.csv", [{"algo": r.algo, "seed": r.seed, **run_metrics(r), "notes": r.notes} for r in results])
+    _write_csv(out / "curves.csv", curve_rows(results))
+    (out / "runs.json").write_text(json.dumps([r.to_dict() for r in results], indent=1))
+    plot_curves(results, out / "curves.png", f"{args.env}, budget {args.budget_timesteps:,} env steps")
+    table = markdown_table(rows)
+    command = command or "python -m baselines.compare " + " ".join(shlex.quote(a) for a in sys.argv[1:])
+    notes = [f"- {row['algo']}: {row['notes']}" for row in rows if row["notes"]]
+    notes += [f"- {algo}: not run ({reason})" for algo, reason in skipped.items()]
+    (out / "summary.md").write_text(
+        f"# {args.env}: MENTOR vs RL at {args.budget_timesteps:,} env steps\n\n"
+        f"```\n{command}\n```\n\n"
+        f"Machine: {platform.machine()}, {_cpu_count()} CPU cores, torch threads {args.torch_threads}; "
+        f"{time.strftime('%Y-%m-%d')}. Mean ± std over seeds 0..{args.seeds - 1}.\n\n"
+        f"{table}\n\n" + ("\n".join(notes) + "\n\n" if notes else "") + "![learning curves](curves.png)\n"
+    )
+    print(table)
+    return rows
+
+
+def _cpu_count() -> int:
+    import os
+
+    return os.cpu_count() or 1
+
+
+def build_parser() -> argparse.ArgumentParser:
+    return add_compare_arguments(argparse.ArgumentParser(prog="compare", description=__doc__.splitlines()[0]))
+
+
+def main(argv: Sequence[str] | None = None) -> int:
+    argv = list(sys.argv[1:] if argv is None else argv)
+    args = build_parser().parse_args(argv)
+    try:
+        run_compare(args, command="python -m baselines.compare " + " ".join(shlex.quote(a) for a in argv))
+    except ValueError as error:
+        print(f"compare: error: {error}", file=sys.stderr)
+        return 2
+    return 0
+
+
+if __name__ == "__main__":
+    raise SystemExit(main())

@@ -1,0 +1,204 @@
+"""Baselines and the comparison: the end-to-end table, the scripts, the shared rules."""
+
+import csv
+import math
+import os
+import subprocess
+import sys
+from pathlib import Path
+
+import gymnasium as gym
+import numpy as np
+import pytest
+import yaml
+from stable_baselines3 import PPO, SAC
+
+from baselines import compare
+from baselines.common import (
+    HYPERPARAMS_DIR,
+    evaluate_suites,
+    field_docstrings,
+    load_hyperparameters,
+    parse_args,
+    policy_size,
+    suite_size,
+)
+
+ROOT = Path(__file__).resolve().parents[1]
+UGV = "mentor/UGVNavigation-v0"
+
+TINY = {
+    "ppo": {
+        UGV: dict(n_envs=2, n_timesteps=128, policy="MlpPolicy", n_steps=64, batch_size=32, n_epochs=1),
+        "Pendulum-v1": dict(n_envs=2, n_timesteps=128, policy="MlpPolicy", n_steps=64, batch_size=32, n_epochs=1),
+    },
+    "sac": {
+        UGV: dict(n_timesteps=128, policy="MlpPolicy", learning_starts=32, batch_size=16, train_freq=8,
+                  policy_kwargs={"net_arch": [8, 8]}),
+        "Pendulum-v1": dict(n_timesteps=128, policy="MlpPolicy", learning_starts=32, batch_size=16, train_freq=8,
+                            policy_kwargs={"net_arch": [8, 8]}),
+    },
+    "mentor": {
+        UGV: dict(population_size=6, episodes_per_genome=1, top_extra_episodes=1, n_workers=0),
+        "Pendulum-v1": dict(population_size=4, episodes_per_genome=1, top_extra_episodes=0, n_workers=0),
+    },
+}
+
+
+@pytest.fixture
+def tiny_hyperparams(tmp_path):
+    folder = tmp_path / "hyperparams"
+    folder.mkdir()
+    for algo, entries in TINY.items():
+        (folder / f"{algo}.yml").write_text(yaml.safe_dump(entries))
+    return folder
+
+
+def read_csv(path):
+    with open(path, newline="") as handle:
+        return list(csv.DictReader(handle))
+
+
+def test_compare_end_to_end_writes_a_complete_table(tmp_path, tiny_hyperparams):
+    out = tmp_path / "cmp"
+    algos = ["mentor-single", "ppo", "sac"]
+    code = compare.main([
+        "--env", UGV, "--algos", ",".join(algos), "--seeds", "2", "--budget-timesteps", "150",
+        "--out", str(out), "--train-eval-episodes", "3", "--curve-points", "2", "--curve-episodes", "2",
+        "--hyperparams", str(tiny_hyperparams),
+    ])
+    assert code == 0
+    summary = read_csv(out / "summary.csv")
+    assert [row["algo"] for row in summary] == algos
+    metrics = ["success_train", "performance_train", "return_train", "success_unseen", "performance_unseen",
+               "return_unseen", "env_steps", "wall_seconds", "parameters", "flops"]
+    expected = ["algo", "seeds"] + [f"{m}_{s}" for m in metrics for s in ("mean", "std")] + ["notes"]
+    assert list(summary[0]) == expected
+    for row in summary:
+        assert row["seeds"] == "2"
+        for key in expected[2:-1]:
+            assert math.isfinite(float(row[key])), (row["algo"], key, row[key])
+        assert float(row["env_steps_mean"]) >= 150 and float(row["flops_mean"]) > 0
+        assert 0 <= float(row["success_unseen_mean"]) <= 1
+    runs = read_csv(out / "runs.csv")
+    assert [(r["algo"], r["seed"]) for r in runs] == [(a, str(s)) for a in algos for s in (0, 1)]
+
+    table = (out / "summary.md").read_text()
+    assert "python -m baselines.compare --env mentor/UGVNavigation-v0" in table
+    lines = [line for line in table.splitlines() if line.startswith("|")]
+    assert len(lines) == 2 + len(algos)
+    assert all(line.count("|") == lines[0].count("|") for line in lines)
+    assert "nan" not in table.lower()
+
+    curves = read_csv(out / "curves.csv")
+    for algo in algos:
+        for seed in ("0", "1"):
+            points = [int(c["env_steps"]) for c in curves if c["algo"] == algo and c["seed"] == seed]
+            assert points[0] == 0 and len(points) >= 2 and points == sorted(points)
+    assert (out / "curves.png").stat().st_size > 0
+    logged = sorted(p.name for p in (out / "tensorboard").iterdir())
+    assert logged == sorted(f"{a}_s{s}_1" for a in algos for s in (0, 1))
+    assert sorted(p.name for p in (out / "models").iterdir()) == sorted(f"{a}_s{s}.zip" for a in algos for s in (0, 1))
+
+
+def test_compare_on_a_benchmark_skips_what_does_not_apply(tmp_path, tiny_hyperparams, capsys):
+    out = tmp_path / "pendulum"
+    rows = compare.run_compare(
+        compare.build_parser().parse_args([
+            "--env", "Pendulum-v1", "--algos", "mentor-single,mentor-dual,sac", "--seeds", "1",
+            "--budget-timesteps", "200", "--out", str(out), "--eval-episodes", "2", "--curve-points", "1",
+            "--curve-episodes", "1", "--hyperparams", str(tiny_hyperparams),
+        ])
+    )
+    assert [r["algo"] for r in rows] == ["mentor-single", "sac"]
+    assert "skipping mentor-dual" in capsys.readouterr().out
+    assert {"success_test_mean", "return_test_mean"} <= set(rows[0]) and "performance_test_mean" not in rows[0]
+    assert all(math.isfinite(v) for r in rows for k, v in r.items() if k.endswith(("_mean", "_std")))
+
+
+def test_compare_rejects_bad_arguments(tmp_path, capsys):
+    base = ["--env", UGV, "--budget-timesteps", "10", "--out", str(tmp_path)]
+    assert compare.main(base + ["--algos", "ppo,dqn"]) == 2
+    assert "unknown algorithm 'dqn'" in capsys.readouterr().err
+    assert compare.main(["--env", "NoSuchEnv-v0", "--budget-timesteps", "10", "--out", str(tmp_path)]) == 2
+    assert compare.main(base + ["--seeds", "0"]) == 2
+    assert compare.skip_reason("sac", "LunarLander-v3") == "SAC needs a continuous action space"
+    assert compare.skip_reason("ppo", "LunarLander-v3") is None
+
+
+@pytest.mark.parametrize("script", ["ppo", "sac"])
+def test_script_smoke_in_a_subprocess(script, tmp_path, tiny_hyperparams):
+    out = tmp_path / script
+    env = {**os.environ, "PYTHONPATH": os.pathsep.join([str(ROOT), os.environ.get("PYTHONPATH", "")])}
+    done = subprocess.run(
+        [sys.executable, "-m", f"baselines.{script}", "--env-id", UGV, "--total-timesteps", "128",
+         "--out", str(out), "--hyperparams", str(tiny_hyperparams), "--train-eval-episodes", "2",
+         "--curve-points", "1", "--curve-episodes", "1"],
+        capture_output=True, text=True, timeout=120, cwd=tmp_path, env=env,
+    )
+    assert done.returncode == 0, done.stderr
+    assert "[unseen, 10 episodes] success" in done.stdout
+    assert (out / "model.zip").is_file() and (out / "result.json").is_file()
+    assert [p.name for p in (out / "tensorboard").iterdir()] == [f"{script.upper()}_1"]
+
+
+@pytest.mark.parametrize("algo", ["ppo", "sac", "mentor"])
+def test_every_hyperparameter_entry_builds_a_model(algo):
+    from mentor_trainer import MENTOR
+
+    entries = yaml.safe_load((HYPERPARAMS_DIR / f"{algo}.yml").read_text())
+    assert set(entries) >= {UGV, "mentor/SwarmNavigation-v0", "Pendulum-v1"}
+    for env_id in entries:
+        hp = load_hyperparameters(algo, env_id)
+        if algo == "mentor":
+            hp.pop("preset", None)
+            MENTOR(env_id, preset=entries[env_id].get("preset"), n_workers=0,
+                   **{k: v for k, v in hp.items() if k != "n_workers"}).close()
+            continue
+        hp.pop("n_envs", None)
+        assert int(hp.pop("n_timesteps")) > 0
+        model_class = {"ppo": PPO, "sac": SAC}[algo]
+        model_class(hp.pop("policy"), gym.make(env_id), device="cpu", **hp)
+
+
+def test_load_hyperparameters_names_what_is_missing(tmp_path):
+    with pytest.raises(ValueError, match="no entry for env 'CartPole-v1'"):
+        load_hyperparameters("ppo", "CartPole-v1")
+    with pytest.raises(ValueError, match="no hyperparameter file"):
+        load_hyperparameters("dqn", UGV, tmp_path)
+
+
+def test_policy_size_counts_the_actor_path_only():
+    env = gym.make(UGV)
+    ppo = PPO("MlpPolicy", env, device="cpu")
+    # 15 -> 64 -> 64 -> 2: weights + biases, 2 FLOPs each, + 128 tanh units at 12 FLOPs;
+    # the value network (another 5,249 parameters) is not on the acting path.
+    weights = 15 * 64 + 64 + 64 * 64 + 64 + 64 * 2 + 2
+    assert policy_size(ppo) == (weights, 2 * weights + 128 * 12)
+    sac = SAC("MlpPolicy", env, device="cpu", policy_kwargs={"net_arch": [32, 32]})
+    # actor: 15 -> 32 -> 32 (ReLU), mean and log-std heads, tanh squashing of 2 actions.
+    weights = 15 * 32 + 32 + 32 * 32 + 32 + 2 * (32 * 2 + 2)
+    assert policy_size(sac) == (weights, 2 * weights + 64 * 1 + 2 * 12)
+
+
+def test_one_evaluation_rule_for_every_policy():
+    class Constant:
+        def predict(self, obs, deterministic=True):
+            return np.tile(np.array([0.0, 0.1], dtype=np.float32), (len(obs), 1)), None
+
+    results = evaluate_suites(Constant(), UGV, train_episodes=4)
+    assert set(results) == {"train", "unseen"}
+    assert results["train"].episodes == 4 and results["unseen"].episodes == suite_size(UGV, "unseen")
+    for suite in results.values():
+        assert 0 <= suite.success_rate <= 1 and math.isfinite(suite.mean_performance)
+    again = evaluate_suites(Constant(), UGV, train_episodes=4)
+    assert again == results
+
+
+def test_dataclass_cli_reads_field_docstrings():
+    from baselines.ppo import Args
+
+    docs = field_docstrings(Args)
+    assert docs["total_timesteps"].startswith("env-step budget")
+    args = parse_args(Args, ["--env-id", "Pendulum-v1", "--total-timesteps", "64", "--train-eval-episodes", "3"])
+    assert (args.env_id, args.total_timesteps, args.train_eval_episodes, args.seed) == ("Pendulum-v1", 64, 3, 0)
