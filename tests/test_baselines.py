@@ -61,7 +61,7 @@ def read_csv(path):
 
 def test_compare_end_to_end_writes_a_complete_table(tmp_path, tiny_hyperparams):
     out = tmp_path / "cmp"
-    algos = ["mentor-single", "ppo", "sac"]
+    algos = ["mentor-single", "mentor-dual", "ppo", "sac"]
     code = compare.main([
         "--env", UGV, "--algos", ",".join(algos), "--seeds", "2", "--budget-timesteps", "150",
         "--out", str(out), "--train-eval-episodes", "3", "--curve-points", "2", "--curve-episodes", "2",
