@@ -674,6 +674,7 @@ def plot_trajectory(
     for k in range(data["sensors"].shape[1]):
         ax_s.plot(steps, data["sensors"][:, k], lw=1.2, label=f"sensor {k}", gid=f"sensor:{k}")
     ax_s.axhline(robot.sensor_range, color="0.5", lw=0.8, ls=":")
+    ax_s.set_ylim(-0.03 * robot.sensor_range, 1.35 * robot.sensor_range)   # room for the legend above the range
     ax_s.set_ylabel("reading (m)")
     ax_s.set_title("sensor readings and actions per step", fontsize="medium")
     ax_s.legend(loc="upper right", fontsize="x-small", ncol=min(4, data["sensors"].shape[1]))
