@@ -3,15 +3,19 @@
 # The budget comes from --budget-timesteps; these are per-generation settings.
 
 # Thesis table (SPEC 3): population 100, elite 2%, p_weight 0.25, p_node 0.05, p_edge 0.03.
-# Evaluations are cut to fit small budgets: 2 episodes per genome (+4 for the top 20%).
+# Cut here to fit budgets of tens of thousands of env steps (a thesis generation of 100
+# genomes on many scenarios costs about that much alone): population 40, 2 episodes per
+# genome (+4 for the top 20%), i.e. about 100 episodes per generation. Not tuned.
 mentor/UGVNavigation-v0:
   preset: thesis-ugv
+  population_size: 40
   episodes_per_genome: 2
   top_extra_episodes: 4
 
-# Thesis table: population 100, elite 2%, p_weight 0.25, p_node 0.08, p_edge 0.5.
+# Thesis table: population 100, elite 2%, p_weight 0.25, p_node 0.08, p_edge 0.5; cut as above.
 mentor/SwarmNavigation-v0:
   preset: thesis-swarm
+  population_size: 40
   episodes_per_genome: 2
   top_extra_episodes: 4
 
