@@ -343,7 +343,13 @@ def _validate(args: argparse.Namespace) -> list[str]:
     return algos
 
 
-def run_compare(args: argparse.Namespace, command: str | None = None) -> list[dict[str, Any]]:
+def run_compare(args: argparse.Namespace, command: str | None = None) -> int:
+    """Entry point for a CLI (``mentor compare``): run :func:`compare_algorithms`, return 0."""
+    compare_algorithms(args, command)
+    return 0
+
+
+def compare_algorithms(args: argparse.Namespace, command: str | None = None) -> list[dict[str, Any]]:
     """Run the comparison described by ``args``; write and print the table; return its rows."""
     algos = _validate(args)
     configure_torch(args.torch_threads)
@@ -368,7 +374,7 @@ def run_compare(args: argparse.Namespace, command: str | None = None) -> list[di
     (out / "runs.json").write_text(json.dumps([r.to_dict() for r in results], indent=1))
     plot_curves(results, out / "curves.png", f"{args.env}, budget {args.budget_timesteps:,} env steps")
     table = markdown_table(rows)
-    command = command or "python -m baselines.compare " + " ".join(shlex.quote(a) for a in sys.argv[1:])
+    command = command or " ".join(shlex.quote(a) for a in [Path(sys.argv[0]).name, *sys.argv[1:]])
     notes = [f"- {row['algo']}: {row['notes']}" for row in rows if row["notes"]]
     notes += [f"- {algo}: not run ({reason})" for algo, reason in skipped.items()]
     (out / "summary.md").write_text(
@@ -396,7 +402,7 @@ def main(argv: Sequence[str] | None = None) -> int:
     argv = list(sys.argv[1:] if argv is None else argv)
     args = build_parser().parse_args(argv)
     try:
-        run_compare(args, command="python -m baselines.compare " + " ".join(shlex.quote(a) for a in argv))
+        compare_algorithms(args, command="python -m baselines.compare " + " ".join(shlex.quote(a) for a in argv))
     except ValueError as error:
         print(f"compare: error: {error}", file=sys.stderr)
         return 2

@@ -103,7 +103,7 @@ def test_compare_end_to_end_writes_a_complete_table(tmp_path, tiny_hyperparams):
 
 def test_compare_on_a_benchmark_skips_what_does_not_apply(tmp_path, tiny_hyperparams, capsys):
     out = tmp_path / "pendulum"
-    rows = compare.run_compare(
+    rows = compare.compare_algorithms(
         compare.build_parser().parse_args([
             "--env", "Pendulum-v1", "--algos", "mentor-single,mentor-dual,sac", "--seeds", "1",
             "--budget-timesteps", "200", "--out", str(out), "--eval-episodes", "2", "--curve-points", "1",
@@ -114,6 +114,21 @@ def test_compare_on_a_benchmark_skips_what_does_not_apply(tmp_path, tiny_hyperpa
     assert "skipping mentor-dual" in capsys.readouterr().out
     assert {"success_test_mean", "return_test_mean"} <= set(rows[0]) and "performance_test_mean" not in rows[0]
     assert all(math.isfinite(v) for r in rows for k, v in r.items() if k.endswith(("_mean", "_std")))
+
+
+def test_compare_plugs_into_another_cli(tmp_path, tiny_hyperparams, monkeypatch):
+    import argparse
+
+    parser = argparse.ArgumentParser(prog="mentor")
+    commands = parser.add_subparsers(dest="command", required=True)
+    compare.add_compare_arguments(commands.add_parser("compare")).set_defaults(func=compare.run_compare)
+    argv = ["compare", "--env", "Pendulum-v1", "--algos", "mentor-single", "--seeds", "1", "--budget-timesteps", "50",
+            "--out", str(tmp_path), "--eval-episodes", "1", "--curve-points", "1", "--curve-episodes", "1",
+            "--hyperparams", str(tiny_hyperparams)]
+    monkeypatch.setattr(sys, "argv", ["mentor", *argv])
+    args = parser.parse_args(argv)
+    assert args.func(args) == 0
+    assert "mentor compare --env Pendulum-v1" in (tmp_path / "summary.md").read_text()
 
 
 def test_compare_rejects_bad_arguments(tmp_path, capsys):
