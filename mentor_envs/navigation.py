@@ -77,7 +77,7 @@ class NavigationEnv(gym.Env):
     |---------------|--------------------------------------------------------|--------------|--------------|-------|
     | 0 .. S-1      | sensor distances, in the robot's sensor order          | 0            | sensor range | m     |
     | S             | signal strength ``1 / max(d, d_f)``                    | 0            | 1 / d_f      | 1/m   |
-    | S+1, S+2      | signal gradient x, y: the change of the signal over the last move, per metre moved, along the direction moved (``dS / s * (cos h, sin h)``; 0 after reset) | -1/d_f^2 | 1/d_f^2 | 1/m^2 |
+    | S+1, S+2      | signal gradients: the gradient of the signal along the robot's forward and left axes divided by the signal squared, ``(cos b, sin b)`` with ``b`` the goal's bearing from the heading | -1 | 1 | - |
     | S+3, S+4      | pose: ``x / W``, ``y / H`` (arena size ``W x H``)      | 0            | 1            |       |
     | S+5, S+6      | pose: ``cos(heading)``, ``sin(heading)``               | -1           | 1            |       |
 
@@ -97,7 +97,7 @@ class NavigationEnv(gym.Env):
 
     The robot starts at the pose of the scenario picked at reset: ``reset(seed=...)``
     draws one from the suite with the env's ``np_random``; ``reset(options={"scenario":
-    i})`` runs scenario ``i``. The signal gradients are 0.
+    i})`` runs scenario ``i``.
 
     ## Episode End
 

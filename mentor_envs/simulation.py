@@ -38,8 +38,6 @@ COLLISION_PENALTY = 10.0
 POSE_SIZE = 4
 #: The signal 1 / d uses d floored at this fraction of the goal radius, so it is bounded.
 SIGNAL_FLOOR_FRACTION = 0.1
-# A move shorter than this gives no gradient estimate (it would be 0 / 0).
-_MIN_STEP = 1.0e-9
 # Float slack on the time limit: 250 moves of 0.2 s must end the episode at 50 s.
 _TIME_EPS = 1.0e-9
 
@@ -54,6 +52,25 @@ def resolve_suite(scenarios, robot: RobotSpec) -> ScenarioSuite:
     raise ValueError(f"scenarios must be 'train', 'unseen' or a ScenarioSuite, got {scenarios!r}")
 
 
+def signal_gradient(x, y, heading, goal_x, goal_y) -> np.ndarray:
+    """The two signal gradients: the spatial gradient of the signal ``s = 1 / d`` along
+    the robot's forward and left axes, divided by ``s^2`` -- i.e. ``(cos b, sin b)`` with
+    ``b`` the bearing of the goal relative to the heading. ``(n, 2)``.
+
+    Why this reading of the thesis's "rate of change of the signal": a first version
+    gave the one-step change of ``s`` along the direction just moved, which cannot tell
+    a goal on the left from one on the right; 18 generations of dual-stage evolution on
+    the Swarm-robot then made no progress at all (best f stayed at 0.32-0.38, no
+    success). Dividing by ``s^2`` keeps both terms in ``[-1, 1]`` at any distance (the
+    distance itself is in the signal term). A robot measures it with two receivers.
+    """
+    bearing = np.arctan2(goal_y - y, goal_x - x) - heading
+    gradient = np.stack([np.cos(bearing), np.sin(bearing)], axis=-1)
+    # At the goal centre the bearing is undefined: report no gradient.
+    at_goal = (goal_x == x) & (goal_y == y)
+    return np.where(np.asarray(at_goal)[..., None], 0.0, gradient)
+
+
 def signal_floor(robot: RobotSpec) -> float:
     return SIGNAL_FLOOR_FRACTION * robot.goal_radius
 
@@ -61,8 +78,8 @@ def signal_floor(robot: RobotSpec) -> float:
 def observation_space(robot: RobotSpec, include_pose: bool) -> spaces.Box:
     """Sensors, signal, two gradients and (optionally) the pose, float32."""
     floor = signal_floor(robot)
-    low = [0.0] * robot.n_sensors + [0.0, -1.0 / floor**2, -1.0 / floor**2]
-    high = [robot.sensor_range] * robot.n_sensors + [1.0 / floor, 1.0 / floor**2, 1.0 / floor**2]
+    low = [0.0] * robot.n_sensors + [0.0, -1.0, -1.0]
+    high = [robot.sensor_range] * robot.n_sensors + [1.0 / floor, 1.0, 1.0]
     if include_pose:
         low += [0.0, 0.0, -1.0, -1.0]  # x / W, y / H in [0, 1]; cos, sin of the heading
         high += [1.0, 1.0, 1.0, 1.0]
@@ -123,7 +140,7 @@ class BatchSimulator:
         self.time[idx] = 0.0
         self.distance[idx] = np.hypot(goal[:, 0] - start[:, 0], goal[:, 1] - start[:, 1])
         self.signal[idx] = 1.0 / np.maximum(self.distance[idx], self._floor)
-        self.gradient[idx] = 0.0
+        self.gradient[idx] = signal_gradient(start[:, 0], start[:, 1], start[:, 2], goal[:, 0], goal[:, 1])
         self.readings[idx] = self._read_sensors(idx, np.cos(start[:, 2]), np.sin(start[:, 2]))
 
     def _rects(self, idx):
@@ -190,12 +207,6 @@ class BatchSimulator:
 
         distance = np.hypot(goal_x - x, goal_y - y)
         signal = 1.0 / np.maximum(distance, self._floor)
-        # Gradient: the change of the signal over the last step per metre moved, along the
-        # direction moved (the least-squares gradient estimate from one step).
-        with np.errstate(divide="ignore", invalid="ignore"):
-            slope = np.where(moved > _MIN_STEP, (signal - self.signal[idx]) / moved, 0.0)
-        bound = 1.0 / self._floor**2
-        slope = np.clip(slope, -bound, bound)
         reward = (self.distance[idx] - distance) / robot.translate_range[1]
         reward = reward + SUCCESS_BONUS * success - COLLISION_PENALTY * collision
         t_total = limit
@@ -203,7 +214,7 @@ class BatchSimulator:
 
         self.x[idx], self.y[idx], self.heading[idx], self.time[idx] = x, y, heading, t
         self.distance[idx], self.signal[idx] = distance, signal
-        self.gradient[idx] = np.stack([slope * cos_h, slope * sin_h], axis=1)
+        self.gradient[idx] = signal_gradient(x, y, heading, goal_x, goal_y)
         # Readings are cast for every robot moved: an ended episode's last observation too.
         self.readings[idx] = self._cast(x, y, cos_h, sin_h, rects, aw, ah)
         return {"reward": reward, "success": success, "collision": collision, "truncated": truncated,

@@ -47,6 +47,8 @@ from mentor_trainer.spaces import ActionAdapter, ObservationAdapter
 from mentor_trainer.variation import crossover, mutate
 
 _SEED_LIMIT = 2**31 - 1
+#: Generations between the figures (Pareto front, niche sizes) logged to TensorBoard.
+FIGURE_INTERVAL = 10
 
 
 @dataclass
@@ -442,6 +444,8 @@ class MENTOR:
         last = self._last_generation
         line = {
             **stats.to_dict(),
+            "schedule": self.schedule,
+            "stage1_generations": None if self._switch is None else self._switch.get("generation"),
             "objective_names": [o.name for o in self.objectives],
             "genome_keys": last["keys"].tolist(),
             "genome_objectives": last["fitness"].tolist(),
@@ -464,13 +468,24 @@ class MENTOR:
             "weight_coefficient": cfg.compatibility_weight_coefficient,
         }
 
-    def _episode_plan(self, n_episodes: int) -> tuple[np.ndarray, np.ndarray | None]:
-        """Fresh seeds (and scenarios, for envs with a suite), common to all genomes."""
+    def _episode_plan(self, n_episodes: int, exclude: np.ndarray | None = None) -> tuple[np.ndarray, np.ndarray | None]:
+        """Fresh seeds (and scenarios, for envs with a suite), common to all genomes.
+
+        Scenarios are drawn without replacement, first from those not in ``exclude``
+        (the top genomes' extra episodes go to scenarios they have not run yet), and
+        with replacement only once the suite is used up.
+        """
         seeds = self.rng.integers(0, _SEED_LIMIT, size=n_episodes)
         scenarios = None
         if self._scenario_count:
-            replace = n_episodes > self._scenario_count
-            scenarios = self.rng.choice(self._scenario_count, size=n_episodes, replace=replace)
+            pool = np.arange(self._scenario_count)
+            if exclude is not None:
+                pool = np.setdiff1d(pool, exclude)
+            if n_episodes <= len(pool):
+                scenarios = self.rng.choice(pool, size=n_episodes, replace=False)
+            else:
+                extra = self.rng.choice(self._scenario_count, size=n_episodes - len(pool), replace=True)
+                scenarios = np.concatenate([self.rng.permutation(pool), extra])
         return seeds, scenarios
 
     def _evaluate(self, network: BatchedNetwork, n: int) -> tuple[GenerationRecord, EpisodeResults]:
@@ -507,7 +522,7 @@ class MENTOR:
             provisional = self.objectives[0](record)
             top = np.sort(elite_indices(multi_objective_scores(provisional[:, None]), n_top))
             extra = cfg.top_extra_episodes
-            seeds2, scenarios2 = self._episode_plan(extra)
+            seeds2, scenarios2 = self._episode_plan(extra, exclude=scenarios)
             index2 = np.repeat(top, extra)
             second = self._runner.run(
                 network,
@@ -639,7 +654,23 @@ class MENTOR:
         logger.record("time/fps", int(stats.steps_per_second))
         logger.record("time/generation_seconds", stats.generation_seconds)
         logger.record("time/total_timesteps", stats.num_timesteps, exclude="tensorboard")
+        if self.tensorboard_log is not None and (stats.generation % FIGURE_INTERVAL == 0 or stats.generation == 1):
+            self._log_figures(logger)
         logger.dump(step=stats.num_timesteps)
+
+    def _log_figures(self, logger: Logger) -> None:
+        """Pareto front and niche sizes as TensorBoard images (every FIGURE_INTERVAL gens)."""
+        from stable_baselines3.common.logger import Figure
+
+        from mentor_trainer.plotting import figure_niches, figure_pareto
+
+        skip = ("stdout", "log", "json", "csv")
+        last = self._last_generation
+        if last["fitness"].shape[1] >= 2:
+            figure = figure_pareto(last["fitness"], last["ranks"], names=[o.name for o in self.objectives])
+            logger.record("objectives/pareto_front", Figure(figure, close=True), exclude=skip)
+        sizes = [{int(k): v for k, v in h["niche_sizes"].items()} for h in self.history]
+        logger.record("niches/sizes", Figure(figure_niches(sizes), close=True), exclude=skip)
 
     def _schedule_state(self) -> dict[str, Any]:
         """Schedule bookkeeping that a checkpoint must carry."""

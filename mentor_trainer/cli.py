@@ -1,8 +1,10 @@
-"""The ``mentor`` command line: ``mentor train`` and ``mentor evaluate``.
+"""The ``mentor`` command line: ``mentor train``, ``evaluate``, ``plot`` and ``compare``.
 
-``mentor train`` evolves a controller, saves ``model.zip`` and ``history.json`` in the
-run directory (TensorBoard logs beside them), then replays the best genome on fresh
-seeds and prints the result. ``mentor evaluate MODEL`` does the replay alone.
+``mentor train`` evolves a controller, saves ``model.zip``, ``history.json`` and
+``generations.jsonl`` in the run directory (TensorBoard logs beside them), then replays
+the best genome on fresh seeds -- or, for a navigation env, on every scenario of its
+train and unseen suites -- and prints the result. ``mentor evaluate MODEL`` does the
+replay alone; ``mentor plot RUN_DIR`` draws the thesis's figures from a run.
 """
 
 from __future__ import annotations
@@ -14,8 +16,12 @@ import time
 from pathlib import Path
 from typing import Any
 
+from mentor_trainer.config import PRESET_GENERATIONS
+
 DEFAULT_ENV = "LunarLander-v3"
 DEFAULT_GENERATIONS = 60
+#: The thesis preset each navigation env trains with unless --preset says otherwise.
+NAVIGATION_PRESETS = {"mentor/UGVNavigation-v0": "thesis-ugv", "mentor/SwarmNavigation-v0": "thesis-swarm"}
 
 
 def _parse_hyperparameters(pairs: list[str]) -> dict[str, Any]:
@@ -35,19 +41,65 @@ def _import_env_packages() -> None:
     import mentor_envs  # noqa: F401  (registers mentor/... ids)
 
 
+def _suite_size(env_id: str, env_kwargs: dict[str, Any]) -> int:
+    import gymnasium as gym
+
+    env = gym.make(env_id, **env_kwargs)
+    try:
+        suite = getattr(env.unwrapped, "scenarios", None)
+        return 0 if suite is None else len(suite)
+    finally:
+        env.close()
+
+
+def assess(model: Any, env_id: str, env_kwargs: dict[str, Any], episodes: int, suites: list[str]) -> dict[str, Any]:
+    """Replay ``model`` on fresh seeds, or on every scenario of each named suite."""
+    from mentor_trainer.assessment import evaluate_seeded, fresh_seeds
+
+    if _suite_size(env_id, env_kwargs) == 0:
+        result = evaluate_seeded(model, env_id, fresh_seeds(episodes), env_kwargs=env_kwargs)
+        return {k: round(v, 3) for k, v in result.summary().items()}
+    report = {}
+    for suite in suites:
+        kwargs = {**env_kwargs, "scenarios": suite}
+        n = _suite_size(env_id, kwargs)
+        result = evaluate_seeded(
+            model,
+            env_id,
+            fresh_seeds(n),
+            env_kwargs=kwargs,
+            scenarios=list(range(n)),
+            info_keys=("is_success", "performance"),
+        )
+        report[suite] = {k: round(v, 3) for k, v in result.summary().items()}
+    return report
+
+
 def _train(args: argparse.Namespace) -> int:
     _import_env_packages()
     from mentor_trainer import MENTOR
-    from mentor_trainer.assessment import evaluate_seeded, fresh_seeds
 
     out = Path(args.out)
     out.mkdir(parents=True, exist_ok=True)
     hyperparameters = _parse_hyperparameters(args.set or [])
+    env_kwargs = json.loads(args.env_kwargs) if args.env_kwargs else {}
+    objectives = args.objectives.split(",") if args.objectives else None
+    if objectives is None and _suite_size(args.env, env_kwargs):
+        objectives = ["performance", "experience"] if args.schedule == "dual" else ["performance"]
+    if args.preset is None and args.env in NAVIGATION_PRESETS:
+        args.preset = NAVIGATION_PRESETS[args.env]
+    generations = args.generations
+    if generations is None:
+        generations = PRESET_GENERATIONS.get(args.preset or "", DEFAULT_GENERATIONS)
     model = MENTOR(
         args.env,
         preset=args.preset,
+        objectives=objectives,
+        schedule=args.schedule,
         seed=args.seed,
+        env_kwargs=env_kwargs,
         tensorboard_log=str(out / "tensorboard"),
+        run_dir=out,
         verbose=args.verbose,
         **hyperparameters,
     )
@@ -56,20 +108,21 @@ def _train(args: argparse.Namespace) -> int:
         if args.total_timesteps:
             model.learn(total_timesteps=args.total_timesteps, progress_bar=not args.no_progress)
         else:
-            model.learn(n_generations=args.generations, progress_bar=not args.no_progress)
+            model.learn(n_generations=generations, progress_bar=not args.no_progress)
         train_seconds = time.perf_counter() - started
         path = model.save(out / "model.zip")
         (out / "history.json").write_text(json.dumps(model.history, indent=1))
-        result = evaluate_seeded(model, args.env, fresh_seeds(args.eval_episodes))
+        result = assess(model, args.env, env_kwargs, args.eval_episodes, ["train", "unseen"])
     finally:
         model.close()
     summary = {
         "env": args.env,
+        "schedule": args.schedule,
         "generations": model.generation,
         "env_steps": int(model.num_timesteps),
         "train_seconds": round(train_seconds, 1),
         "model": str(path),
-        **{k: round(v, 3) for k, v in result.summary().items()},
+        "evaluation": result,
     }
     print(json.dumps(summary, indent=1))
     return 0
@@ -78,15 +131,14 @@ def _train(args: argparse.Namespace) -> int:
 def _evaluate(args: argparse.Namespace) -> int:
     _import_env_packages()
     from mentor_trainer import MENTOR
-    from mentor_trainer.assessment import evaluate_seeded, fresh_seeds
-
     model = MENTOR.load(args.model, env=args.env, n_workers=0)
     env = args.env or model.env_id
+    env_kwargs = {k: v for k, v in model.env_kwargs.items() if k != "scenarios"}
     try:
-        result = evaluate_seeded(model, env, fresh_seeds(args.episodes, offset=args.seed_offset))
+        result = assess(model, env, env_kwargs, args.episodes, [args.scenarios])
     finally:
         model.close()
-    print(json.dumps({"env": env, **{k: round(v, 3) for k, v in result.summary().items()}}, indent=1))
+    print(json.dumps({"env": env, "evaluation": result}, indent=1))
     return 0
 
 
@@ -98,7 +150,12 @@ def build_parser() -> argparse.ArgumentParser:
     train.add_argument("--env", default=DEFAULT_ENV, help=f"Gymnasium env id (default {DEFAULT_ENV})")
     train.add_argument("--preset", default=None, help="hyperparameter preset, e.g. thesis-lunarlander")
     train.add_argument("--seed", type=int, default=0)
-    train.add_argument("--generations", type=int, default=DEFAULT_GENERATIONS)
+    train.add_argument("--schedule", choices=("single", "dual"), default="single")
+    train.add_argument("--objectives", default=None,
+                       help="comma-separated objectives (default: return; performance[,experience] for navigation)")
+    train.add_argument("--env-kwargs", default=None, help='JSON keyword arguments for the env, e.g. \'{"sensor_noise": 0.01}\'')
+    train.add_argument("--generations", type=int, default=None,
+                       help=f"generations (default: the preset's, else {DEFAULT_GENERATIONS})")
     train.add_argument("--total-timesteps", type=int, default=None, help="env-step budget (overrides --generations)")
     train.add_argument("--out", default="runs/mentor", help="run directory")
     train.add_argument("--eval-episodes", type=int, default=100)
@@ -111,8 +168,12 @@ def build_parser() -> argparse.ArgumentParser:
     evaluate.add_argument("model")
     evaluate.add_argument("--env", default=None, help="env id (default: the one it was trained on)")
     evaluate.add_argument("--episodes", type=int, default=100)
-    evaluate.add_argument("--seed-offset", type=int, default=0)
+    evaluate.add_argument("--scenarios", default="unseen", help="suite for navigation envs: train or unseen")
     evaluate.set_defaults(func=_evaluate)
+
+    from mentor_trainer.plotting import add_plot_arguments
+
+    add_plot_arguments(commands.add_parser("plot", help="draw the figures of a run directory (PNG)"))
     return parser
 
 

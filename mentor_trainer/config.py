@@ -244,6 +244,10 @@ PRESETS: dict[str, dict[str, Any]] = {
         weight_mutation_prob=0.25,
         add_node_prob=0.05,
         add_edge_prob=0.03,
+        # 80 training scenarios: every genome runs 20, the best fifth the other 60 too.
+        episodes_per_genome=20,
+        top_fraction=0.2,
+        top_extra_episodes=60,
     ),
     "thesis-swarm": dict(
         population_size=100,
@@ -252,6 +256,10 @@ PRESETS: dict[str, dict[str, Any]] = {
         weight_mutation_prob=0.25,
         add_node_prob=0.08,
         add_edge_prob=0.5,
+        # 20 training scenarios: every genome runs 10, the best fifth the other 10 too.
+        episodes_per_genome=10,
+        top_fraction=0.2,
+        top_extra_episodes=10,
     ),
 }
 

@@ -61,16 +61,17 @@ def test_observation_terms(env_id):
     np.testing.assert_allclose(obs[:n], ref, rtol=1e-6, atol=1e-6)
     d = math.dist(scenario.start[:2], scenario.goal)
     assert obs[n] == pytest.approx(1.0 / d, rel=1e-6)
-    assert obs[n + 1] == 0.0 and obs[n + 2] == 0.0  # no move yet
+    bearing = math.atan2(scenario.goal[1] - y, scenario.goal[0] - x) - heading
+    np.testing.assert_allclose(obs[n + 1:n + 3], [math.cos(bearing), math.sin(bearing)], atol=1e-6)
     w, h = scenario.layout.arena_size
     np.testing.assert_allclose(obs[n + 3:], [x / w, y / h, math.cos(heading), math.sin(heading)], rtol=1e-6, atol=1e-7)
-    # The gradient after a move: the signal change per metre, along the direction moved.
-    obs2, *_ = env.step(np.array([0.0, robot.translate_range[0]], dtype=np.float32))
-    if env.pose[:2] != scenario.start[:2]:
-        moved = math.dist(env.pose[:2], scenario.start[:2])
-        slope = (obs2[n] - obs[n]) / moved
-        np.testing.assert_allclose(obs2[n + 1:n + 3], slope * np.array([math.cos(heading), math.sin(heading)]),
-                                   rtol=1e-3, atol=1e-6)
+    # After a turn the gradients rotate with the robot: a goal dead ahead reads (1, 0).
+    obs2, *_ = env.step(np.array([bearing, robot.translate_range[0]], dtype=np.float32))
+    if not (obs2[n + 1] == 0.0 and obs2[n + 2] == 0.0):
+        px, py, ph = env.pose
+        after = math.atan2(scenario.goal[1] - py, scenario.goal[0] - px) - ph
+        np.testing.assert_allclose(obs2[n + 1:n + 3], [math.cos(after), math.sin(after)], atol=1e-5)
+        assert obs2[n + 1] > 0.9  # still roughly ahead after one short straight move
 
 
 def test_success_episode_and_thesis_performance():
