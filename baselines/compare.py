@@ -71,8 +71,12 @@ def skip_reason(algo: str, env_id: str) -> str | None:
     """Why ``algo`` does not run on ``env_id`` (``None``: it runs)."""
     if algo not in ALGOS:
         raise ValueError(f"algos: unknown algorithm {algo!r}; choose from {', '.join(ALGOS)}")
-    if algo == "sac" and not isinstance(gym.make(env_id).action_space, gym.spaces.Box):
-        return "SAC needs a continuous action space"
+    if algo == "sac":
+        env = gym.make(env_id)
+        continuous = isinstance(env.action_space, gym.spaces.Box)
+        env.close()
+        if not continuous:
+            return "SAC needs a continuous action space"
     if algo == "mentor-dual" and not is_navigation(env_id):
         return "the dual stage needs the navigation objectives (performance, experience gain)"
     return None

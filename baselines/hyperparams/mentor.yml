@@ -19,17 +19,19 @@ mentor/SwarmNavigation-v0:
   episodes_per_genome: 2
   top_extra_episodes: 4
 
-# Thesis presets, population cut to 100 so that small budgets give tens of generations.
+# Thesis presets (population 400 / 500, 100 generations: millions of env steps). Cut
+# here so that a budget of 1e5 steps gives about ten generations (a Pendulum episode is
+# 200 steps): population 40, 1 episode per genome (+2 for the top 20%). Not tuned.
 Pendulum-v1:
   preset: thesis-pendulum
-  population_size: 100
-  episodes_per_genome: 2
-  top_extra_episodes: 4
+  population_size: 40
+  episodes_per_genome: 1
+  top_extra_episodes: 2
   n_workers: 1
 
 LunarLander-v3:
   preset: thesis-lunarlander
-  population_size: 100
-  episodes_per_genome: 2
-  top_extra_episodes: 4
+  population_size: 40
+  episodes_per_genome: 1
+  top_extra_episodes: 2
   n_workers: 1
