@@ -20,6 +20,7 @@ from typing import Any
 
 import gymnasium as gym
 import numpy as np
+import torch
 from stable_baselines3.common.callbacks import BaseCallback, CallbackList, ConvertCallback
 from stable_baselines3.common.logger import Logger
 from stable_baselines3.common.utils import configure_logger
@@ -344,6 +345,17 @@ class MENTOR:
 
     # --- one generation ----------------------------------------------------------------
     def _run_generation(self) -> GenerationStats:
+        # The tensors of a generation are small: torch's intra-op threads only add
+        # synchronisation, and on a busy machine their spin-waits slowed generations by
+        # 10x or more. One thread for the generation, the caller's setting restored after.
+        threads = torch.get_num_threads()
+        torch.set_num_threads(1)
+        try:
+            return self._run_generation_single_threaded()
+        finally:
+            torch.set_num_threads(threads)
+
+    def _run_generation_single_threaded(self) -> GenerationStats:
         started = time.perf_counter()
         cfg = self.config
         population = self.population
