@@ -1,0 +1,123 @@
+"""Single vs dual stage MENTOR on both robots: train-suite fit and unseen-suite generalisation.
+
+For each robot and schedule, ``--seeds`` runs at the thesis preset (population 100,
+50 generations; every genome runs part of the train suite each generation, the best
+fifth all of it), then the best genome is replayed once on every scenario of the train
+and unseen suites. Prints, per robot and schedule, success rate and mean performance f
+(mean +- std over seeds) and wall time, then how a generation's time splits between
+simulation + network forward, the objectives (the experience-gain MSTs) and selection +
+variation.
+
+    python benchmarks/generalization.py                    # 5 seeds, both robots
+    python benchmarks/generalization.py --seeds 2 --generations 20 --robots swarm
+"""
+
+from __future__ import annotations
+
+import argparse
+import csv
+import time
+from pathlib import Path
+
+import numpy as np
+
+import mentor_envs  # noqa: F401
+from mentor_trainer import MENTOR
+from mentor_trainer.cli import assess
+from mentor_trainer.config import PRESET_GENERATIONS
+
+ROBOTS = {
+    "ugv": ("mentor/UGVNavigation-v0", "thesis-ugv"),
+    "swarm": ("mentor/SwarmNavigation-v0", "thesis-swarm"),
+}
+SCHEDULES = {"single": ["performance"], "dual": ["performance", "experience"]}
+
+
+def run_one(robot: str, schedule: str, seed: int, generations: int | None, out: Path | None) -> dict:
+    env_id, preset = ROBOTS[robot]
+    n_generations = generations or PRESET_GENERATIONS[preset]
+    run_dir = None if out is None else out / f"{robot}-{schedule}-seed{seed}"
+    model = MENTOR(env_id, preset=preset, schedule=schedule, objectives=SCHEDULES[schedule], seed=seed, run_dir=run_dir)
+    started = time.perf_counter()
+    model.learn(n_generations=n_generations)
+    wall = time.perf_counter() - started
+    if run_dir is not None:
+        model.save(run_dir / "model.zip")
+    report = assess(model, env_id, {}, 0, ["train", "unseen"])
+    split: dict[str, float] = {}
+    for h in model.history:
+        for key, value in h["time_split"].items():
+            split[key] = split.get(key, 0.0) + value
+    model.close()
+    return {
+        "robot": robot,
+        "schedule": schedule,
+        "seed": seed,
+        "generations": n_generations,
+        "population": model.config.population_size,
+        "env_steps": int(model.num_timesteps),
+        "wall_seconds": wall,
+        "train_success": report["train"]["mean_is_success"],
+        "train_performance": report["train"]["mean_performance"],
+        "unseen_success": report["unseen"]["mean_is_success"],
+        "unseen_performance": report["unseen"]["mean_performance"],
+        **{f"time_{k}": v for k, v in split.items()},
+    }
+
+
+def _mean_std(rows: list[dict], key: str, scale: float = 1.0) -> str:
+    values = np.array([r[key] for r in rows]) * scale
+    return f"{values.mean():.2f} +- {values.std():.2f}"
+
+
+def main() -> None:
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument("--seeds", type=int, default=5)
+    parser.add_argument("--generations", type=int, default=None, help="default: the preset's (50)")
+    parser.add_argument("--robots", nargs="+", default=list(ROBOTS), choices=list(ROBOTS))
+    parser.add_argument("--out", default=None, help="keep run directories and write results.csv here")
+    args = parser.parse_args()
+    out = None if args.out is None else Path(args.out)
+
+    rows = []
+    for robot in args.robots:
+        for schedule in SCHEDULES:
+            for seed in range(args.seeds):
+                row = run_one(robot, schedule, seed, args.generations, out)
+                rows.append(row)
+                print(
+                    f"{robot:5} {schedule:6} seed {seed}: train success {row['train_success']:.2f} "
+                    f"f {row['train_performance']:.3f} | unseen success {row['unseen_success']:.2f} "
+                    f"f {row['unseen_performance']:.3f} | {row['wall_seconds']:.0f} s",
+                    flush=True,
+                )
+    if out is not None:
+        out.mkdir(parents=True, exist_ok=True)
+        with open(out / "results.csv", "w", newline="") as handle:
+            writer = csv.DictWriter(handle, fieldnames=list(rows[0]))
+            writer.writeheader()
+            writer.writerows(rows)
+
+    print(f"\n{args.seeds} seeds per cell, mean +- std over seeds")
+    print("| robot | schedule | train success | train f | unseen success | unseen f | wall s |")
+    print("|---|---|---|---|---|---|---|")
+    for robot in args.robots:
+        for schedule in SCHEDULES:
+            cell = [r for r in rows if r["robot"] == robot and r["schedule"] == schedule]
+            print(
+                f"| {robot} | {schedule} | {_mean_std(cell, 'train_success')} | {_mean_std(cell, 'train_performance')} "
+                f"| {_mean_std(cell, 'unseen_success')} | {_mean_std(cell, 'unseen_performance')} "
+                f"| {_mean_std(cell, 'wall_seconds')} |"
+            )
+
+    print("\nshare of a generation's time (all runs)")
+    keys = sorted({k for r in rows for k in r if k.startswith("time_")})
+    total = sum(sum(r.get(k, 0.0) for k in keys) for r in rows)
+    print("| part | share |")
+    print("|---|---|")
+    for key in keys:
+        print(f"| {key[5:]} | {sum(r.get(key, 0.0) for r in rows) / total:.1%} |")
+
+
+if __name__ == "__main__":
+    main()
