@@ -43,7 +43,7 @@ def run_one(robot: str, schedule: str, seed: int, generations: int | None, out: 
     wall = time.perf_counter() - started
     if run_dir is not None:
         model.save(run_dir / "model.zip")
-    report = assess(model, env_id, {}, 0, ["train", "unseen"])
+    report = assess(model, env_id, None, 0, ["train", "unseen"])
     split: dict[str, float] = {}
     for h in model.history:
         for key, value in h["time_split"].items():

@@ -37,7 +37,7 @@ def run(env_id: str, preset: str, name: str) -> None:
                        run_dir=run_dir, tensorboard_log=str(run_dir / "tensorboard"))
         model.learn(n_generations=args.generations, progress_bar=True)
         model.save(run_dir / "model.zip")
-        print(schedule, json.dumps(assess(model, env_id, {}, 0, ["train", "unseen"])))
+        print(schedule, json.dumps(assess(model, env_id, None, 0, ["train", "unseen"])))
         model.close()
         run_dirs[schedule] = run_dir
 

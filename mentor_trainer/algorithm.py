@@ -25,7 +25,7 @@ from stable_baselines3.common.callbacks import BaseCallback, CallbackList, Conve
 from stable_baselines3.common.logger import Logger
 from stable_baselines3.common.utils import configure_logger
 
-from mentor_trainer.config import MENTORConfig, make_config
+from mentor_trainer.config import PRESET_ENV_KWARGS, MENTORConfig, make_config
 from mentor_trainer.evaluation import EpisodeResults, Runner, make_runner
 from mentor_trainer.genome import ACTIVATION_IDS, Genome, GenomeLayout, InnovationRegistry, initial_genome
 from mentor_trainer.network import BatchedNetwork, compile_population, complexity
@@ -98,7 +98,8 @@ class MENTOR:
         the first objective by rank-proportionate selection. Both schedules run the
         same episodes per generation, so equal budgets mean equal evaluations.
     :param seed: seeds every random draw of the run (``None``: a fresh random seed).
-    :param env_kwargs: keyword arguments for ``gymnasium.make`` of the env id.
+    :param env_kwargs: keyword arguments for ``gymnasium.make`` of the env id (a preset
+        may imply some, see :data:`mentor_trainer.config.PRESET_ENV_KWARGS`).
     :param tensorboard_log: folder for TensorBoard logs (``None``: none).
     :param verbose: 0 silent, 1 a table per generation (SB3's stdout logger).
     :param run_dir: folder for ``generations.jsonl`` (every genome's objectives, Pareto
@@ -139,6 +140,8 @@ class MENTOR:
         self.verbose = verbose
         self.tensorboard_log = tensorboard_log
         self.env_kwargs = dict(env_kwargs or {})
+        if isinstance(env, str) and preset in PRESET_ENV_KWARGS:
+            self.env_kwargs = {**PRESET_ENV_KWARGS[preset], **self.env_kwargs}
         self.env_id: str | None = env if isinstance(env, str) else getattr(getattr(env, "spec", None), "id", None)
         self._env_source = env
 

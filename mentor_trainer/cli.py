@@ -52,9 +52,17 @@ def _suite_size(env_id: str, env_kwargs: dict[str, Any]) -> int:
         env.close()
 
 
-def assess(model: Any, env_id: str, env_kwargs: dict[str, Any], episodes: int, suites: list[str]) -> dict[str, Any]:
-    """Replay ``model`` on fresh seeds, or on every scenario of each named suite."""
+def assess(
+    model: Any, env_id: str, env_kwargs: dict[str, Any] | None, episodes: int, suites: list[str]
+) -> dict[str, Any]:
+    """Replay ``model`` on fresh seeds, or on every scenario of each named suite.
+
+    ``env_kwargs=None`` takes the model's own (``model.env_kwargs``) without its suite.
+    """
     from mentor_trainer.assessment import evaluate_seeded, fresh_seeds
+
+    if env_kwargs is None:
+        env_kwargs = {k: v for k, v in getattr(model, "env_kwargs", {}).items() if k != "scenarios"}
 
     if _suite_size(env_id, env_kwargs) == 0:
         result = evaluate_seeded(model, env_id, fresh_seeds(episodes), env_kwargs=env_kwargs)
@@ -112,7 +120,7 @@ def _train(args: argparse.Namespace) -> int:
         train_seconds = time.perf_counter() - started
         path = model.save(out / "model.zip")
         (out / "history.json").write_text(json.dumps(model.history, indent=1))
-        result = assess(model, args.env, env_kwargs, args.eval_episodes, ["train", "unseen"])
+        result = assess(model, args.env, None, args.eval_episodes, ["train", "unseen"])
     finally:
         model.close()
     summary = {
@@ -133,9 +141,8 @@ def _evaluate(args: argparse.Namespace) -> int:
     from mentor_trainer import MENTOR
     model = MENTOR.load(args.model, env=args.env, n_workers=0)
     env = args.env or model.env_id
-    env_kwargs = {k: v for k, v in model.env_kwargs.items() if k != "scenarios"}
     try:
-        result = assess(model, env, env_kwargs, args.episodes, [args.scenarios])
+        result = assess(model, env, None, args.episodes, [args.scenarios])
     finally:
         model.close()
     print(json.dumps({"env": env, "evaluation": result}, indent=1))

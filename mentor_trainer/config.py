@@ -263,6 +263,15 @@ PRESETS: dict[str, dict[str, Any]] = {
     ),
 }
 
+#: Env keyword arguments a preset implies when the env is given by id (user
+#: ``env_kwargs`` win). The navigation presets feed the thesis's network inputs (11 for
+#: the UGV, 6 for the Swarm-robot): no pose. With the pose, 8 generations of dual-stage
+#: evolution on the Swarm-robot reached a best f of 0.51, without it 0.84.
+PRESET_ENV_KWARGS: dict[str, dict[str, Any]] = {
+    "thesis-ugv": {"include_pose": False},
+    "thesis-swarm": {"include_pose": False},
+}
+
 PRESET_GENERATIONS: dict[str, int] = {
     "thesis-lunarlander": 100,
     "thesis-pendulum": 100,
