@@ -24,7 +24,10 @@ def test_performance_objective_reads_thesis_f_i():
     model.learn(n_generations=1)
     perf = model.history[0]["objectives"]["performance"]
     # f_i is in (0, 1] for a failure and in [1, 2] for a success
-    assert 0 < perf["mean"] <= 2 and perf["best"] >= perf["median"]
+    assert 0 < perf["mean"] <= 2 and 0 < perf["best"] <= 2
+    # the best genome is reported from the most-evaluated (top) group, on all its episodes
+    line = model.history[0]
+    assert line["episodes"] == 10 * 3 + 2 * 2
     assert model.n_sensors == 3
 
 
