@@ -153,7 +153,7 @@ class SeededCurveCallback(BaseCallback):
 
     Points are taken at the start, whenever ``num_timesteps`` has passed the next
     multiple of ``eval_freq`` (SB3: checked every env step; MENTOR: every generation)
-    and at the end. ``eval_seconds`` is the time spent evaluating, so the caller can
+    and at the end, on the final policy. ``eval_seconds`` is the time spent evaluating, so the caller can
     report training time without it.
 
     :param env_id: the env to evaluate on.
@@ -202,8 +202,11 @@ class SeededCurveCallback(BaseCallback):
         return True
 
     def _on_training_end(self) -> None:
-        if not self.points or self.points[-1][0] != self.model.num_timesteps:
-            self._evaluate()
+        # The last point is the final policy: a point taken at the last env step may
+        # precede the last update (SB3 trains after its rollout's on_step calls).
+        if self.points and self.points[-1][0] == self.model.num_timesteps:
+            self.points.pop()
+        self._evaluate()
 
 
 class HyperparameterTextCallback(BaseCallback):

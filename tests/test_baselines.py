@@ -1,6 +1,7 @@
 """Baselines and the comparison: the end-to-end table, the scripts, the shared rules."""
 
 import csv
+import json
 import math
 import os
 import subprocess
@@ -63,8 +64,8 @@ def test_compare_end_to_end_writes_a_complete_table(tmp_path, tiny_hyperparams):
     out = tmp_path / "cmp"
     algos = ["mentor-single", "mentor-dual", "ppo", "sac"]
     code = compare.main([
-        "--env", UGV, "--algos", ",".join(algos), "--seeds", "2", "--budget-timesteps", "150",
-        "--out", str(out), "--train-eval-episodes", "3", "--curve-points", "2", "--curve-episodes", "2",
+        "--env", UGV, "--algos", ",".join(algos), "--seeds", "2", "--budget-timesteps", "160",
+        "--out", str(out), "--train-eval-episodes", "3", "--curve-points", "2", "--curve-episodes", "10",
         "--hyperparams", str(tiny_hyperparams),
     ])
     assert code == 0
@@ -78,7 +79,7 @@ def test_compare_end_to_end_writes_a_complete_table(tmp_path, tiny_hyperparams):
         assert row["seeds"] == "2"
         for key in expected[2:-1]:
             assert math.isfinite(float(row[key])), (row["algo"], key, row[key])
-        assert float(row["env_steps_mean"]) >= 150 and float(row["flops_mean"]) > 0
+        assert float(row["env_steps_mean"]) >= 160 and float(row["flops_mean"]) > 0
         assert 0 <= float(row["success_unseen_mean"]) <= 1
     runs = read_csv(out / "runs.csv")
     assert [(r["algo"], r["seed"]) for r in runs] == [(a, str(s)) for a in algos for s in (0, 1)]
@@ -96,6 +97,12 @@ def test_compare_end_to_end_writes_a_complete_table(tmp_path, tiny_hyperparams):
             points = [int(c["env_steps"]) for c in curves if c["algo"] == algo and c["seed"] == seed]
             assert points[0] == 0 and len(points) >= 2 and points == sorted(points)
     assert (out / "curves.png").stat().st_size > 0
+    # The curve ends on the final policy: with the whole unseen suite as curve episodes
+    # (and no sensor noise) its last point is the final unseen evaluation, for SAC too,
+    # whose last on_step (step 160, a curve point) comes before its last gradient steps.
+    for run in json.loads((out / "runs.json").read_text()):
+        assert run["curve"][-1][0] == run["env_steps"]
+        assert run["curve"][-1][1] == pytest.approx(run["suites"]["unseen"]["mean_return"])
     logged = sorted(p.name for p in (out / "tensorboard").iterdir())
     assert logged == sorted(f"{a}_s{s}_1" for a in algos for s in (0, 1))
     assert sorted(p.name for p in (out / "models").iterdir()) == sorted(f"{a}_s{s}.zip" for a in algos for s in (0, 1))
