@@ -82,12 +82,6 @@ def skip_reason(algo: str, env_id: str) -> str | None:
     return None
 
 
-def _known_objectives(names: list[str]) -> list[str]:
-    from mentor_trainer.objectives import BUILTIN_OBJECTIVES
-
-    return [n for n in names if n in BUILTIN_OBJECTIVES]
-
-
 # --- one run ----------------------------------------------------------------------------------
 def train_mentor(
     algo: str,
@@ -107,13 +101,6 @@ def train_mentor(
     from mentor_trainer import MENTOR
 
     schedule, objectives = mentor_schedule(algo, env_id)
-    notes = ""
-    known = _known_objectives(objectives)
-    if known != objectives and schedule == "single":
-        # The navigation objective "performance" is being added to mentor_trainer; until
-        # it exists the single stage falls back to the return, and the table says so.
-        notes = f"objective {objectives} not available, used ['return']"
-        objectives = ["return"]
     settings = load_hyperparameters("mentor", env_id, hyperparams)
     preset = settings.pop("preset", None)
     model = MENTOR(
@@ -145,7 +132,6 @@ def train_mentor(
             model_path=model_path,
             eval_episodes=eval_episodes,
             train_eval_episodes=train_eval_episodes,
-            notes=notes,
         )
     finally:
         model.close()
@@ -189,6 +175,7 @@ def train_one(algo: str, env_id: str, seed: int, args: argparse.Namespace, out: 
     target = models / f"{algo}_s{seed}.zip"
     Path(result.model_path).replace(target)
     result.model_path = str(target)
+    (Path(run_args.out) / "result.json").write_text(json.dumps(result.to_dict(), indent=1))
     return result
 
 
