@@ -49,9 +49,21 @@ def is_navigation(env_id: str) -> bool:
     return env_id in NAVIGATION_IDS
 
 
+#: Observation of the navigation tasks for every algorithm: the thesis's network inputs
+#: (SPEC 9: sensors, signal, signal gradients; 11 for the UGV, 6 for the Swarm-robot), no
+#: pose. MENTOR's navigation presets imply the same (mentor_trainer.config.PRESET_ENV_KWARGS),
+#: so all algorithms see the same observation.
+NAVIGATION_ENV_KWARGS: dict[str, Any] = {"include_pose": False}
+
+
+def suite_env_kwargs(env_id: str, suite: str) -> dict[str, Any]:
+    """``gymnasium.make`` kwargs for ``suite`` (``"train"`` / ``"unseen"``) of a navigation env."""
+    return {"scenarios": suite, **NAVIGATION_ENV_KWARGS} if is_navigation(env_id) else {}
+
+
 def train_env_kwargs(env_id: str) -> dict[str, Any]:
     """``gymnasium.make`` kwargs of the env every algorithm trains on (navigation: the train suite)."""
-    return {"scenarios": "train"} if is_navigation(env_id) else {}
+    return suite_env_kwargs(env_id, "train")
 
 
 def suite_size(env_id: str, suite: str) -> int:
@@ -123,7 +135,7 @@ def evaluation_suites(env_id: str, n_episodes: int, train_episodes: int | None =
         n = suite_size(env_id, suite)
         if suite == "train" and train_episodes is not None:
             n = min(n, train_episodes)
-        suites[suite] = {"seeds": fresh_seeds(n), "env_kwargs": {"scenarios": suite}, "scenarios": range(n)}
+        suites[suite] = {"seeds": fresh_seeds(n), "env_kwargs": suite_env_kwargs(env_id, suite), "scenarios": range(n)}
     return suites
 
 
@@ -171,7 +183,7 @@ class SeededCurveCallback(BaseCallback):
         self.eval_seconds = 0.0
         if is_navigation(env_id):
             n = min(n_episodes, suite_size(env_id, "unseen"))
-            self._plan = {"env_kwargs": {"scenarios": "unseen"}, "scenarios": range(n)}
+            self._plan = {"env_kwargs": suite_env_kwargs(env_id, "unseen"), "scenarios": range(n)}
         else:
             n = n_episodes
             self._plan = {"env_kwargs": {}, "scenarios": None}

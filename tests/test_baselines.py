@@ -40,7 +40,8 @@ TINY = {
                             policy_kwargs={"net_arch": [8, 8]}),
     },
     "mentor": {
-        UGV: dict(population_size=6, episodes_per_genome=1, top_extra_episodes=1, n_workers=0),
+        # The real entries' preset (it implies env kwargs, see test_every_algorithm_sees_the_same_observation).
+        UGV: dict(preset="thesis-ugv", population_size=6, episodes_per_genome=1, top_extra_episodes=1, n_workers=0),
         "Pendulum-v1": dict(population_size=4, episodes_per_genome=1, top_extra_episodes=0, n_workers=0),
     },
 }
@@ -181,6 +182,21 @@ def test_every_hyperparameter_entry_builds_a_model(algo):
         assert int(hp.pop("n_timesteps")) > 0
         model_class = {"ppo": PPO, "sac": SAC}[algo]
         model_class(hp.pop("policy"), gym.make(env_id), device="cpu", **hp)
+
+
+@pytest.mark.parametrize("env_id", [UGV, "mentor/SwarmNavigation-v0"])
+def test_every_algorithm_sees_the_same_observation(env_id):
+    from mentor_trainer import MENTOR
+
+    from baselines.common import train_env_kwargs
+
+    preset = load_hyperparameters("mentor", env_id)["preset"]
+    mentor = MENTOR(env_id, preset=preset, env_kwargs=train_env_kwargs(env_id), population_size=2, n_workers=0)
+    sb3_env = gym.make(env_id, **train_env_kwargs(env_id))
+    assert mentor.observation_space.shape == sb3_env.observation_space.shape
+    n_sensors = sb3_env.unwrapped.robot.n_sensors
+    assert sb3_env.observation_space.shape == (n_sensors + 3,)  # the thesis's inputs: 11 (UGV) / 6
+    mentor.close()
 
 
 def test_load_hyperparameters_names_what_is_missing(tmp_path):
