@@ -181,6 +181,12 @@ def build_parser() -> argparse.ArgumentParser:
     from mentor_trainer.plotting import add_plot_arguments
 
     add_plot_arguments(commands.add_parser("plot", help="draw the figures of a run directory (PNG)"))
+
+    from baselines.compare import add_compare_arguments, run_compare
+
+    compare = commands.add_parser("compare", help="MENTOR vs PPO/SAC at the same env-step budget (table + curves)")
+    add_compare_arguments(compare)
+    compare.set_defaults(func=lambda args: run_compare(args, command="mentor " + " ".join(sys.argv[1:])))
     return parser
 
 
