@@ -1,0 +1,97 @@
+"""MENTOR on the Gymnasium benchmarks: score of the final policy on 100 fresh seeds.
+
+For each task, trains within a wall-time budget (and/or a generation cap), then replays
+the best genome on 100 seeds that training never drew (``assessment.fresh_seeds``) and
+prints generations, env steps, wall time and the fresh-seed mean +- std.
+
+    python benchmarks/gym_quality.py                        # all tasks, default settings
+    python benchmarks/gym_quality.py --tasks lunarlander --seconds 180
+    python benchmarks/gym_quality.py --tasks lunarlander-thesis --seconds 180
+"""
+
+from __future__ import annotations
+
+import argparse
+import time
+
+from stable_baselines3.common.callbacks import BaseCallback
+
+from mentor_trainer import MENTOR
+from mentor_trainer.assessment import evaluate_seeded, fresh_seeds
+
+#: name -> (env id, MENTOR keyword arguments, generation cap, goal on fresh seeds).
+#: The non-thesis settings were chosen by the short sweeps recorded in docs/results.md.
+TASKS = {
+    "cartpole": ("CartPole-v1", {}, 20, 475.0),
+    "lunarlander": ("LunarLander-v3", dict(weight_mutation_prob=0.3, weight_mutation_power=0.5, crossover_prob=0.3), None, 200.0),
+    "lunarlander-thesis": ("LunarLander-v3", dict(preset="thesis-lunarlander"), None, 200.0),
+    "lunarlander-continuous": (
+        "LunarLanderContinuous-v3",
+        dict(weight_mutation_prob=0.3, weight_mutation_power=0.5, crossover_prob=0.3),
+        None,
+        275.0,
+    ),
+    "pendulum": ("Pendulum-v1", dict(weight_mutation_prob=0.3, weight_mutation_power=0.5, crossover_prob=0.3), None, -200.0),
+}
+
+
+class WallClockLimit(BaseCallback):
+    """Stops training once ``seconds`` of wall time have passed (checked per generation)."""
+
+    def __init__(self, seconds: float) -> None:
+        super().__init__()
+        self.seconds = seconds
+        self.started = time.perf_counter()
+
+    def _on_training_start(self) -> None:
+        self.started = time.perf_counter()
+
+    def _on_step(self) -> bool:
+        return time.perf_counter() - self.started < self.seconds
+
+
+def run_task(name: str, seconds: float, seed: int, episodes: int) -> dict:
+    env_id, kwargs, generation_cap, goal = TASKS[name]
+    model = MENTOR(env_id, seed=seed, **kwargs)
+    started = time.perf_counter()
+    model.learn(n_generations=generation_cap or 10_000, callback=WallClockLimit(seconds))
+    wall = time.perf_counter() - started
+    result = evaluate_seeded(model, env_id, fresh_seeds(episodes))
+    model.close()
+    return {
+        "task": name,
+        "env": env_id,
+        "population": model.config.population_size,
+        "generations": model.generation,
+        "env_steps": int(model.num_timesteps),
+        "wall_seconds": wall,
+        "train_best": model.history[-1]["objectives"]["return"]["best"],
+        "fresh_mean": result.mean_return,
+        "fresh_std": result.std_return,
+        "goal": goal,
+    }
+
+
+def main() -> None:
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument("--tasks", nargs="+", default=["cartpole", "lunarlander", "pendulum"], choices=list(TASKS))
+    parser.add_argument("--seconds", type=float, default=180.0, help="wall-time budget per task")
+    parser.add_argument("--seed", type=int, default=0)
+    parser.add_argument("--episodes", type=int, default=100, help="fresh evaluation episodes")
+    args = parser.parse_args()
+    rows = []
+    for name in args.tasks:
+        row = run_task(name, args.seconds, args.seed, args.episodes)
+        rows.append(row)
+        print(row, flush=True)
+    print(f"\n| task | pop | generations | env steps | wall s | best train | fresh {args.episodes} seeds | goal |")
+    print("|---|---|---|---|---|---|---|---|")
+    for r in rows:
+        print(
+            f"| {r['task']} | {r['population']} | {r['generations']} | {r['env_steps']:,} | {r['wall_seconds']:.0f} "
+            f"| {r['train_best']:.1f} | {r['fresh_mean']:.1f} +- {r['fresh_std']:.1f} | {r['goal']:g} |"
+        )
+
+
+if __name__ == "__main__":
+    main()
