@@ -26,7 +26,7 @@ from stable_baselines3.common.logger import Logger
 from stable_baselines3.common.utils import configure_logger
 
 from mentor_trainer.config import PRESET_ENV_KWARGS, MENTORConfig, make_config
-from mentor_trainer.evaluation import EpisodeResults, Runner, make_runner
+from mentor_trainer.evaluation import Runner, make_runner
 from mentor_trainer.genome import ACTIVATION_IDS, Genome, GenomeLayout, InnovationRegistry, initial_genome
 from mentor_trainer.network import BatchedNetwork, compile_population, complexity
 from mentor_trainer.niching import (
@@ -366,7 +366,7 @@ class MENTOR:
         stage = self.stage
         network = compile_population(population, self.layout, max_nodes=cfg.max_nodes)
 
-        record, results = self._evaluate(network, n)
+        record = self._evaluate(network, n)
         eval_seconds = time.perf_counter() - started
         objective_seconds = {}
         columns = []
@@ -503,7 +503,7 @@ class MENTOR:
                 scenarios = np.concatenate([self.rng.permutation(pool), extra])
         return seeds, scenarios
 
-    def _evaluate(self, network: BatchedNetwork, n: int) -> tuple[GenerationRecord, EpisodeResults]:
+    def _evaluate(self, network: BatchedNetwork, n: int) -> GenerationRecord:
         """SPEC 6: every genome runs ``episodes_per_genome`` episodes; the best
         ``top_fraction`` run ``top_extra_episodes`` more; fitness is the mean of all."""
         cfg = self.config
@@ -557,7 +557,7 @@ class MENTOR:
                 phase=np.concatenate([record.phase, np.ones(len(index2), dtype=np.int64)]),
                 rng=self.rng,
             )
-        return record, first
+        return record
 
     def _reproduce(
         self, population: list[Genome], scores: np.ndarray, niche_of: np.ndarray, selection: str = "tournament"

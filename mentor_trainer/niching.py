@@ -61,8 +61,9 @@ def compatibility_distance(
 class NicheState:
     """Niche bookkeeping carried across generations (run state, saved in checkpoints).
 
-    :param representatives: niche id -> index into the population it was taken from
-        is not kept; the representative genome itself is.
+    :param threshold: the current niche radius (compatibility distance).
+    :param representatives: niche id -> a copy of the genome new genomes are compared to.
+    :param next_niche_id: the id the next new niche gets.
     """
 
     threshold: float

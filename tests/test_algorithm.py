@@ -158,6 +158,7 @@ def test_tensorboard_scalars_are_written(tmp_path):
                 "rollout/ep_rew_mean"):
         assert tag in tags, tag
     assert len(events.Scalars("objectives/best_return")) == 2
+    assert "niches/sizes" in events.Tags()["images"]  # the niche-size figure of generation 1
 
 
 def test_env_instance_and_progress_bar():
