@@ -25,7 +25,7 @@ from stable_baselines3.common.callbacks import BaseCallback, CallbackList, Conve
 from stable_baselines3.common.logger import Logger
 from stable_baselines3.common.utils import configure_logger
 
-from mentor_trainer.config import PRESET_ENV_KWARGS, MENTORConfig, make_config
+from mentor_trainer.config import PRESET_ENV_KWARGS, MENTORConfig, make_config, resolve_preset
 from mentor_trainer.evaluation import Runner, make_runner
 from mentor_trainer.genome import ACTIVATION_IDS, Genome, GenomeLayout, InnovationRegistry, initial_genome
 from mentor_trainer.network import BatchedNetwork, compile_population, complexity
@@ -88,7 +88,8 @@ class MENTOR:
     :param env: a Gymnasium env id or an env instance (made by ``gymnasium.make`` to run
         on several processes; an instance without a spec runs in this process).
     :param preset: a named parameter set of :data:`mentor_trainer.config.PRESETS`
-        (e.g. ``"thesis-lunarlander"``); keyword hyperparameters override it.
+        (e.g. ``"thesis-lunarlander"``), or ``"thesis"`` for the thesis preset of the env;
+        keyword hyperparameters override it.
     :param objectives: objective names or objects (see :mod:`mentor_trainer.objectives`);
         the first one is the performance objective.
     :param schedule: ``"single"``: the first objective only, tournament selection.
@@ -122,6 +123,8 @@ class MENTOR:
         _setup_population: bool = True,
         **hyperparameters: Any,
     ) -> None:
+        env_name = env if isinstance(env, str) else getattr(getattr(env, "spec", None), "id", None)
+        preset = resolve_preset(preset, env_name)
         self.config: MENTORConfig = make_config(preset, **hyperparameters)
         self.preset = preset
         if schedule not in ("single", "dual"):

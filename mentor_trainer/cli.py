@@ -16,7 +16,7 @@ import time
 from pathlib import Path
 from typing import Any
 
-from mentor_trainer.config import PRESET_GENERATIONS
+from mentor_trainer.config import PRESET_GENERATIONS, resolve_preset
 
 DEFAULT_ENV = "LunarLander-v3"
 DEFAULT_GENERATIONS = 60
@@ -96,6 +96,7 @@ def _train(args: argparse.Namespace) -> int:
         objectives = ["performance", "experience"] if args.schedule == "dual" else ["performance"]
     if args.preset is None and args.env in NAVIGATION_PRESETS:
         args.preset = NAVIGATION_PRESETS[args.env]
+    args.preset = resolve_preset(args.preset, args.env)
     generations = args.generations
     if generations is None:
         generations = PRESET_GENERATIONS.get(args.preset or "", DEFAULT_GENERATIONS)
@@ -155,7 +156,7 @@ def build_parser() -> argparse.ArgumentParser:
 
     train = commands.add_parser("train", help="evolve a controller, save it, evaluate it on fresh seeds")
     train.add_argument("--env", default=DEFAULT_ENV, help=f"Gymnasium env id (default {DEFAULT_ENV})")
-    train.add_argument("--preset", default=None, help="hyperparameter preset, e.g. thesis-lunarlander")
+    train.add_argument("--preset", default=None, help="hyperparameter preset, e.g. thesis (the env's thesis preset) or thesis-lunarlander")
     train.add_argument("--seed", type=int, default=0)
     train.add_argument("--schedule", choices=("single", "dual"), default="single")
     train.add_argument("--objectives", default=None,

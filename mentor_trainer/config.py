@@ -286,9 +286,30 @@ PRESET_GENERATIONS: dict[str, int] = {
 }
 
 
+#: What ``preset="thesis"`` means for each env of the thesis.
+THESIS_PRESET_OF_ENV: dict[str, str] = {
+    "LunarLander-v3": "thesis-lunarlander",
+    "Pendulum-v1": "thesis-pendulum",
+    "mentor/UGVNavigation-v0": "thesis-ugv",
+    "mentor/SwarmNavigation-v0": "thesis-swarm",
+}
+
+
+def resolve_preset(preset: str | None, env_id: str | None) -> str | None:
+    """``"thesis"`` becomes the thesis preset of ``env_id``; other names pass through."""
+    if preset != "thesis":
+        return preset
+    if env_id not in THESIS_PRESET_OF_ENV:
+        raise ValueError(
+            f"preset 'thesis' is defined for {sorted(THESIS_PRESET_OF_ENV)}, not for {env_id!r}; "
+            f"name one of {sorted(PRESETS)}"
+        )
+    return THESIS_PRESET_OF_ENV[env_id]
+
+
 def make_config(preset: str | None = None, **overrides: Any) -> MENTORConfig:
     """The config of ``preset`` (a name of :data:`PRESETS`) with ``overrides`` applied."""
     name = preset or "default"
     if name not in PRESETS:
-        raise ValueError(f"preset must be one of {sorted(PRESETS)}, got {preset!r}")
+        raise ValueError(f"preset must be one of {sorted(PRESETS)} or 'thesis', got {preset!r}")
     return MENTORConfig.from_dict({**PRESETS[name], **overrides})

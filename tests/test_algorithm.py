@@ -283,6 +283,13 @@ def test_save_is_atomic(tmp_path, monkeypatch):
     assert [p.name for p in tmp_path.iterdir()] == ["model.zip"]
 
 
+def test_thesis_preset_alias_follows_the_env():
+    model = MENTOR("LunarLander-v3", preset="thesis", population_size=4, n_workers=0)
+    assert model.preset == "thesis-lunarlander" and model.config.weight_mutation_prob == 0.085
+    with pytest.raises(ValueError, match="thesis"):
+        MENTOR("CartPole-v1", preset="thesis", n_workers=0)
+
+
 def test_presets_and_empty_start():
     model = MENTOR("CartPole-v1", preset="thesis-lunarlander", population_size=10, n_workers=0)
     assert model.config.weight_mutation_prob == 0.085 and model.config.population_size == 10
