@@ -680,12 +680,13 @@ def plot_trajectory(
     ax_s.legend(loc="upper right", fontsize="x-small", ncol=min(4, data["sensors"].shape[1]))
     moves = np.arange(1, len(poses))
     ax_r = fig.add_subplot(grid[1, 1], sharex=ax_s)
-    ax_r.step(moves, data["actions"][:, 0], where="mid", color="tab:red", lw=1.2, gid="rotate")
+    # Markers keep a one-move episode visible (a step line of one point draws nothing).
+    ax_r.step(moves, data["actions"][:, 0], where="mid", color="tab:red", lw=1.2, marker=".", gid="rotate")
     ax_r.axhline(0.0, color="0.5", lw=0.6)
     ax_r.set_ylim(robot.rotate_range[0] * 1.05, robot.rotate_range[1] * 1.05)
     ax_r.set_ylabel("rotate (rad)")
     ax_t = fig.add_subplot(grid[2, 1], sharex=ax_s)
-    ax_t.step(moves, data["actions"][:, 1], where="mid", color="tab:brown", lw=1.2, gid="translate")
+    ax_t.step(moves, data["actions"][:, 1], where="mid", color="tab:brown", lw=1.2, marker=".", gid="translate")
     lo, hi = robot.translate_range
     ax_t.set_ylim(lo - 0.05 * (hi - lo), hi + 0.05 * (hi - lo))
     ax_t.set_ylabel("translate (m)")
