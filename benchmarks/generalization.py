@@ -94,7 +94,8 @@ def main() -> None:
     if out is not None:
         out.mkdir(parents=True, exist_ok=True)
         with open(out / "results.csv", "w", newline="") as handle:
-            writer = csv.DictWriter(handle, fieldnames=list(rows[0]))
+            fields = list(dict.fromkeys(k for r in rows for k in r))  # single-stage rows lack the MST timing
+            writer = csv.DictWriter(handle, fieldnames=fields, restval="")
             writer.writeheader()
             writer.writerows(rows)
 
