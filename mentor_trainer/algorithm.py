@@ -172,7 +172,6 @@ class MENTOR:
         self._best_network: BatchedNetwork | None = None
         self._logger: Logger | None = None
         self._vec_env: Any = None
-        self._total_timesteps_target = 0
         self.stage = 1
         self._switch: dict[str, int | None] | None = None
         self._last_generation: dict[str, np.ndarray] = {}
@@ -304,7 +303,6 @@ class MENTOR:
         if reset_num_timesteps:
             self.num_timesteps = 0
         target = None if total_timesteps is None else self.num_timesteps + int(total_timesteps)
-        self._total_timesteps_target = target or 0
         if self._logger is None or self.tensorboard_log is not None:
             self._logger = configure_logger(self.verbose, self.tensorboard_log, tb_log_name, reset_num_timesteps)
         self._plan_schedule(total_timesteps, n_generations, reset_num_timesteps)
