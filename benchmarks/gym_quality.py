@@ -20,7 +20,8 @@ from mentor_trainer import MENTOR
 from mentor_trainer.assessment import evaluate_seeded, fresh_seeds
 
 #: name -> (env id, MENTOR keyword arguments, generation cap, goal on fresh seeds).
-#: The non-thesis settings were chosen by the short sweeps recorded in docs/results.md.
+#: The non-thesis settings were chosen by the short sweeps recorded in docs/results.md
+#: (they are also MENTOR's defaults; spelled out so the table keeps its meaning).
 TASKS = {
     "cartpole": ("CartPole-v1", {}, 20, 475.0),
     "lunarlander": ("LunarLander-v3", dict(weight_mutation_prob=0.3, weight_mutation_power=0.5, crossover_prob=0.3), None, 200.0),

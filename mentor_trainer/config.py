@@ -105,10 +105,12 @@ class MENTORConfig:
     initial_topology: str = "prescribed"
     hidden_alpha: float = 1.0
 
-    crossover_prob: float = 0.85
+    # Defaults from short LunarLander sweeps (docs/results.md): less crossover and fewer,
+    # larger weight changes than NEAT's usual settings; the thesis presets keep p_c 0.85.
+    crossover_prob: float = 0.3
     disable_inherit_prob: float = 0.75
-    weight_mutation_prob: float = 0.5
-    weight_mutation_power: float = 0.3
+    weight_mutation_prob: float = 0.3
+    weight_mutation_power: float = 0.5
     weight_replace_prob: float = 0.05
     weight_init_std: float = 1.0
     weight_limit: float = 8.0
@@ -228,6 +230,8 @@ PRESETS: dict[str, dict[str, Any]] = {
         weight_mutation_prob=0.085,
         add_node_prob=0.05,
         add_edge_prob=0.01,
+        # Not in the thesis table; the value the measured runs used (docs/results.md).
+        weight_mutation_power=0.3,
     ),
     "thesis-pendulum": dict(
         population_size=400,
@@ -236,6 +240,8 @@ PRESETS: dict[str, dict[str, Any]] = {
         weight_mutation_prob=0.085,
         add_node_prob=0.05,
         add_edge_prob=0.01,
+        # Not in the thesis table; the value the measured runs used (docs/results.md).
+        weight_mutation_power=0.3,
     ),
     "thesis-ugv": dict(
         population_size=100,
