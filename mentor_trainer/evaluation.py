@@ -152,9 +152,18 @@ class VectorEnvRunner:
         # vector_entry_point envs); the scenario of every sub-env is set explicitly.
         obs, _ = env.reset(seed=int(seeds[0]), options=options)
         episodes = np.arange(n)
+        rows = episodes  # the episodes whose networks `nets` holds, in row order
+        actions = np.zeros((n, *self.action_adapter.space.shape), dtype=self.action_adapter.space.dtype)
         while book.active.any():
             running = book.active.copy()
-            actions = self.action_adapter(nets.forward(self.observation_adapter(obs)))
+            if running.sum() * 2 < len(rows):
+                # Drop finished episodes' networks once they are half of the batch: the
+                # gather costs about one forward pass, so compacting less often would
+                # waste forwards and compacting every step would waste gathers.
+                keep = running[rows]
+                nets, rows = nets.select(np.flatnonzero(keep)), rows[keep]
+            # Finished sub-envs ignore their actions (AutoresetMode.DISABLED).
+            actions[rows] = self.action_adapter(nets.forward(self.observation_adapter(obs[rows])))
             next_obs, rewards, terminated, truncated, info = env.step(actions)
             done = (terminated | truncated)[running]
             stepped = episodes[running]
