@@ -21,18 +21,19 @@ from mentor_trainer.assessment import evaluate_seeded, fresh_seeds
 
 #: name -> (env id, MENTOR keyword arguments, generation cap, goal on fresh seeds).
 #: The non-thesis settings were chosen by the short sweeps recorded in docs/results.md
-#: (they are also MENTOR's defaults; spelled out so the table keeps its meaning).
+#: and spelled out so the table keeps its meaning: "lunarlander" uses MENTOR's current
+#: defaults; Pendulum and the continuous lander were measured with tournament size 3.
 TASKS = {
     "cartpole": ("CartPole-v1", {}, 20, 475.0),
-    "lunarlander": ("LunarLander-v3", dict(weight_mutation_prob=0.3, weight_mutation_power=0.5, crossover_prob=0.3), None, 200.0),
+    "lunarlander": ("LunarLander-v3", dict(weight_mutation_prob=0.3, weight_mutation_power=0.5, crossover_prob=0.3, tournament_size=5), None, 200.0),
     "lunarlander-thesis": ("LunarLander-v3", dict(preset="thesis-lunarlander"), None, 200.0),
     "lunarlander-continuous": (
         "LunarLanderContinuous-v3",
-        dict(weight_mutation_prob=0.3, weight_mutation_power=0.5, crossover_prob=0.3),
+        dict(weight_mutation_prob=0.3, weight_mutation_power=0.5, crossover_prob=0.3, tournament_size=3),
         None,
         275.0,
     ),
-    "pendulum": ("Pendulum-v1", dict(weight_mutation_prob=0.3, weight_mutation_power=0.5, crossover_prob=0.3), None, -200.0),
+    "pendulum": ("Pendulum-v1", dict(weight_mutation_prob=0.3, weight_mutation_power=0.5, crossover_prob=0.3, tournament_size=3), None, -200.0),
 }
 
 

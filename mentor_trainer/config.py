@@ -101,7 +101,7 @@ class MENTORConfig:
 
     population_size: int = 150
     elite_fraction: float = 0.05
-    tournament_size: int = 3
+    tournament_size: int = 5
     initial_topology: str = "prescribed"
     hidden_alpha: float = 1.0
 
@@ -232,6 +232,8 @@ PRESETS: dict[str, dict[str, Any]] = {
         add_edge_prob=0.01,
         # Not in the thesis table; the value the measured runs used (docs/results.md).
         weight_mutation_power=0.3,
+        # Not in the thesis table: the tournament size of the measured runs (docs/results.md).
+        tournament_size=3,
     ),
     "thesis-pendulum": dict(
         population_size=400,
@@ -242,6 +244,8 @@ PRESETS: dict[str, dict[str, Any]] = {
         add_edge_prob=0.01,
         # Not in the thesis table; the value the measured runs used (docs/results.md).
         weight_mutation_power=0.3,
+        # Not in the thesis table: the tournament size of the measured runs (docs/results.md).
+        tournament_size=3,
     ),
     "thesis-ugv": dict(
         population_size=100,
@@ -257,6 +261,8 @@ PRESETS: dict[str, dict[str, Any]] = {
         episodes_per_genome=20,
         top_fraction=0.2,
         top_extra_episodes=60,
+        # Not in the thesis table: the tournament size of the measured runs (docs/results.md).
+        tournament_size=3,
     ),
     "thesis-swarm": dict(
         population_size=100,
@@ -272,6 +278,8 @@ PRESETS: dict[str, dict[str, Any]] = {
         episodes_per_genome=10,
         top_fraction=0.2,
         top_extra_episodes=10,
+        # Not in the thesis table: the tournament size of the measured runs (docs/results.md).
+        tournament_size=3,
     ),
 }
 
