@@ -65,10 +65,26 @@ def test_experience_gain_is_the_mst_of_the_union_of_scaled_points():
 
 
 def test_experience_gain_cap_bounds_points():
-    objective = ExperienceGain(max_points=5)
+    import gymnasium as gym
+
+    class FakeModel:
+        observation_space = gym.spaces.Box(0.0, 1.0, (2,))
+        action_space = gym.spaces.Box(0.0, 1.0, (1,))
+        n_sensors = 2
+
+    rng = np.random.default_rng(3)
+    transitions = [rng.uniform(0, 1, size=(200, 5))]
+    record = GenerationRecord(1, np.array([0]), np.zeros(1), np.array([200]), transitions=transitions,
+                              phase=np.zeros(1, dtype=np.int64), rng=np.random.default_rng(0))
+    capped, uncapped = ExperienceGain(max_points=5), ExperienceGain(max_points=10_000)
+    capped.setup(FakeModel())
+    uncapped.setup(FakeModel())
+    full = uncapped(record)[0]
+    assert full == pytest.approx(mst_length(transitions[0]), rel=1e-9)
+    small = capped(record)[0]
+    assert 0 < small < full  # 5 of the 200 points: a much shorter tree
     with pytest.raises(ValueError, match="max_points"):
         ExperienceGain(max_points=1)
-    assert objective.max_points == 5
 
 
 def test_custom_objective_protocol():
