@@ -1,0 +1,121 @@
+"""What the PPO and SAC scripts share: their arguments and the run, top to bottom.
+
+``baselines/ppo.py`` and ``baselines/sac.py`` are the entry points (``python -m
+baselines.ppo ...``); both call :func:`train_sb3`: hyperparameters from the RL-Zoo-style
+``hyperparams/<algo>.yml`` -> envs (navigation: the train suite) -> model -> learn with a
+learning curve -> save ``<out>/model.zip`` -> evaluate on the train and unseen suites
+with the one evaluation rule (:func:`baselines.common.evaluate_suites`). TensorBoard logs
+go to ``<out>/tensorboard/<PPO|SAC>_<n>/`` (MENTOR's layout and tags).
+"""
+
+from __future__ import annotations
+
+import json
+import time
+from dataclasses import asdict, dataclass
+from pathlib import Path
+
+from stable_baselines3 import PPO, SAC
+from stable_baselines3.common.env_util import make_vec_env
+
+from baselines.common import (
+    HYPERPARAMS_DIR,
+    HyperparameterTextCallback,
+    RunResult,
+    SeededCurveCallback,
+    configure_torch,
+    finish_run,
+    load_hyperparameters,
+    parse_args,
+    print_result,
+    train_env_kwargs,
+)
+
+
+ALGORITHMS = {"ppo": PPO, "sac": SAC}
+
+
+@dataclass
+class Args:
+    env_id: str = "mentor/UGVNavigation-v0"
+    """Gymnasium env id (an entry of hyperparams/<algo>.yml)"""
+    seed: int = 0
+    """seed of the envs, the network initialisation and the sampling"""
+    total_timesteps: int | None = None
+    """env-step budget (default: the entry's n_timesteps)"""
+    out: str | None = None
+    """run directory: model.zip, result.json, tensorboard/ (default: runs/<algo>)"""
+    tensorboard_log: str | None = None
+    """TensorBoard folder (default: <out>/tensorboard)"""
+    tb_log_name: str | None = None
+    """TensorBoard run name; logs go to <tensorboard_log>/<tb_log_name>_<n> (default: the algorithm, upper case)"""
+    hyperparams: str = str(HYPERPARAMS_DIR)
+    """folder with <algo>.yml"""
+    eval_episodes: int = 50
+    """final-evaluation episodes on benchmarks (navigation: one per suite scenario)"""
+    train_eval_episodes: int | None = None
+    """evaluate only the first N train-suite scenarios (default: all)"""
+    curve_points: int = 10
+    """learning-curve evaluations over the budget"""
+    curve_episodes: int = 10
+    """episodes per learning-curve point"""
+    torch_threads: int = 1
+    """torch threads (0: torch's default)"""
+    verbose: int = 0
+    """SB3 verbosity"""
+
+
+def train_sb3(algo: str, args: Args) -> RunResult:
+    """Train ``algo`` ("ppo" or "sac") as ``args`` say, save it, evaluate it on the suites."""
+    algo_class = ALGORITHMS[algo]
+    configure_torch(args.torch_threads)
+    out = Path(args.out or f"runs/{algo}")
+    out.mkdir(parents=True, exist_ok=True)
+
+    # 1. Hyperparameters: the RL-Zoo-style entry of this env.
+    hyperparameters = load_hyperparameters(algo, args.env_id, args.hyperparams)
+    n_envs = int(hyperparameters.pop("n_envs", 1))
+    policy = hyperparameters.pop("policy", "MlpPolicy")
+    default_budget = int(hyperparameters.pop("n_timesteps"))
+    budget = args.total_timesteps or default_budget
+
+    # 2. Envs: n_envs copies of the training env (navigation: the train suite).
+    env = make_vec_env(args.env_id, n_envs=n_envs, seed=args.seed, env_kwargs=train_env_kwargs(args.env_id))
+
+    # 3. The model.
+    model = algo_class(
+        policy,
+        env,
+        seed=args.seed,
+        tensorboard_log=args.tensorboard_log or str(out / "tensorboard"),
+        verbose=args.verbose,
+        device="cpu",
+        **hyperparameters,
+    )
+
+    # 4. Learn, with a learning curve on fixed fresh seeds.
+    curve = SeededCurveCallback(args.env_id, eval_freq=max(1, budget // args.curve_points), n_episodes=args.curve_episodes)
+    table = HyperparameterTextCallback({**asdict(args), "n_envs": n_envs, "policy": policy, **hyperparameters})
+    started = time.perf_counter()
+    model.learn(total_timesteps=budget, callback=[table, curve], tb_log_name=args.tb_log_name or algo.upper())
+    wall_seconds = time.perf_counter() - started - curve.eval_seconds
+
+    # 5. Save the final model.
+    model_path = out / "model.zip"
+    model.save(model_path)
+    env.close()
+
+    # 6. Evaluate the final policy on the train and unseen suites; print and write it.
+    result = finish_run(
+        algo,
+        args.env_id,
+        args.seed,
+        model,
+        wall_seconds=wall_seconds,
+        curve=curve,
+        model_path=model_path,
+        eval_episodes=args.eval_episodes,
+        train_eval_episodes=args.train_eval_episodes,
+    )
+    (out / "result.json").write_text(json.dumps(result.to_dict(), indent=1))
+    return result
