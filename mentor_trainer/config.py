@@ -93,6 +93,9 @@ class MENTORConfig:
         seeds stage 2; the rest of stage 2's first population are their mutated children.
 
     Evaluation
+    :param observation_scaling: ``"none"`` (network inputs are the observations) or
+        ``"bounds"`` (Box entries with finite bounds mapped to ``[-1, 1]``; see
+        :mod:`mentor_trainer.spaces`). The navigation presets use ``"bounds"``.
     :param n_workers: processes stepping envs that have no native vector env
         (``None``: one per CPU core).
     :param max_nodes: capacity of a compiled network; a genome with more nodes is an
@@ -137,6 +140,7 @@ class MENTORConfig:
     stage1_fraction: float = 0.5
     stage2_seed_fraction: float = 0.5
 
+    observation_scaling: str = "none"
     n_workers: int | None = None
     max_nodes: int = 512
 
@@ -171,6 +175,8 @@ class MENTORConfig:
             value = getattr(self, name)
             if not isinstance(value, (int, float)) or value < 0 or math.isinf(value):
                 raise ValueError(f"{name} must be a non-negative finite number, got {value!r}")
+        if self.observation_scaling not in ("none", "bounds"):
+            raise ValueError(f"observation_scaling must be 'none' or 'bounds', got {self.observation_scaling!r}")
         if self.initial_topology not in ("prescribed", "minimal"):
             raise ValueError(f"initial_topology must be 'prescribed' or 'minimal', got {self.initial_topology!r}")
         if self.structural_mutation not in ("per_genome", "per_gene"):

@@ -1,7 +1,11 @@
 """How network inputs and outputs map to Gymnasium spaces.
 
 * Observations: a ``Box`` is flattened to float32 (network inputs in order); a
-  ``Discrete`` observation is one-hot encoded.
+  ``Discrete`` observation is one-hot encoded. With ``scaling="bounds"`` every Box
+  entry with finite bounds is mapped linearly from ``[low, high]`` to ``[-1, 1]``
+  (entries with an infinite or empty bound pass unchanged), so that inputs measured in
+  different units (metres of sensor range, a signal up to 25) start on equal footing
+  for the same weight mutation power.
 * Actions: ``Discrete(n)``: n output neurons, the action is the argmax. ``Box``: one
   output per action dimension, squashed into the bounds by
   ``low + (tanh(y) + 1) / 2 * (high - low)``; a dimension with an infinite bound gets
@@ -15,14 +19,33 @@ import torch
 from gymnasium import spaces
 
 
-class ObservationAdapter:
-    """Batched env observations -> network inputs ``[B, n_inputs]`` (float32)."""
+#: Values of ``observation_scaling``.
+OBSERVATION_SCALINGS = ("none", "bounds")
 
-    def __init__(self, space: spaces.Space) -> None:
+
+class ObservationAdapter:
+    """Batched env observations -> network inputs ``[B, n_inputs]`` (float32).
+
+    :param scaling: ``"none"`` or ``"bounds"`` (see the module docstring).
+    """
+
+    def __init__(self, space: spaces.Space, scaling: str = "none") -> None:
+        if scaling not in OBSERVATION_SCALINGS:
+            raise ValueError(f"observation_scaling must be one of {OBSERVATION_SCALINGS}, got {scaling!r}")
+        self.scaling = scaling
+        self._offset = self._scale = None
         if isinstance(space, spaces.Box):
             self.n_inputs = int(np.prod(space.shape))
             self.raw_shape = tuple(space.shape)
             self._discrete = 0
+            if scaling == "bounds":
+                low = space.low.reshape(-1).astype(np.float64)
+                high = space.high.reshape(-1).astype(np.float64)
+                finite = np.isfinite(low) & np.isfinite(high) & (high > low)
+                span = np.where(finite, high - low, 2.0)
+                # x -> (x - low) / (high - low) * 2 - 1, as x * scale + offset.
+                self._scale = np.where(finite, 2.0 / span, 1.0).astype(np.float32)
+                self._offset = np.where(finite, -2.0 * low / span - 1.0, 0.0).astype(np.float32)
         elif isinstance(space, spaces.Discrete):
             self.n_inputs = int(space.n)
             self.raw_shape = ()
@@ -40,7 +63,10 @@ class ObservationAdapter:
             one_hot = np.zeros((obs.shape[0], self._discrete), dtype=np.float32)
             one_hot[np.arange(obs.shape[0]), obs.astype(np.int64).reshape(-1) - self._start] = 1.0
             return one_hot
-        return obs.reshape(obs.shape[0], self.n_inputs).astype(np.float32, copy=False)
+        flat = obs.reshape(obs.shape[0], self.n_inputs).astype(np.float32, copy=False)
+        if self._scale is not None:
+            return flat * self._scale + self._offset
+        return flat
 
 
 class ActionAdapter:

@@ -109,6 +109,36 @@ def test_box_actions_are_squashed_into_bounds():
     assert np.all(actions >= -2.0) and np.all(actions <= 2.0)
 
 
+def test_observation_scaling_maps_finite_bounds_to_unit_interval():
+    from gymnasium import spaces
+
+    from mentor_trainer.spaces import ObservationAdapter
+
+    space = spaces.Box(np.array([0.0, -2.0, -np.inf]), np.array([4.0, 10.0, np.inf]), dtype=np.float32)
+    adapter = ObservationAdapter(space, "bounds")
+    obs = np.array([[0.0, -2.0, 7.0], [4.0, 10.0, -3.0], [1.0, 4.0, 0.0]], dtype=np.float32)
+    expected = np.array([[-1.0, -1.0, 7.0], [1.0, 1.0, -3.0], [-0.5, 0.0, 0.0]])
+    assert np.allclose(adapter(obs), expected, atol=1e-6)
+    assert np.array_equal(ObservationAdapter(space)(obs), obs)  # "none" is the identity
+
+
+def test_observation_scaling_is_used_in_workers_and_kept_by_save(tmp_path):
+    # CartPole's bounds are finite for 2 of its 4 entries: scaling changes the inputs.
+    scaled = small_model(observation_scaling="bounds", n_workers=2)
+    scaled.learn(n_generations=2)
+    inline = small_model(observation_scaling="bounds")
+    inline.learn(n_generations=2)
+    plain = small_model()
+    plain.learn(n_generations=2)
+    assert history_without_times(scaled) == history_without_times(inline)
+    assert history_without_times(scaled) != history_without_times(plain)
+    obs = np.random.default_rng(1).uniform(-0.2, 0.2, size=(64, 4)).astype(np.float32)
+    loaded = MENTOR.load(scaled.save(tmp_path / "scaled"))
+    assert loaded.config.observation_scaling == "bounds"
+    assert np.array_equal(loaded.predict(obs)[0], scaled.predict(obs)[0])
+    scaled.close(), inline.close(), plain.close()
+
+
 def test_sb3_evaluate_policy_and_callbacks_work_unmodified(tmp_path):
     model = small_model()
     eval_env = gym.make("CartPole-v1")
@@ -182,6 +212,7 @@ def test_env_instance_and_progress_bar():
         (dict(initial_topology="dense"), "initial_topology"),
         (dict(seed=-1), "seed"),
         (dict(tournament_size=0), "tournament_size"),
+        (dict(observation_scaling="zscore"), "observation_scaling"),
         (dict(unknown_option=3), "unknown"),
     ],
 )
