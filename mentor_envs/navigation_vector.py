@@ -49,7 +49,7 @@ class NavigationVectorEnv(VectorEnv):
 
     :param num_envs: number of sub-envs ``N``.
     :param robot: ``"ugv"``, ``"swarm_robot"`` or a :class:`RobotSpec` (set by the id).
-    :param scenarios: ``"train"``, ``"unseen"`` or a :class:`ScenarioSuite`.
+    :param scenarios: ``"train"``, ``"unseen"``, ``"unseen-large"`` or a :class:`ScenarioSuite`.
     :param sensor_noise: standard deviation (m) of Gaussian noise on each reading.
     :param include_pose: append the pose (4 values) to the observation.
     :param time_limit: simulated seconds per episode.

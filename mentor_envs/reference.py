@@ -56,10 +56,14 @@ class PymunkWorld:
             if inside is not None and inside.distance <= 0.0:
                 out[i] = 0.0
                 continue
-            dx, dy = math.cos(heading + d), math.sin(heading + d)
             r = robot.sensor_range
-            hit = space.segment_query_first((ox, oy), (ox + r * dx, oy + r * dy), 0.0, filt)
-            out[i] = r if hit is None else hit.alpha * r
+            nearest = r
+            for offset in robot.ray_offsets:  # a beam: the nearest of its rays' hits
+                dx, dy = math.cos(heading + d + offset), math.sin(heading + d + offset)
+                hit = space.segment_query_first((ox, oy), (ox + r * dx, oy + r * dy), 0.0, filt)
+                if hit is not None:
+                    nearest = min(nearest, hit.alpha * r)
+            out[i] = nearest
         return out
 
     def body_collides(self, x: float, y: float, heading: float, distance: float) -> bool:
@@ -96,7 +100,11 @@ class PymunkWorld:
         readings = []
         for (mx, my), d in zip(robot.sensor_mounts, robot.sensor_directions):
             ox, oy = x + c * mx - s * my, y + s * mx + c * my
-            end = (ox + r * math.cos(heading + d), oy + r * math.sin(heading + d))
-            hit = space.segment_query_first((ox, oy), end, 0.0, filt)
-            readings.append(r if hit is None else hit.alpha * r)
+            nearest = r
+            for offset in robot.ray_offsets:
+                end = (ox + r * math.cos(heading + d + offset), oy + r * math.sin(heading + d + offset))
+                hit = space.segment_query_first((ox, oy), end, 0.0, filt)
+                if hit is not None:
+                    nearest = min(nearest, hit.alpha * r)
+            readings.append(nearest)
         return x, y, heading, collided, readings

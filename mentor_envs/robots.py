@@ -47,6 +47,9 @@ class RobotSpec:
         training layouts, m.
     :param min_gap: the smallest free gap the layout generator leaves between obstacles and
         between obstacles and walls, m (wide enough for the robot to pass).
+    :param beam_width: full opening angle of each sensor's beam, rad; 0 is a single ray.
+    :param beam_rays: rays spread evenly across a beam, from edge to edge (1 when
+        ``beam_width`` is 0); a reading is the nearest of its rays' hits.
     """
 
     name: str
@@ -65,6 +68,8 @@ class RobotSpec:
     start_goal_distance: tuple[float, float]
     obstacle_size: tuple[float, float]
     min_gap: float
+    beam_width: float = 0.0
+    beam_rays: int = 1
     _mounts: np.ndarray = field(init=False, repr=False, compare=False)
     _directions: np.ndarray = field(init=False, repr=False, compare=False)
 
@@ -87,6 +92,15 @@ class RobotSpec:
                 raise ValueError(f"{arg} must be (low, high) with low < high, got {(low, high)!r}")
         if self.translate_range[0] <= 0:
             raise ValueError(f"translate_range must be positive, got {self.translate_range!r}")
+        if not (np.isfinite(self.beam_width) and 0.0 <= self.beam_width < math.pi):
+            raise ValueError(f"beam_width must be an angle in [0, pi) rad, got {self.beam_width!r}")
+        if not isinstance(self.beam_rays, (int, np.integer)) or self.beam_rays < 1:
+            raise ValueError(f"beam_rays must be a positive integer, got {self.beam_rays!r}")
+        if (self.beam_width > 0.0) != (self.beam_rays > 1):
+            raise ValueError(
+                f"beam_rays must be >= 2 for a beam (beam_width > 0) and 1 for a single ray, "
+                f"got beam_width={self.beam_width!r}, beam_rays={self.beam_rays!r}"
+            )
         object.__setattr__(self, "_mounts", np.asarray(self.sensor_mounts, dtype=np.float64))
         object.__setattr__(self, "_directions", np.asarray(self.sensor_directions, dtype=np.float64))
 
@@ -104,6 +118,22 @@ class RobotSpec:
     def directions(self) -> np.ndarray:
         """Sensor directions as an ``(n_sensors,)`` array, body frame, rad."""
         return self._directions
+
+    @property
+    def ray_offsets(self) -> np.ndarray:
+        """Angles of a beam's rays from the sensor's direction, ``(beam_rays,)``, rad."""
+        half = 0.5 * self.beam_width
+        return np.linspace(-half, half, self.beam_rays) if self.beam_rays > 1 else np.zeros(1)
+
+    @property
+    def ray_mounts(self) -> np.ndarray:
+        """Mount of every ray, sensor by sensor (``beam_rays`` rows per sensor), ``(S * beam_rays, 2)``."""
+        return np.repeat(self._mounts, self.beam_rays, axis=0)
+
+    @property
+    def ray_directions(self) -> np.ndarray:
+        """Direction of every ray in the body frame, in the order of :attr:`ray_mounts`, rad."""
+        return (self._directions[:, None] + self.ray_offsets[None, :]).reshape(-1)
 
     @property
     def min_move_time(self) -> float:
@@ -136,6 +166,13 @@ _UGV_MOUNTS, _UGV_DIRECTIONS = _edge_pairs(length=0.40, width=0.30, spacing=0.07
 #: sensors (HC-SR04 class parts read 0.02-4 m) clipped at 4 m; 0.5 m/s and pi/2 rad/s
 #: (well inside what such platforms do: TurtleBot 2 0.7 m/s, Pioneer 3-DX 1.2 m/s);
 #: goal radius 1 m as in the thesis. Translation 0.1-2 m per move (thesis).
+#: Ultrasonic sensors see a cone, not a line (an HC-SR04 is specified for a 15 degree
+#: measuring angle either side, about 30 degrees in all): each reading is the nearest of 5
+#: rays across a 30 degree beam. Why it matters: the two front rays are 0.075 m apart on
+#: a 0.30 m wide body, so single rays miss obstacles ahead of the body's sides, and every
+#: controller, evolved or written by hand, drove into them. With the beam, MENTOR's
+#: single stage on 50 new unseen pairs rose from 0.36 to 0.46 (seed 0, docs/results.md).
+#: The Swarm-robot's infrared sensors keep single rays.
 UGV = RobotSpec(
     name="ugv",
     length=0.40,
@@ -153,6 +190,8 @@ UGV = RobotSpec(
     start_goal_distance=(4.0, 9.0),
     obstacle_size=(0.4, 1.6),
     min_gap=0.5,
+    beam_width=math.radians(30.0),
+    beam_rays=5,
 )
 
 #: The thesis's swarm robot: 8 cm x 6 cm, three proximity sensors on the front edge

@@ -22,10 +22,10 @@ import numpy as np
 from gymnasium import spaces
 
 from mentor_envs.geometry import cast_rays, goal_entry, sensor_origins, sweep_collisions
-from mentor_envs.layouts import ScenarioSuite
+from mentor_envs.layouts import BUILTIN_SUITES, ScenarioSuite
 from mentor_envs.robots import RobotSpec
 
-__all__ = ["BatchSimulator", "observation_space", "action_space", "resolve_suite",
+__all__ = ["BatchSimulator", "sensor_readings", "observation_space", "action_space", "resolve_suite",
            "TIME_LIMIT", "SUCCESS_BONUS", "COLLISION_PENALTY", "POSE_SIZE"]
 
 #: Simulated time per episode, s (thesis).
@@ -43,13 +43,14 @@ _TIME_EPS = 1.0e-9
 
 
 def resolve_suite(scenarios, robot: RobotSpec) -> ScenarioSuite:
-    """A suite from ``"train"``, ``"unseen"`` or a :class:`ScenarioSuite`, validated for ``robot``."""
+    """A suite from a built-in name (``"train"``, ``"unseen"``, ``"unseen-large"``) or a
+    :class:`ScenarioSuite`, validated for ``robot``."""
     if isinstance(scenarios, ScenarioSuite):
         scenarios.validate(robot)
         return scenarios
     if isinstance(scenarios, str):
         return ScenarioSuite.builtin(scenarios, robot)
-    raise ValueError(f"scenarios must be 'train', 'unseen' or a ScenarioSuite, got {scenarios!r}")
+    raise ValueError(f"scenarios must be one of {BUILTIN_SUITES} or a ScenarioSuite, got {scenarios!r}")
 
 
 def signal_gradient(x, y, heading, goal_x, goal_y) -> np.ndarray:
@@ -69,6 +70,16 @@ def signal_gradient(x, y, heading, goal_x, goal_y) -> np.ndarray:
     # At the goal centre the bearing is undefined: report no gradient.
     at_goal = (goal_x == x) & (goal_y == y)
     return np.where(np.asarray(at_goal)[..., None], 0.0, gradient)
+
+
+def sensor_readings(robot: RobotSpec, x, y, cos_h, sin_h, rects, arena_w, arena_h) -> np.ndarray:
+    """``(B, n_sensors)`` readings: per sensor, the nearest hit of its beam's rays (one
+    :func:`cast_rays` call over all rays of all robots)."""
+    ox, oy, dx, dy = sensor_origins(x, y, cos_h, sin_h, robot.ray_mounts, robot.ray_directions)
+    rays = cast_rays(ox, oy, dx, dy, rects, arena_w, arena_h, robot.sensor_range)
+    if robot.beam_rays == 1:
+        return rays
+    return rays.reshape(rays.shape[0], robot.n_sensors, robot.beam_rays).min(axis=2)
 
 
 def signal_floor(robot: RobotSpec) -> float:
@@ -151,9 +162,7 @@ class BatchSimulator:
                           self.arena_w[idx], self.arena_h[idx])
 
     def _cast(self, x, y, cos_h, sin_h, rects, arena_w, arena_h) -> np.ndarray:
-        robot = self.robot
-        ox, oy, dx, dy = sensor_origins(x, y, cos_h, sin_h, robot.mounts, robot.directions)
-        return cast_rays(ox, oy, dx, dy, rects, arena_w, arena_h, robot.sensor_range)
+        return sensor_readings(self.robot, x, y, cos_h, sin_h, rects, arena_w, arena_h)
 
     # -- observation -----------------------------------------------------------------------
     def observe(self, idx, rng: np.random.Generator) -> np.ndarray:

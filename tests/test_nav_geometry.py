@@ -9,6 +9,7 @@ import pytest
 
 from mentor_envs import SWARM_ROBOT, UGV, ScenarioSuite
 from mentor_envs.geometry import cast_rays, goal_entry, sensor_origins, sweep_collisions
+from mentor_envs.simulation import sensor_readings
 from mentor_envs.reference import PymunkWorld
 
 N_POSES = 2000
@@ -32,8 +33,8 @@ def _random_poses(rng, layout, n, robot):
 def _array_readings(layout, robot, x, y, heading):
     n = len(x)
     w, h = layout.arena_size
-    ox, oy, dx, dy = sensor_origins(x, y, np.cos(heading), np.sin(heading), robot.mounts, robot.directions)
-    return cast_rays(ox, oy, dx, dy, _batch(layout, n), np.full(n, w), np.full(n, h), robot.sensor_range)
+    return sensor_readings(robot, x, y, np.cos(heading), np.sin(heading), _batch(layout, n),
+                           np.full(n, w), np.full(n, h))
 
 
 CASES = [(robot, name) for robot in (UGV, SWARM_ROBOT) for name in ("train", "unseen")]
@@ -48,7 +49,7 @@ def test_rays_agree_with_pymunk_segment_queries(robot, suite_name):
     world = PymunkWorld(layout.obstacle_array, layout.arena_size, robot)
     ref = np.array([world.sensor_readings(*p) for p in zip(x, y, heading)])
     # The sample must exercise every regime: free rays, hits, and mounts inside things.
-    assert (ref == robot.sensor_range).mean() > 0.05
+    assert (ref == robot.sensor_range).mean() > 0.03  # fewer with beams: a beam sees more
     assert ((ref > 0) & (ref < robot.sensor_range)).mean() > 0.2
     assert (ref == 0).mean() > 0.01
     np.testing.assert_allclose(ours, ref, rtol=0, atol=1e-9)
@@ -146,3 +147,25 @@ def test_batch_results_do_not_depend_on_batch_size_or_chunking():
         c1, f1 = sweep_collisions(x[one], y[one], np.cos(heading[one]), np.sin(heading[one]), move[one], *args,
                                   _batch(layout, 1), np.full(1, w), np.full(1, h))
         assert c1[0] == col[i] and f1[0] == free[i]
+
+
+def test_a_beam_reads_the_nearest_of_its_rays_and_sees_what_a_ray_misses():
+    import dataclasses
+
+    # UGV facing +x at (1, 1); a small box 2 m ahead, 0.4 m to the left of the front rays:
+    # outside a single ray's line, inside the 30 degree beam (tan 15 deg * 2 m = 0.54 m).
+    assert UGV.beam_rays == 5 and math.isclose(UGV.beam_width, math.radians(30))
+    single = dataclasses.replace(UGV, beam_width=0.0, beam_rays=1)
+    box = tuple(np.array([[v]]) for v in (3.2, 1.2, 3.4, 1.45))
+    args = (np.array([1.0]), np.array([1.0]), np.array([1.0]), np.array([0.0]), box, np.array([12.0]), np.array([12.0]))
+    beam, ray = sensor_readings(UGV, *args)[0], sensor_readings(single, *args)[0]
+    assert ray[0] == ray[1] == UGV.sensor_range  # the front rays pass beside the box
+    assert beam[0] < 2.5 and beam[1] < 2.5  # both front beams see the box
+    # Each beam reading is the minimum over its rays, cast one by one.
+    ox, oy, dx, dy = sensor_origins(*args[:4], UGV.ray_mounts, UGV.ray_directions)
+    rays = cast_rays(ox, oy, dx, dy, box, args[5], args[6], UGV.sensor_range).reshape(UGV.n_sensors, 5)
+    assert np.array_equal(beam, rays.min(axis=1))
+    with pytest.raises(ValueError, match="beam_rays"):
+        dataclasses.replace(UGV, beam_rays=1)
+    with pytest.raises(ValueError, match="beam_width"):
+        dataclasses.replace(UGV, beam_width=4.0)
