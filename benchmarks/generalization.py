@@ -3,19 +3,26 @@
 For each robot and schedule, ``--seeds`` runs at the thesis preset (population 100,
 50 generations; every genome runs part of the train suite each generation, the best
 fifth all of it), then the best genome is replayed once on every scenario of the train
-and unseen suites. Prints, per robot and schedule, success rate and mean performance f
-(mean +- std over seeds) and wall time, then how a generation's time splits between
-simulation + network forward, the objectives (the experience-gain MSTs) and selection +
-variation.
+suite, the thesis's unseen suite (10 pairs on a new layout) and ``unseen-large`` (50
+pairs on 5 more new layouts). Prints, per robot and schedule, success rate and mean
+performance f (mean +- std over seeds) and wall time, then how a generation's time
+splits between simulation + network forward, the objectives (the experience-gain MSTs)
+and selection + variation.
 
     python benchmarks/generalization.py                    # 5 seeds, both robots
     python benchmarks/generalization.py --seeds 2 --generations 20 --robots swarm
+    python benchmarks/generalization.py --jobs 2           # two runs at a time (2 cores)
+
+With ``--jobs 2`` two runs share the machine: each run is one process on one core (the
+navigation envs are stepped in-process), so the wall time per run is about what it is
+alone on an idle 2-core machine, but not the same measurement.
 """
 
 from __future__ import annotations
 
 import argparse
 import csv
+import multiprocessing as mp
 import time
 from pathlib import Path
 
@@ -31,6 +38,7 @@ ROBOTS = {
     "swarm": ("mentor/SwarmNavigation-v0", "thesis-swarm"),
 }
 SCHEDULES = {"single": ["performance"], "dual": ["performance", "experience"]}
+SUITES = ["train", "unseen", "unseen-large"]
 
 
 def run_one(robot: str, schedule: str, seed: int, generations: int | None, out: Path | None) -> dict:
@@ -43,7 +51,7 @@ def run_one(robot: str, schedule: str, seed: int, generations: int | None, out: 
     wall = time.perf_counter() - started
     if run_dir is not None:
         model.save(run_dir / "model.zip")
-    report = assess(model, env_id, None, 0, ["train", "unseen"])
+    report = assess(model, env_id, None, 0, SUITES)
     split: dict[str, float] = {}
     for h in model.history:
         for key, value in h["time_split"].items():
@@ -61,8 +69,17 @@ def run_one(robot: str, schedule: str, seed: int, generations: int | None, out: 
         "train_performance": report["train"]["mean_performance"],
         "unseen_success": report["unseen"]["mean_is_success"],
         "unseen_performance": report["unseen"]["mean_performance"],
+        "unseen_large_success": report["unseen-large"]["mean_is_success"],
+        "unseen_large_performance": report["unseen-large"]["mean_performance"],
         **{f"time_{k}": v for k, v in split.items()},
     }
+
+
+def _run_task(task: tuple) -> dict:
+    import torch
+
+    torch.set_num_threads(1)  # one core per run: --jobs runs share the machine
+    return run_one(*task)
 
 
 def _mean_std(rows: list[dict], key: str, scale: float = 1.0) -> str:
@@ -76,21 +93,23 @@ def main() -> None:
     parser.add_argument("--generations", type=int, default=None, help="default: the preset's (50)")
     parser.add_argument("--robots", nargs="+", default=list(ROBOTS), choices=list(ROBOTS))
     parser.add_argument("--out", default=None, help="keep run directories and write results.csv here")
+    parser.add_argument("--jobs", type=int, default=1, help="runs at a time (one core each)")
     args = parser.parse_args()
     out = None if args.out is None else Path(args.out)
 
+    tasks = [(robot, schedule, seed, args.generations, out)
+             for robot in args.robots for schedule in SCHEDULES for seed in range(args.seeds)]
     rows = []
-    for robot in args.robots:
-        for schedule in SCHEDULES:
-            for seed in range(args.seeds):
-                row = run_one(robot, schedule, seed, args.generations, out)
-                rows.append(row)
-                print(
-                    f"{robot:5} {schedule:6} seed {seed}: train success {row['train_success']:.2f} "
-                    f"f {row['train_performance']:.3f} | unseen success {row['unseen_success']:.2f} "
-                    f"f {row['unseen_performance']:.3f} | {row['wall_seconds']:.0f} s",
-                    flush=True,
-                )
+    with mp.get_context("fork").Pool(max(1, args.jobs), maxtasksperchild=1) as pool:
+        for row in pool.imap(_run_task, tasks):
+            rows.append(row)
+            print(
+                f"{row['robot']:5} {row['schedule']:6} seed {row['seed']}: train success {row['train_success']:.2f} "
+                f"f {row['train_performance']:.3f} | unseen success {row['unseen_success']:.2f} "
+                f"f {row['unseen_performance']:.3f} | unseen-large success {row['unseen_large_success']:.2f} "
+                f"| {row['wall_seconds']:.0f} s",
+                flush=True,
+            )
     if out is not None:
         out.mkdir(parents=True, exist_ok=True)
         with open(out / "results.csv", "w", newline="") as handle:
@@ -100,15 +119,15 @@ def main() -> None:
             writer.writerows(rows)
 
     print(f"\n{args.seeds} seeds per cell, mean +- std over seeds")
-    print("| robot | schedule | train success | train f | unseen success | unseen f | wall s |")
-    print("|---|---|---|---|---|---|---|")
+    print("| robot | schedule | train success | train f | unseen success | unseen f | unseen-large success | wall s |")
+    print("|---|---|---|---|---|---|---|---|")
     for robot in args.robots:
         for schedule in SCHEDULES:
             cell = [r for r in rows if r["robot"] == robot and r["schedule"] == schedule]
             print(
                 f"| {robot} | {schedule} | {_mean_std(cell, 'train_success')} | {_mean_std(cell, 'train_performance')} "
                 f"| {_mean_std(cell, 'unseen_success')} | {_mean_std(cell, 'unseen_performance')} "
-                f"| {_mean_std(cell, 'wall_seconds')} |"
+                f"| {_mean_std(cell, 'unseen_large_success')} | {_mean_std(cell, 'wall_seconds')} |"
             )
 
     print("\nshare of a generation's time (all runs)")

@@ -413,7 +413,7 @@ class MENTOR:
             self.population = self._seed_stage2(population, scores, fitness[:, 0], niche_of)
             self.stage = 2
         else:
-            selection = "rank_proportionate" if (self.schedule == "dual" and stage == 2) else "tournament"
+            selection = cfg.stage2_selection if (self.schedule == "dual" and stage == 2) else "tournament"
             self.population = self._reproduce(population, scores, niche_of, selection)
         self.niche_state = update_niche_state(self.niche_state, population, niche_of, scores, cfg.target_niches)
         variation_seconds = time.perf_counter() - t0

@@ -91,6 +91,9 @@ class MENTORConfig:
     :param stage1_fraction: share of the generation budget spent in stage 1.
     :param stage2_seed_fraction: share of stage 1's final population (best first) that
         seeds stage 2; the rest of stage 2's first population are their mutated children.
+    :param stage2_selection: parent selection in stage 2: ``"rank_proportionate"`` (the
+        thesis's, linear ranking: the best has twice the average chance) or
+        ``"tournament"`` (``tournament_size``, as in the single stage).
 
     Evaluation
     :param observation_scaling: ``"none"`` (network inputs are the observations) or
@@ -139,6 +142,7 @@ class MENTORConfig:
 
     stage1_fraction: float = 0.5
     stage2_seed_fraction: float = 0.5
+    stage2_selection: str = "rank_proportionate"
 
     observation_scaling: str = "none"
     n_workers: int | None = None
@@ -175,6 +179,10 @@ class MENTORConfig:
             value = getattr(self, name)
             if not isinstance(value, (int, float)) or value < 0 or math.isinf(value):
                 raise ValueError(f"{name} must be a non-negative finite number, got {value!r}")
+        if self.stage2_selection not in ("rank_proportionate", "tournament"):
+            raise ValueError(
+                f"stage2_selection must be 'rank_proportionate' or 'tournament', got {self.stage2_selection!r}"
+            )
         if self.observation_scaling not in ("none", "bounds"):
             raise ValueError(f"observation_scaling must be 'none' or 'bounds', got {self.observation_scaling!r}")
         if self.initial_topology not in ("prescribed", "minimal"):
@@ -269,6 +277,9 @@ PRESETS: dict[str, dict[str, Any]] = {
         top_extra_episodes=60,
         # Not in the thesis table: the tournament size of the measured runs (docs/results.md).
         tournament_size=3,
+        # Not in the thesis: sensors (0-4 m), signal (0-10) and gradients (-1..1) mapped to
+        # [-1, 1], so one mutation power suits every input (docs/results.md).
+        observation_scaling="bounds",
     ),
     "thesis-swarm": dict(
         population_size=100,
@@ -286,6 +297,8 @@ PRESETS: dict[str, dict[str, Any]] = {
         top_extra_episodes=10,
         # Not in the thesis table: the tournament size of the measured runs (docs/results.md).
         tournament_size=3,
+        # Not in the thesis: sensors (0-0.5 m), signal (0-25) and gradients mapped to [-1, 1].
+        observation_scaling="bounds",
     ),
 }
 

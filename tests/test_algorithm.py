@@ -213,6 +213,7 @@ def test_env_instance_and_progress_bar():
         (dict(seed=-1), "seed"),
         (dict(tournament_size=0), "tournament_size"),
         (dict(observation_scaling="zscore"), "observation_scaling"),
+        (dict(stage2_selection="roulette"), "stage2_selection"),
         (dict(unknown_option=3), "unknown"),
     ],
 )

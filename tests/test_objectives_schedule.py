@@ -153,3 +153,27 @@ def test_dual_schedule_resume_matches_unbroken(tmp_path):
 def test_dual_needs_two_objectives():
     with pytest.raises(ValueError, match="dual"):
         MENTOR(SWARM, schedule="dual", objectives=["performance"], **TINY)
+
+
+@pytest.mark.parametrize("stage2_selection", ["rank_proportionate", "tournament"])
+def test_stage2_selects_parents_as_configured(monkeypatch, stage2_selection):
+    import mentor_trainer.algorithm as algorithm
+
+    calls = []
+    for name in ("tournament_select", "rank_proportionate_select"):
+        original = getattr(algorithm, name)
+
+        def spy(*args, _original=original, _name=name, **kwargs):
+            calls.append((model.generation, _name))
+            return _original(*args, **kwargs)
+
+        monkeypatch.setattr(algorithm, name, spy)
+    model = MENTOR(SWARM, schedule="dual", objectives=["performance", "experience"], seed=3,
+                   stage2_selection=stage2_selection, **TINY)
+    model.learn(n_generations=4)
+    # generation counts are taken after the increment: reproduction after generation 4
+    # (stage 2, not the switch) is the one to check; stage 1's is always a tournament.
+    used_in_stage2 = {name for generation, name in calls if generation == 4}
+    used_in_stage1 = {name for generation, name in calls if generation == 1}
+    assert used_in_stage1 == {"tournament_select"}
+    assert used_in_stage2 == {"tournament_select" if stage2_selection == "tournament" else "rank_proportionate_select"}
