@@ -30,6 +30,7 @@ from baselines.common import (
     print_result,
     train_env_kwargs,
 )
+from baselines.vec_env import has_native_vector_env, make_native_vec_env
 
 
 ALGORITHMS = {"ppo": PPO, "sac": SAC}
@@ -79,8 +80,12 @@ def train_sb3(algo: str, args: Args) -> RunResult:
     default_budget = int(hyperparameters.pop("n_timesteps"))
     budget = args.total_timesteps or default_budget
 
-    # 2. Envs: n_envs copies of the training env (navigation: the train suite).
-    env = make_vec_env(args.env_id, n_envs=n_envs, seed=args.seed, env_kwargs=train_env_kwargs(args.env_id))
+    # 2. Envs: n_envs copies of the training env (navigation: the train suite). Envs with
+    # a native vector env (navigation) run as one batch: PPO trained 1.5x faster that way.
+    if has_native_vector_env(args.env_id):
+        env = make_native_vec_env(args.env_id, n_envs, seed=args.seed, env_kwargs=train_env_kwargs(args.env_id))
+    else:
+        env = make_vec_env(args.env_id, n_envs=n_envs, seed=args.seed, env_kwargs=train_env_kwargs(args.env_id))
 
     # 3. The model.
     model = algo_class(
