@@ -124,14 +124,15 @@ def evaluation_suites(env_id: str, n_episodes: int, train_episodes: int | None =
     """The suites every final policy is evaluated on, as ``evaluate_seeded`` arguments.
 
     Navigation: ``train`` (the training scenarios, one episode each; the first
-    ``train_episodes`` only if given) and ``unseen`` (the held-out layout's 10 pairs).
+    ``train_episodes`` only if given), ``unseen`` (the thesis's test: a held-out layout's
+    10 pairs) and ``unseen-large`` (50 pairs on 5 more held-out layouts).
     Benchmarks: ``test``, ``n_episodes`` fresh seeds. Seeds are fresh (never used in
     training) and the same for every algorithm.
     """
     if not is_navigation(env_id):
         return {"test": {"seeds": fresh_seeds(n_episodes), "env_kwargs": {}, "scenarios": None}}
     suites = {}
-    for suite in ("train", "unseen"):
+    for suite in ("train", "unseen", "unseen-large"):
         n = suite_size(env_id, suite)
         if suite == "train" and train_episodes is not None:
             n = min(n, train_episodes)

@@ -73,7 +73,8 @@ def test_compare_end_to_end_writes_a_complete_table(tmp_path, tiny_hyperparams):
     summary = read_csv(out / "summary.csv")
     assert [row["algo"] for row in summary] == algos
     metrics = ["success_train", "performance_train", "return_train", "success_unseen", "performance_unseen",
-               "return_unseen", "env_steps", "wall_seconds", "parameters", "flops"]
+               "return_unseen", "success_unseen-large", "performance_unseen-large", "return_unseen-large",
+               "env_steps", "wall_seconds", "parameters", "flops"]
     expected = ["algo", "seeds"] + [f"{m}_{s}" for m in metrics for s in ("mean", "std")] + ["notes"]
     assert list(summary[0]) == expected
     for row in summary:
@@ -225,8 +226,9 @@ def test_one_evaluation_rule_for_every_policy():
             return np.tile(np.array([0.0, 0.1], dtype=np.float32), (len(obs), 1)), None
 
     results = evaluate_suites(Constant(), UGV, train_episodes=4)
-    assert set(results) == {"train", "unseen"}
-    assert results["train"].episodes == 4 and results["unseen"].episodes == suite_size(UGV, "unseen")
+    assert set(results) == {"train", "unseen", "unseen-large"}
+    assert results["train"].episodes == 4 and results["unseen"].episodes == suite_size(UGV, "unseen") == 10
+    assert results["unseen-large"].episodes == 50
     for suite in results.values():
         assert 0 <= suite.success_rate <= 1 and math.isfinite(suite.mean_performance)
     again = evaluate_suites(Constant(), UGV, train_episodes=4)
