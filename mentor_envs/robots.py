@@ -172,7 +172,6 @@ _UGV_MOUNTS, _UGV_DIRECTIONS = _edge_pairs(length=0.40, width=0.30, spacing=0.07
 #: a 0.30 m wide body, so single rays miss obstacles ahead of the body's sides, and every
 #: controller, evolved or written by hand, drove into them. With the beam, MENTOR's
 #: single stage on 50 new unseen pairs rose from 0.36 to 0.46 (seed 0, docs/results.md).
-#: The Swarm-robot's infrared sensors keep single rays.
 UGV = RobotSpec(
     name="ugv",
     length=0.40,
@@ -200,7 +199,11 @@ UGV = RobotSpec(
 #: Translation 0.01-0.08 m per move (the thesis's "0.01cm to 0.08cm" is read as metres, as
 #: in the body size). Training arena 5 m, unseen 4 m. The goal radius is the UGV's 1 m
 #: scaled by the arena ratio 5/12 and rounded: 0.4 m; start-goal distances and obstacle
-#: sizes scale the same way.
+#: sizes scale the same way. Infrared proximity sensors emit a cone too (an e-puck's
+#: cover about 30 degrees each): each reading is the nearest of 3 rays over 30 degrees,
+#: so the three sensors see -60..+60 degrees instead of three lines 45 degrees apart.
+#: With single rays MENTOR's single stage reached 0.57 on ``unseen-large``, with the
+#: beams 0.67 (2 seeds each, docs/results.md).
 SWARM_ROBOT = RobotSpec(
     name="swarm_robot",
     length=0.08,
@@ -218,6 +221,8 @@ SWARM_ROBOT = RobotSpec(
     start_goal_distance=(1.5, 3.5),
     obstacle_size=(0.2, 0.8),
     min_gap=0.15,
+    beam_width=math.radians(30.0),
+    beam_rays=3,
 )
 
 _ROBOTS = {"ugv": UGV, "swarm_robot": SWARM_ROBOT, "swarm": SWARM_ROBOT}
