@@ -121,7 +121,7 @@ def _train(args: argparse.Namespace) -> int:
         train_seconds = time.perf_counter() - started
         path = model.save(out / "model.zip")
         (out / "history.json").write_text(json.dumps(model.history, indent=1))
-        result = assess(model, args.env, None, args.eval_episodes, ["train", "unseen"])
+        result = assess(model, args.env, None, args.eval_episodes, ["train", "unseen", "unseen-large"])
     finally:
         model.close()
     summary = {

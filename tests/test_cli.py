@@ -32,6 +32,7 @@ def test_train_dual_stage_on_navigation_reports_both_suites(tmp_path, capsys):
     assert summary["schedule"] == "dual"
     assert summary["evaluation"]["train"]["episodes"] == 20  # every train scenario once
     assert summary["evaluation"]["unseen"]["episodes"] == 10  # every unseen start/goal pair
+    assert summary["evaluation"]["unseen-large"]["episodes"] == 50
     records = [json.loads(line) for line in (out / "generations.jsonl").read_text().splitlines()]
     assert records[0]["objective_names"] == ["performance", "experience"]
     assert [r["stage"] for r in records] == [1, 2]
