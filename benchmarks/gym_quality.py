@@ -22,7 +22,9 @@ from mentor_trainer.assessment import evaluate_seeded, fresh_seeds
 #: name -> (env id, MENTOR keyword arguments, generation cap, goal on fresh seeds).
 #: The non-thesis settings were chosen by the short sweeps recorded in docs/results.md
 #: and spelled out so the table keeps its meaning: "lunarlander" uses MENTOR's current
-#: defaults; Pendulum and the continuous lander were measured with tournament size 3.
+#: defaults; the continuous lander was measured with tournament size 3; Pendulum uses
+#: the defaults with 6 episodes per genome (its random starts make 3 a noisy fitness:
+#: after 40 generations, seed 0, fresh-seed mean -274 with 3 episodes, -236 with 6).
 TASKS = {
     "cartpole": ("CartPole-v1", {}, 20, 475.0),
     "lunarlander": ("LunarLander-v3", dict(weight_mutation_prob=0.3, weight_mutation_power=0.5, crossover_prob=0.3, tournament_size=5), None, 200.0),
@@ -33,7 +35,7 @@ TASKS = {
         None,
         275.0,
     ),
-    "pendulum": ("Pendulum-v1", dict(weight_mutation_prob=0.3, weight_mutation_power=0.5, crossover_prob=0.3, tournament_size=3), None, -200.0),
+    "pendulum": ("Pendulum-v1", dict(episodes_per_genome=6), None, -200.0),
 }
 
 
