@@ -61,9 +61,9 @@ FORMAT_VERSION = 1
 #: obstacles are (full size, or 0.6 of it). Why the variety: with four layouts of one
 #: design (full-size obstacles, two crowded cells of 6) evolved controllers learned those
 #: layouts; training on these eight raised the success of MENTOR's single stage on 50 new
-#: start/goal pairs in 5 new layouts (``unseen-large``) from 0.66 to 0.76 (Swarm-robot,
-#: 2 seeds) and from 0.22 to 0.36 (UGV, seed 0), with the observation scaling of the
-#: presets (docs/results.md).
+#: start/goal pairs in 5 new layouts (``unseen-large``) from 0.54 to 0.57 (Swarm-robot,
+#: 2 seeds) and, on an earlier draw of such pairs, from 0.24 to 0.36 (UGV, seed 0), with
+#: the observation scaling of the presets (docs/results.md).
 _TRAIN_DESIGNS = (
     ((0, 3), 6, 2, 1.0),
     ((1, 2), 8, 3, 0.6),
@@ -77,7 +77,7 @@ _TRAIN_DESIGNS = (
 _TRAIN_LAYOUTS = {"ugv": (8, 10), "swarm_robot": (10, 2)}  # (layouts, start/goal pairs each)
 _UNSEEN_CROWDED_CELLS = ((0, 1, 3),)
 #: ``unseen-large``: 5 further new layouts of the unseen design, 10 pairs each, so that a
-#: success rate has a standard error near 0.06 instead of the 10-pair suite's 0.15.
+#: success rate has a standard error of at most 0.07 instead of the 10-pair suite's 0.16.
 _UNSEEN_LARGE_CROWDED_CELLS = ((0, 1, 3), (0, 2, 3), (1, 2, 3), (0, 1, 2), (0, 1, 3))
 
 

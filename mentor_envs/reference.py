@@ -56,15 +56,20 @@ class PymunkWorld:
             if inside is not None and inside.distance <= 0.0:
                 out[i] = 0.0
                 continue
-            r = robot.sensor_range
-            nearest = r
-            for offset in robot.ray_offsets:  # a beam: the nearest of its rays' hits
-                dx, dy = math.cos(heading + d + offset), math.sin(heading + d + offset)
-                hit = space.segment_query_first((ox, oy), (ox + r * dx, oy + r * dy), 0.0, filt)
-                if hit is not None:
-                    nearest = min(nearest, hit.alpha * r)
-            out[i] = nearest
+            out[i] = self._beam_reading(ox, oy, heading + d)
         return out
+
+    def _beam_reading(self, ox: float, oy: float, direction: float) -> float:
+        """The nearest hit of a sensor's rays from ``(ox, oy)`` around ``direction``
+        (one segment query per ray), clipped to the range."""
+        r = self.robot.sensor_range
+        nearest = r
+        for offset in self.robot.ray_offsets:
+            end = (ox + r * math.cos(direction + offset), oy + r * math.sin(direction + offset))
+            hit = self.space.segment_query_first((ox, oy), end, 0.0, self._filter)
+            if hit is not None:
+                nearest = min(nearest, hit.alpha * r)
+        return nearest
 
     def body_collides(self, x: float, y: float, heading: float, distance: float) -> bool:
         """Whether the body swept ``distance`` forward from a pose touches anything."""
@@ -79,11 +84,11 @@ class PymunkWorld:
     def step(self, x: float, y: float, heading: float, rotate: float, translate: float):
         """One move as a lean pymunk-based simulator would do it (the throughput baseline).
 
-        One shape query with a reused swept box, then one segment query per sensor (pymunk
+        One shape query with a reused swept box, then one segment query per sensor ray (pymunk
         itself reports alpha 0 for a segment that starts inside a shape). Returns
         ``(x, y, heading, collided, readings)``.
         """
-        robot, space, filt = self.robot, self.space, self._filter
+        robot, space = self.robot, self.space
         heading = heading + rotate
         c, s = math.cos(heading), math.sin(heading)
         if not hasattr(self, "_sweep"):
@@ -96,15 +101,8 @@ class PymunkWorld:
         collided = len(space.shape_query(self._sweep)) > 0
         if not collided:
             x, y = x + translate * c, y + translate * s
-        r = robot.sensor_range
         readings = []
         for (mx, my), d in zip(robot.sensor_mounts, robot.sensor_directions):
             ox, oy = x + c * mx - s * my, y + s * mx + c * my
-            nearest = r
-            for offset in robot.ray_offsets:
-                end = (ox + r * math.cos(heading + d + offset), oy + r * math.sin(heading + d + offset))
-                hit = space.segment_query_first((ox, oy), end, 0.0, filt)
-                if hit is not None:
-                    nearest = min(nearest, hit.alpha * r)
-            readings.append(nearest)
+            readings.append(self._beam_reading(ox, oy, heading + d))
         return x, y, heading, collided, readings

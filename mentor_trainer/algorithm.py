@@ -145,11 +145,11 @@ class MENTOR:
         self.env_kwargs = dict(env_kwargs or {})
         if isinstance(env, str) and preset in PRESET_ENV_KWARGS:
             self.env_kwargs = {**PRESET_ENV_KWARGS[preset], **self.env_kwargs}
-        self.env_id: str | None = env if isinstance(env, str) else getattr(getattr(env, "spec", None), "id", None)
+        self.env_id: str | None = env_name
         self._env_source = env
 
         self._runner: Runner = make_runner(env, self.env_kwargs, self.config.n_workers,
-                                                  self.config.observation_scaling)
+                                           self.config.observation_scaling)
         self.observation_adapter: ObservationAdapter = self._runner.observation_adapter
         self.action_adapter: ActionAdapter = self._runner.action_adapter
         self.observation_space = self.observation_adapter.space

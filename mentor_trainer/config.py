@@ -14,6 +14,7 @@ from dataclasses import dataclass, field
 from typing import Any
 
 from mentor_trainer.genome import ACTIVATIONS
+from mentor_trainer.spaces import OBSERVATION_SCALINGS
 
 _PROBABILITIES = (
     "elite_fraction",
@@ -183,8 +184,8 @@ class MENTORConfig:
             raise ValueError(
                 f"stage2_selection must be 'rank_proportionate' or 'tournament', got {self.stage2_selection!r}"
             )
-        if self.observation_scaling not in ("none", "bounds"):
-            raise ValueError(f"observation_scaling must be 'none' or 'bounds', got {self.observation_scaling!r}")
+        if self.observation_scaling not in OBSERVATION_SCALINGS:
+            raise ValueError(f"observation_scaling must be one of {OBSERVATION_SCALINGS}, got {self.observation_scaling!r}")
         if self.initial_topology not in ("prescribed", "minimal"):
             raise ValueError(f"initial_topology must be 'prescribed' or 'minimal', got {self.initial_topology!r}")
         if self.structural_mutation not in ("per_genome", "per_gene"):
