@@ -3,8 +3,9 @@
 * the train / unseen suites of an env and the one evaluation rule
   (:func:`evaluate_suites`, through :func:`mentor_trainer.assessment.evaluate_seeded`);
 * RL-Zoo-style hyperparameter files (:func:`load_hyperparameters`);
-* the learning-curve callback (:class:`SeededCurveCallback`), which works for SB3 models
-  (``on_step`` per env step) and MENTOR (``on_step`` per generation) alike;
+* the learning-curve callback (:class:`SeededCurveCallback`) and the wall-time budget
+  (:class:`WallTimeBudget`), which work for SB3 models (``on_step`` per env step) and
+  MENTOR (``on_step`` per generation) alike;
 * the policy-size rule (:func:`policy_size`: parameters and FLOPs of one forward pass);
 * a CleanRL-style CLI from a dataclass whose fields carry docstrings.
 """
@@ -172,14 +173,25 @@ class SeededCurveCallback(BaseCallback):
     :param env_id: the env to evaluate on.
     :param eval_freq: env steps between points.
     :param n_episodes: episodes per point (navigation: capped at the unseen suite's size).
+    :param eval_interval_seconds: also take a point whenever this many more seconds of
+        training (evaluation time excluded) have passed: for runs under a wall-time
+        budget, whose env steps are not known in advance.
     """
 
-    def __init__(self, env_id: str, eval_freq: int, n_episodes: int = 10, verbose: int = 0) -> None:
+    def __init__(
+        self, env_id: str, eval_freq: int, n_episodes: int = 10, verbose: int = 0,
+        eval_interval_seconds: float | None = None,
+    ) -> None:
         super().__init__(verbose)
         if eval_freq < 1:
             raise ValueError(f"eval_freq must be >= 1, got {eval_freq}")
+        if eval_interval_seconds is not None and not eval_interval_seconds > 0:
+            raise ValueError(f"eval_interval_seconds must be > 0, got {eval_interval_seconds!r}")
         self.env_id = env_id
         self.eval_freq = int(eval_freq)
+        self.eval_interval_seconds = eval_interval_seconds
+        self._started = time.perf_counter()
+        self._next_seconds = float("inf")
         self.points: list[tuple[int, float, float]] = []
         self.eval_seconds = 0.0
         if is_navigation(env_id):
@@ -205,12 +217,20 @@ class SeededCurveCallback(BaseCallback):
         self.eval_seconds += time.perf_counter() - started
         while self._next <= steps:
             self._next += self.eval_freq
+        if self.eval_interval_seconds is not None:
+            while self._next_seconds <= self._training_seconds():
+                self._next_seconds += self.eval_interval_seconds
+
+    def _training_seconds(self) -> float:
+        return time.perf_counter() - self._started - self.eval_seconds
 
     def _on_training_start(self) -> None:
+        self._started = time.perf_counter()
+        self._next_seconds = 0.0 if self.eval_interval_seconds is not None else float("inf")
         self._evaluate()
 
     def _on_step(self) -> bool:
-        if self.model.num_timesteps >= self._next:
+        if self.model.num_timesteps >= self._next or self._training_seconds() >= self._next_seconds:
             self._evaluate()
         return True
 
@@ -220,6 +240,59 @@ class SeededCurveCallback(BaseCallback):
         if self.points and self.points[-1][0] == self.model.num_timesteps:
             self.points.pop()
         self._evaluate()
+
+
+class WallTimeBudget(BaseCallback):
+    """Stops training once ``seconds`` of training wall time have passed.
+
+    Training time is the time since ``learn`` started minus the ``eval_seconds`` of the
+    ``exclude`` callbacks (the learning curve), i.e. the time the comparison's table
+    reports. SB3 checks it every env step, MENTOR every generation: a run stops at its
+    first check past the budget (and SB3 skips the update of an unfinished rollout).
+
+    :param seconds: the budget, > 0.
+    :param exclude: callbacks with an ``eval_seconds`` attribute whose time is not counted.
+    """
+
+    def __init__(self, seconds: float, exclude: Sequence[Any] = ()) -> None:
+        super().__init__()
+        if not (np.isfinite(seconds) and seconds > 0):
+            raise ValueError(f"seconds must be a positive number, got {seconds!r}")
+        self.seconds = float(seconds)
+        self.exclude = list(exclude)
+        self._started = time.perf_counter()
+
+    def _on_training_start(self) -> None:
+        self._started = time.perf_counter()
+
+    @property
+    def elapsed(self) -> float:
+        """Training seconds used so far."""
+        return time.perf_counter() - self._started - sum(c.eval_seconds for c in self.exclude)
+
+    def _on_step(self) -> bool:
+        return self.elapsed < self.seconds
+
+
+def training_callbacks(
+    env_id: str, budget_timesteps: int, budget_seconds: float | None, curve_points: int, curve_episodes: int
+) -> tuple[SeededCurveCallback, list[BaseCallback]]:
+    """The learning curve (``curve_points`` points over the budget) and, with
+    ``budget_seconds``, the :class:`WallTimeBudget` that stops training at that time.
+
+    Every algorithm of the comparison trains with these callbacks, so they all stop by
+    the same rules. Returns ``(curve, callbacks to pass to learn)``.
+    """
+    curve = SeededCurveCallback(
+        env_id,
+        eval_freq=max(1, budget_timesteps // curve_points),
+        n_episodes=curve_episodes,
+        eval_interval_seconds=None if budget_seconds is None else budget_seconds / curve_points,
+    )
+    callbacks: list[BaseCallback] = [curve]
+    if budget_seconds is not None:
+        callbacks.append(WallTimeBudget(budget_seconds, exclude=[curve]))
+    return curve, callbacks
 
 
 class HyperparameterTextCallback(BaseCallback):

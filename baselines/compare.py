@@ -4,6 +4,10 @@ one TensorBoard.
     python -m baselines.compare --env mentor/UGVNavigation-v0 \\
         --algos mentor-single,mentor-dual,ppo,sac --seeds 5 --budget-timesteps 50000 --out runs/compare_ugv
 
+With ``--budget-seconds S`` every run also stops after ``S`` seconds of training (the
+same :class:`baselines.common.WallTimeBudget` for all): an equal-wall-time comparison,
+``--budget-timesteps`` then being the cap.
+
 For every algorithm and seed ``0 .. seeds-1``: train with the budget (each algorithm
 stops at its first update boundary past it; the steps it really used are reported),
 time the training (learning-curve evaluations excluded), save the final model, evaluate
@@ -41,13 +45,13 @@ from baselines.common import (
     HYPERPARAMS_DIR,
     HyperparameterTextCallback,
     RunResult,
-    SeededCurveCallback,
     configure_torch,
     finish_run,
     is_navigation,
     load_hyperparameters,
     print_result,
     train_env_kwargs,
+    training_callbacks,
 )
 
 ALGOS = ("mentor-single", "mentor-dual", "ppo", "sac")
@@ -89,6 +93,7 @@ def train_mentor(
     seed: int,
     budget: int,
     *,
+    budget_seconds: float | None = None,
     tensorboard_log: Path,
     model_path: Path,
     hyperparams: str | Path,
@@ -97,7 +102,8 @@ def train_mentor(
     curve_points: int,
     curve_episodes: int,
 ) -> RunResult:
-    """Train MENTOR (single or dual stage) with the budget and evaluate it."""
+    """Train MENTOR (single or dual stage) with the budget (env steps, and seconds of
+    training when ``budget_seconds`` is given) and evaluate it."""
     from mentor_trainer import MENTOR
 
     schedule, objectives = mentor_schedule(algo, env_id)
@@ -113,13 +119,13 @@ def train_mentor(
         tensorboard_log=str(tensorboard_log),
         **settings,
     )
-    curve = SeededCurveCallback(env_id, eval_freq=max(1, budget // curve_points), n_episodes=curve_episodes)
+    curve, callbacks = training_callbacks(env_id, budget, budget_seconds, curve_points, curve_episodes)
     table = HyperparameterTextCallback(
         {"algo": algo, "preset": preset, "schedule": schedule, "objectives": objectives, **model.config.to_dict()}
     )
     try:
         started = time.perf_counter()
-        model.learn(total_timesteps=budget, callback=[table, curve], tb_log_name=f"{algo}_s{seed}")
+        model.learn(total_timesteps=budget, callback=[table, *callbacks], tb_log_name=f"{algo}_s{seed}")
         wall_seconds = time.perf_counter() - started - curve.eval_seconds
         model.save(model_path)
         return finish_run(
@@ -154,6 +160,7 @@ def train_one(algo: str, env_id: str, seed: int, args: argparse.Namespace, out: 
             env_id,
             seed,
             args.budget_timesteps,
+            budget_seconds=args.budget_seconds,
             tensorboard_log=tensorboard_log,
             model_path=models / f"{algo}_s{seed}.zip",
             hyperparams=args.hyperparams,
@@ -164,6 +171,7 @@ def train_one(algo: str, env_id: str, seed: int, args: argparse.Namespace, out: 
         env_id=env_id,
         seed=seed,
         total_timesteps=args.budget_timesteps,
+        time_budget_seconds=args.budget_seconds,
         out=str(out / "runs" / f"{algo}_s{seed}"),
         tensorboard_log=str(tensorboard_log),
         tb_log_name=f"{algo}_s{seed}",
@@ -310,6 +318,11 @@ def add_compare_arguments(parser: argparse.ArgumentParser) -> argparse.ArgumentP
     parser.add_argument("--algos", default="mentor-single,mentor-dual,ppo,sac", help=f"comma-separated, from {', '.join(ALGOS)}")
     parser.add_argument("--seeds", type=int, default=5, help="runs per algorithm, seeds 0 .. N-1")
     parser.add_argument("--budget-timesteps", type=int, required=True, help="env steps of training per run")
+    parser.add_argument(
+        "--budget-seconds", type=float, default=None,
+        help="also stop each run after this many seconds of training (curve evaluations excluded): "
+        "an equal-wall-time comparison, with --budget-timesteps as the cap",
+    )
     parser.add_argument("--out", default=None, help="output folder (default runs/compare/<env>)")
     parser.add_argument("--eval-episodes", type=int, default=50, help="final-evaluation episodes on benchmarks")
     parser.add_argument("--train-eval-episodes", type=int, default=None, help="evaluate only the first N train scenarios")
@@ -327,6 +340,8 @@ def _validate(args: argparse.Namespace) -> list[str]:
     for name in ("seeds", "budget_timesteps", "eval_episodes", "curve_points", "curve_episodes"):
         if getattr(args, name) < 1:
             raise ValueError(f"{name.replace('_', '-')} must be >= 1, got {getattr(args, name)}")
+    if args.budget_seconds is not None and not (np.isfinite(args.budget_seconds) and args.budget_seconds > 0):
+        raise ValueError(f"budget-seconds must be a positive number of seconds, got {args.budget_seconds}")
     try:
         gym.spec(args.env)
     except gym.error.Error as error:
@@ -363,13 +378,13 @@ def compare_algorithms(args: argparse.Namespace, command: str | None = None) -> 
     _write_csv(out / "runs.csv", [{"algo": r.algo, "seed": r.seed, **run_metrics(r), "notes": r.notes} for r in results])
     _write_csv(out / "curves.csv", curve_rows(results))
     (out / "runs.json").write_text(json.dumps([r.to_dict() for r in results], indent=1))
-    plot_curves(results, out / "curves.png", f"{args.env}, budget {args.budget_timesteps:,} env steps")
+    plot_curves(results, out / "curves.png", f"{args.env}, budget {budget_text(args)}")
     table = markdown_table(rows)
     command = command or " ".join(shlex.quote(a) for a in [Path(sys.argv[0]).name, *sys.argv[1:]])
     notes = [f"- {row['algo']}: {row['notes']}" for row in rows if row["notes"]]
     notes += [f"- {algo}: not run ({reason})" for algo, reason in skipped.items()]
     (out / "summary.md").write_text(
-        f"# {args.env}: MENTOR vs RL at {args.budget_timesteps:,} env steps\n\n"
+        f"# {args.env}: MENTOR vs RL at {budget_text(args)}\n\n"
         f"```\n{command}\n```\n\n"
         f"Machine: {platform.machine()}, {_cpu_count()} CPU cores, torch threads {args.torch_threads}; "
         f"{time.strftime('%Y-%m-%d')}. Mean ± std over seeds 0..{args.seeds - 1}.\n\n"
@@ -377,6 +392,14 @@ def compare_algorithms(args: argparse.Namespace, command: str | None = None) -> 
     )
     print(table)
     return rows
+
+
+def budget_text(args: argparse.Namespace) -> str:
+    """The budget in words, for titles."""
+    steps = f"{args.budget_timesteps:,} env steps"
+    if args.budget_seconds is None:
+        return steps
+    return f"{args.budget_seconds:g} s of training (at most {steps})"
 
 
 def _cpu_count() -> int:

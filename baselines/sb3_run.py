@@ -22,13 +22,13 @@ from baselines.common import (
     HYPERPARAMS_DIR,
     HyperparameterTextCallback,
     RunResult,
-    SeededCurveCallback,
     configure_torch,
     finish_run,
     load_hyperparameters,
     parse_args,
     print_result,
     train_env_kwargs,
+    training_callbacks,
 )
 from baselines.vec_env import has_native_vector_env, make_native_vec_env
 
@@ -44,6 +44,8 @@ class Args:
     """seed of the envs, the network initialisation and the sampling"""
     total_timesteps: int | None = None
     """env-step budget (default: the entry's n_timesteps)"""
+    time_budget_seconds: float | None = None
+    """also stop after this many seconds of training (learning-curve time excluded); default: no time limit"""
     out: str | None = None
     """run directory: model.zip, result.json, tensorboard/ (default: runs/<algo>)"""
     tensorboard_log: str | None = None
@@ -99,10 +101,11 @@ def train_sb3(algo: str, args: Args) -> RunResult:
     )
 
     # 4. Learn, with a learning curve on fixed fresh seeds.
-    curve = SeededCurveCallback(args.env_id, eval_freq=max(1, budget // args.curve_points), n_episodes=args.curve_episodes)
+    # (Under a wall-time budget too: stop at whichever of the two comes first.)
     table = HyperparameterTextCallback({**asdict(args), "n_envs": n_envs, "policy": policy, **hyperparameters})
+    curve, callbacks = training_callbacks(args.env_id, budget, args.time_budget_seconds, args.curve_points, args.curve_episodes)
     started = time.perf_counter()
-    model.learn(total_timesteps=budget, callback=[table, curve], tb_log_name=args.tb_log_name or algo.upper())
+    model.learn(total_timesteps=budget, callback=[table, *callbacks], tb_log_name=args.tb_log_name or algo.upper())
     wall_seconds = time.perf_counter() - started - curve.eval_seconds
 
     # 5. Save the final model.

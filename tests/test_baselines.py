@@ -6,6 +6,7 @@ import math
 import os
 import subprocess
 import sys
+import types
 from pathlib import Path
 
 import gymnasium as gym
@@ -17,6 +18,7 @@ from stable_baselines3 import PPO, SAC
 from baselines import compare
 from baselines.common import (
     HYPERPARAMS_DIR,
+    WallTimeBudget,
     evaluate_suites,
     field_docstrings,
     load_hyperparameters,
@@ -140,12 +142,55 @@ def test_compare_plugs_into_another_cli(tmp_path, tiny_hyperparams, monkeypatch)
     assert "mentor compare --env Pendulum-v1" in (tmp_path / "summary.md").read_text()
 
 
+def test_wall_time_budget_stops_training_and_does_not_count_curve_time(monkeypatch):
+    clock = {"now": 100.0}
+    monkeypatch.setattr("baselines.common.time.perf_counter", lambda: clock["now"])
+
+    class Curve:
+        eval_seconds = 0.0
+
+    curve = Curve()
+    budget = WallTimeBudget(10.0, exclude=[curve])
+    budget.model = types.SimpleNamespace(num_timesteps=0)  # on_step reads the model's step count
+    budget.on_training_start({}, {})
+    clock["now"] = 108.0
+    assert budget.on_step() is True
+    curve.eval_seconds = 5.0  # 5 of the 12 s were learning-curve evaluations: 7 s of training
+    clock["now"] = 112.0
+    assert budget.on_step() is True and budget.elapsed == pytest.approx(7.0)
+    clock["now"] = 115.0
+    assert budget.on_step() is False
+    with pytest.raises(ValueError, match="seconds must be a positive number"):
+        WallTimeBudget(0.0)
+
+
+@pytest.mark.parametrize("algo", ["mentor-single", "ppo"])
+def test_compare_at_equal_wall_time_stops_every_algorithm_by_the_clock(algo, tmp_path, tiny_hyperparams):
+    out = tmp_path / "wall"
+    cap = 10**9
+    rows = compare.compare_algorithms(
+        compare.build_parser().parse_args([
+            "--env", "Pendulum-v1", "--algos", algo, "--seeds", "1", "--budget-timesteps", str(cap),
+            "--budget-seconds", "1.5", "--out", str(out), "--eval-episodes", "2", "--curve-points", "3",
+            "--curve-episodes", "1", "--hyperparams", str(tiny_hyperparams),
+        ])
+    )
+    # Stopped by the clock, long before the step cap; the curve has points in between.
+    assert 0 < rows[0]["env_steps_mean"] < cap
+    assert 1.5 <= rows[0]["wall_seconds_mean"]
+    assert "1.5 s of training (at most 1,000,000,000 env steps)" in (out / "summary.md").read_text()
+    curve = json.loads((out / "runs.json").read_text())[0]["curve"]
+    assert len(curve) >= 3 and curve[-1][0] == rows[0]["env_steps_mean"]
+
+
 def test_compare_rejects_bad_arguments(tmp_path, capsys):
     base = ["--env", UGV, "--budget-timesteps", "10", "--out", str(tmp_path)]
     assert compare.main(base + ["--algos", "ppo,dqn"]) == 2
     assert "unknown algorithm 'dqn'" in capsys.readouterr().err
     assert compare.main(["--env", "NoSuchEnv-v0", "--budget-timesteps", "10", "--out", str(tmp_path)]) == 2
     assert compare.main(base + ["--seeds", "0"]) == 2
+    assert compare.main(base + ["--budget-seconds", "0"]) == 2
+    assert "budget-seconds must be a positive number" in capsys.readouterr().err
     assert compare.skip_reason("sac", "LunarLander-v3") == "SAC needs a continuous action space"
     assert compare.skip_reason("ppo", "LunarLander-v3") is None
 
