@@ -100,8 +100,8 @@ def train_sb3(algo: str, args: Args) -> RunResult:
         **hyperparameters,
     )
 
-    # 4. Learn, with a learning curve on fixed fresh seeds.
-    # (Under a wall-time budget too: stop at whichever of the two comes first.)
+    # 4. Learn until the step budget or, when set, the time budget, whichever comes
+    # first, with a learning curve on fixed fresh seeds.
     table = HyperparameterTextCallback({**asdict(args), "n_envs": n_envs, "policy": policy, **hyperparameters})
     curve, callbacks = training_callbacks(args.env_id, budget, args.time_budget_seconds, args.curve_points, args.curve_episodes)
     started = time.perf_counter()
