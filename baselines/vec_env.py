@@ -20,8 +20,9 @@ from typing import Any
 
 import gymnasium as gym
 import numpy as np
-from gymnasium.vector import AutoresetMode
 from stable_baselines3.common.vec_env import VecEnv, VecMonitor
+
+from mentor_trainer.evaluation import make_native_vector_env
 
 __all__ = ["NativeVecEnv", "make_native_vec_env", "has_native_vector_env"]
 
@@ -36,16 +37,15 @@ def has_native_vector_env(env_id: str) -> bool:
     if spec.vector_entry_point is None:
         return False
     try:
-        gym.make_vec(env_id, num_envs=1, vectorization_mode="vector_entry_point",
-                     autoreset_mode=AutoresetMode.DISABLED).close()
+        make_native_vector_env(env_id, 1).close()
     except TypeError:
         return False
     return True
 
 
 class NativeVecEnv(VecEnv):
-    """SB3 view of ``gymnasium.make_vec(env_id, num_envs=n_envs, vectorization_mode=
-    "vector_entry_point", autoreset_mode=DISABLED, **env_kwargs)``.
+    """SB3 view of :func:`mentor_trainer.evaluation.make_native_vector_env` (the env's own
+    vector env, autoreset disabled: this class resets finished sub-envs itself).
 
     :param env_id: a registered id with a native vector env.
     :param n_envs: number of sub-envs.
@@ -57,8 +57,7 @@ class NativeVecEnv(VecEnv):
                  env_kwargs: dict[str, Any] | None = None) -> None:
         if int(n_envs) != n_envs or n_envs < 1:
             raise ValueError(f"n_envs must be a positive integer, got {n_envs!r}")
-        self.vector_env = gym.make_vec(env_id, num_envs=int(n_envs), vectorization_mode="vector_entry_point",
-                                       autoreset_mode=AutoresetMode.DISABLED, **(env_kwargs or {}))
+        self.vector_env = make_native_vector_env(env_id, int(n_envs), env_kwargs)
         self.render_mode = None
         super().__init__(int(n_envs), self.vector_env.single_observation_space, self.vector_env.single_action_space)
         self._next_seed = seed

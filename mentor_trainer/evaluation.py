@@ -103,6 +103,22 @@ class _EpisodeBook:
         return EpisodeResults(self.returns, self.lengths, self.info, transitions)
 
 
+def make_native_vector_env(env_id: str, num_envs: int, env_kwargs: dict[str, Any] | None = None) -> gym.vector.VectorEnv:
+    """The env's own vector env (its ``vector_entry_point``) with
+    ``AutoresetMode.DISABLED``: finished sub-envs are left unstepped until reset.
+
+    :raises TypeError: when the vector env does not take ``autoreset_mode`` (Gymnasium's
+        CartPole vector env, for one).
+    """
+    return gym.make_vec(
+        env_id,
+        num_envs=num_envs,
+        vectorization_mode="vector_entry_point",
+        autoreset_mode=gym.vector.AutoresetMode.DISABLED,
+        **(env_kwargs or {}),
+    )
+
+
 class VectorEnvRunner:
     """Episodes as sub-envs of native vector envs built by ``gymnasium.make_vec``.
 
@@ -124,13 +140,7 @@ class VectorEnvRunner:
         if env is None:
             if len(self._envs) >= 4:
                 self._envs.pop(next(iter(self._envs))).close()
-            env = gym.make_vec(
-                self.env_id,
-                num_envs=num_envs,
-                vectorization_mode="vector_entry_point",
-                autoreset_mode=gym.vector.AutoresetMode.DISABLED,
-                **self.env_kwargs,
-            )
+            env = make_native_vector_env(self.env_id, num_envs, self.env_kwargs)
             self._envs[num_envs] = env
         return env
 
