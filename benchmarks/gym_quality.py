@@ -7,6 +7,12 @@ prints generations, env steps, wall time and the fresh-seed mean +- std.
     python benchmarks/gym_quality.py                        # all tasks, default settings
     python benchmarks/gym_quality.py --tasks lunarlander --seconds 180
     python benchmarks/gym_quality.py --tasks lunarlander-thesis --seconds 180
+    python benchmarks/gym_quality.py --tasks pendulum --seconds 420 --validation-champions 12
+
+``--validation-champions K`` ends training with the validation pick
+(:mod:`mentor_trainer.validation`): the last K generations' bests replayed on
+``--validation-episodes`` episodes of their own, the best kept; its env steps are printed
+apart from the training steps, and its time is inside the wall-time column.
 """
 
 from __future__ import annotations
@@ -54,9 +60,9 @@ class WallClockLimit(BaseCallback):
         return time.perf_counter() - self.started < self.seconds
 
 
-def run_task(name: str, seconds: float, seed: int, episodes: int) -> dict:
+def run_task(name: str, seconds: float, seed: int, episodes: int, champions: int = 0, validation_episodes: int = 30) -> dict:
     env_id, kwargs, generation_cap, goal = TASKS[name]
-    model = MENTOR(env_id, seed=seed, **kwargs)
+    model = MENTOR(env_id, seed=seed, validation_champions=champions, validation_episodes=validation_episodes, **kwargs)
     started = time.perf_counter()
     model.learn(n_generations=generation_cap or 10_000, callback=WallClockLimit(seconds))
     wall = time.perf_counter() - started
@@ -68,6 +74,8 @@ def run_task(name: str, seconds: float, seed: int, episodes: int) -> dict:
         "population": model.config.population_size,
         "generations": model.generation,
         "env_steps": int(model.num_timesteps),
+        "validation_steps": int(model.validation_timesteps),
+        "picked_generation": None if model.validation is None else model.validation["picked_generation"],
         "wall_seconds": wall,
         "train_best": model.history[-1]["objectives"]["return"]["best"],
         "fresh_mean": result.mean_return,
@@ -82,17 +90,21 @@ def main() -> None:
     parser.add_argument("--seconds", type=float, default=180.0, help="wall-time budget per task")
     parser.add_argument("--seed", type=int, default=0)
     parser.add_argument("--episodes", type=int, default=100, help="fresh evaluation episodes")
+    parser.add_argument("--validation-champions", type=int, default=0,
+                        help="end with the validation pick among the last K generations' bests (0: off)")
+    parser.add_argument("--validation-episodes", type=int, default=30, help="episodes per champion for the pick")
     args = parser.parse_args()
     rows = []
     for name in args.tasks:
-        row = run_task(name, args.seconds, args.seed, args.episodes)
+        row = run_task(name, args.seconds, args.seed, args.episodes, args.validation_champions, args.validation_episodes)
         rows.append(row)
         print(row, flush=True)
-    print(f"\n| task | pop | generations | env steps | wall s | best train | fresh {args.episodes} seeds | goal |")
-    print("|---|---|---|---|---|---|---|---|")
+    print(f"\n| task | pop | generations | env steps (+ validation) | picked generation | wall s | best train | fresh {args.episodes} seeds | goal |")
+    print("|---|---|---|---|---|---|---|---|---|")
     for r in rows:
         print(
-            f"| {r['task']} | {r['population']} | {r['generations']} | {r['env_steps']:,} | {r['wall_seconds']:.0f} "
+            f"| {r['task']} | {r['population']} | {r['generations']} | {r['env_steps']:,} (+ {r['validation_steps']:,}) "
+            f"| {r['picked_generation'] or 'last'} | {r['wall_seconds']:.0f} "
             f"| {r['train_best']:.1f} | {r['fresh_mean']:.1f} +- {r['fresh_std']:.1f} | {r['goal']:g} |"
         )
 

@@ -45,6 +45,7 @@ from mentor_trainer.selection import (
     tournament_select,
 )
 from mentor_trainer.spaces import ActionAdapter, ObservationAdapter
+from mentor_trainer.validation import ChampionArchive, pick_champion, validation_generator
 from mentor_trainer.variation import crossover, mutate
 
 _SEED_LIMIT = 2**31 - 1
@@ -169,6 +170,9 @@ class MENTOR:
         self.history: list[dict[str, Any]] = []
         self.best_genome: Genome | None = None
         self.best_fitness: float = -np.inf
+        self.champions = ChampionArchive(self.config.validation_champions)
+        self.validation_timesteps = 0
+        self.validation: dict[str, Any] | None = None
         self._next_key = 0
         self._best_network: BatchedNetwork | None = None
         self._logger: Logger | None = None
@@ -291,7 +295,9 @@ class MENTOR:
         With ``reset_num_timesteps=False`` (resuming a loaded checkpoint) the step budget
         counts from the model's current ``num_timesteps``, as in SB3; ``n_generations``
         always counts generations run by this call. A callback's ``on_step`` fires once
-        per generation; returning ``False`` stops training.
+        per generation; returning ``False`` stops training. With ``validation_champions``
+        > 0 training ends with the validation pick (:mod:`mentor_trainer.validation`),
+        before the callbacks' ``on_training_end``.
         """
         if total_timesteps is None and n_generations is None:
             raise ValueError("learn needs total_timesteps or n_generations")
@@ -335,6 +341,8 @@ class MENTOR:
         finally:
             if bar is not None:
                 bar.close()
+        if self.config.validation_champions > 0 and len(self.champions) > 0:
+            self._validation_pick()
         callback.on_training_end()
         return self
 
@@ -408,6 +416,7 @@ class MENTOR:
             for k, o in enumerate(self.objectives)
         }
         self.generation += 1
+        self.champions.add(self.generation, population[best])
         switching = self._stage_switch_due()
         if switching:
             self.population = self._seed_stage2(population, scores, fitness[:, 0], niche_of)
@@ -485,24 +494,28 @@ class MENTOR:
             "weight_coefficient": cfg.compatibility_weight_coefficient,
         }
 
-    def _episode_plan(self, n_episodes: int, exclude: np.ndarray | None = None) -> tuple[np.ndarray, np.ndarray | None]:
+    def _episode_plan(
+        self, n_episodes: int, exclude: np.ndarray | None = None, rng: np.random.Generator | None = None
+    ) -> tuple[np.ndarray, np.ndarray | None]:
         """Fresh seeds (and scenarios, for envs with a suite), common to all genomes.
 
         Scenarios are drawn without replacement, first from those not in ``exclude``
         (the top genomes' extra episodes go to scenarios they have not run yet), and
-        with replacement only once the suite is used up.
+        with replacement only once the suite is used up. ``rng``: the generator to draw
+        from (the run's by default).
         """
-        seeds = self.rng.integers(0, _SEED_LIMIT, size=n_episodes)
+        rng = self.rng if rng is None else rng
+        seeds = rng.integers(0, _SEED_LIMIT, size=n_episodes)
         scenarios = None
         if self._scenario_count:
             pool = np.arange(self._scenario_count)
             if exclude is not None:
                 pool = np.setdiff1d(pool, exclude)
             if n_episodes <= len(pool):
-                scenarios = self.rng.choice(pool, size=n_episodes, replace=False)
+                scenarios = rng.choice(pool, size=n_episodes, replace=False)
             else:
-                extra = self.rng.choice(self._scenario_count, size=n_episodes - len(pool), replace=True)
-                scenarios = np.concatenate([self.rng.permutation(pool), extra])
+                extra = rng.choice(self._scenario_count, size=n_episodes - len(pool), replace=True)
+                scenarios = np.concatenate([rng.permutation(pool), extra])
         return seeds, scenarios
 
     def _evaluate(self, network: BatchedNetwork, n: int) -> GenerationRecord:
@@ -560,6 +573,57 @@ class MENTOR:
                 rng=self.rng,
             )
         return record
+
+    def _validation_pick(self) -> None:
+        """Replay the archived champions on common episodes of their own and make the
+        best of them ``best_genome`` (see :mod:`mentor_trainer.validation`)."""
+        threads = torch.get_num_threads()
+        torch.set_num_threads(1)
+        try:
+            cfg = self.config
+            archive = self.champions
+            rng = validation_generator(self.seed, self.generation)
+            n_episodes = cfg.validation_episodes
+            seeds, scenarios = self._episode_plan(n_episodes, rng=rng)
+            k = len(archive)
+            network = compile_population(archive.genomes, self.layout, max_nodes=cfg.max_nodes)
+            genome_index = np.repeat(np.arange(k), n_episodes)
+            objective = self.objectives[0]
+            result = self._runner.run(
+                network,
+                genome_index,
+                np.tile(seeds, k),
+                None if scenarios is None else np.tile(scenarios, k),
+                info_keys=sorted(objective.info_keys),
+                record_transitions=objective.needs_transitions,
+            )
+            record = GenerationRecord(
+                k, genome_index, result.returns, result.lengths, result.info,
+                transitions=result.transitions, phase=np.zeros(len(genome_index), dtype=np.int64), rng=rng,
+            )
+            means = np.asarray(objective(record), dtype=np.float64)
+        finally:
+            torch.set_num_threads(threads)
+        chosen = pick_champion(means)
+        steps = int(result.lengths.sum())
+        self.best_genome = archive.genomes[chosen].copy()
+        self.best_fitness = float(means[chosen])
+        self._best_network = None
+        self.validation_timesteps += steps
+        self.validation = {
+            "after_generation": self.generation,
+            "episodes_per_champion": n_episodes,
+            "champion_generations": list(archive.generations),
+            "means": means.tolist(),
+            "picked_generation": archive.generations[chosen],
+            "env_steps": steps,
+        }
+        logger = self.logger
+        logger.record("validation/picked_mean", float(means[chosen]))
+        logger.record("validation/last_champion_mean", float(means[-1]))
+        logger.record("validation/picked_generation", archive.generations[chosen])
+        logger.record("validation/env_steps", self.validation_timesteps)
+        logger.dump(step=self.num_timesteps)
 
     def _reproduce(
         self, population: list[Genome], scores: np.ndarray, niche_of: np.ndarray, selection: str = "tournament"

@@ -88,6 +88,14 @@ class MENTORConfig:
         ``top_extra_episodes`` more; a genome's fitness is the mean over all its episodes.
     :param top_extra_episodes: the extra episodes of the top genomes.
 
+    Final pick (:mod:`mentor_trainer.validation`)
+    :param validation_champions: when ``learn`` ends, the best genomes of the last this
+        many generations are replayed on ``validation_episodes`` episodes of their own and
+        the best of them becomes ``best_genome``; 0 (the default) keeps the last
+        generation's best. Validation steps are counted in ``validation_timesteps``, not
+        in ``num_timesteps``.
+    :param validation_episodes: episodes per champion for the validation pick (>= 1).
+
     Dual-stage schedule (SPEC 8)
     :param stage1_fraction: share of the generation budget spent in stage 1.
     :param stage2_seed_fraction: share of stage 1's final population (best first) that
@@ -141,6 +149,9 @@ class MENTORConfig:
     top_fraction: float = 0.2
     top_extra_episodes: int = 7
 
+    validation_champions: int = 0
+    validation_episodes: int = 30
+
     stage1_fraction: float = 0.5
     stage2_seed_fraction: float = 0.5
     stage2_selection: str = "rank_proportionate"
@@ -155,6 +166,8 @@ class MENTORConfig:
         _check_int("episodes_per_genome", self.episodes_per_genome, minimum=1)
         _check_int("top_extra_episodes", self.top_extra_episodes, minimum=0)
         _check_int("target_niches", self.target_niches, minimum=0)
+        _check_int("validation_champions", self.validation_champions, minimum=0)
+        _check_int("validation_episodes", self.validation_episodes, minimum=1)
         _check_int("max_nodes", self.max_nodes, minimum=2)
         if self.n_workers is not None:
             _check_int("n_workers", self.n_workers, minimum=0)

@@ -5,7 +5,8 @@ Layout of the zip:
 * ``mentor.json``: ``format`` (``"mentor-model"``), ``format_version``, the config, the
   env id and spaces, the schedule and objectives, counters, the innovation registry,
   the niche state, the generator state and the history.
-* ``arrays.npz``: the genomes (population, best genome, niche representatives) as
+* ``arrays.npz``: the genomes (population, best genome, niche representatives, the
+  validation pick's champion archive) as
   concatenated gene arrays with per-genome offsets; read with ``allow_pickle=False``.
 
 Loading a file never executes code from it: JSON and plain numeric arrays only. A
@@ -134,6 +135,7 @@ def save_model(model: MENTOR, path: str | Path) -> Path:
     _pack_genomes("best", [model.best_genome] if model.best_genome is not None else [], arrays)
     niche_ids = sorted(model.niche_state.representatives)
     _pack_genomes("niches", [model.niche_state.representatives[i] for i in niche_ids], arrays)
+    _pack_genomes("champions", model.champions.genomes, arrays)
     payload = {
         "format": FORMAT,
         "format_version": FORMAT_VERSION,
@@ -162,6 +164,9 @@ def save_model(model: MENTOR, path: str | Path) -> Path:
             "ids": niche_ids,
         },
         "rng_state": model.rng.bit_generator.state,
+        "champion_generations": model.champions.generations,
+        "validation": model.validation,
+        "validation_timesteps": int(model.validation_timesteps),
         "history": model.history,
     }
     buffer = io.BytesIO()
@@ -293,7 +298,15 @@ def _restore(cls: type[MENTOR], payload: dict[str, Any], arrays: dict[str, np.nd
     model.rng.bit_generator.state = payload["rng_state"]
     model.history = list(payload["history"])
     model._restore_schedule_state(payload.get("schedule_state") or {})
-    for genome in [*model.population, *([model.best_genome] if model.best_genome else [])]:
+    # Files written before the validation pick existed have no archive: it starts empty.
+    if "champions/keys" in arrays:
+        model.champions.genomes = _unpack_genomes("champions", arrays)
+        model.champions.generations = [int(g) for g in payload["champion_generations"]]
+        if len(model.champions.generations) != len(model.champions.genomes):
+            raise ValueError("corrupt MENTOR file: champion generations and genomes differ in number")
+    model.validation = payload.get("validation")
+    model.validation_timesteps = int(payload.get("validation_timesteps", 0))
+    for genome in [*model.population, *model.champions.genomes, *([model.best_genome] if model.best_genome else [])]:
         genome.topological_order()  # raises ValueError on a cyclic (corrupt) genome
     return model
 

@@ -1,0 +1,64 @@
+"""The validation pick: which genome a finished run hands to ``predict``.
+
+During training the best genome of a generation is the best of its most-evaluated
+group: the least noisy estimate within that generation, but still an estimate on the
+episodes it was selected on. Its score on fresh episodes swings from one generation to
+the next (Pendulum-v1, seed 0, 93 generations: the last generation's best scored -280.0
+on 100 fresh seeds, the best of the last 12 generations -200.7; docs/results.md).
+
+With ``validation_champions = K > 0`` the trainer keeps the best genomes of the last K
+generations (a :class:`ChampionArchive`, saved in checkpoints). When ``learn`` ends it
+replays every archived champion on ``validation_episodes`` episodes common to all of
+them, drawn by a generator of their own (:func:`validation_generator`, from the run's
+seed and the generation count, never from the run's generator), and the champion with
+the best mean first objective becomes ``best_genome`` (:func:`pick_champion`).
+
+Because the pick touches neither the run's generator nor the population, a run stopped
+and resumed evolves exactly as an unbroken one and, given the same archive at the same
+generation, picks the same genome. Validation steps are counted apart from training
+steps (``MENTOR.validation_timesteps``), so ``num_timesteps`` stays the training budget.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+
+import numpy as np
+
+from mentor_trainer.genome import Genome
+
+#: Mixed into the validation generator's seed so that its stream never equals the run's.
+_VALIDATION_STREAM = 0x56414C  # "VAL"
+
+
+@dataclass
+class ChampionArchive:
+    """The best genome of each of the last ``capacity`` generations, oldest first."""
+
+    capacity: int
+    generations: list[int] = field(default_factory=list)
+    genomes: list[Genome] = field(default_factory=list)
+
+    def add(self, generation: int, genome: Genome) -> None:
+        """Archive ``genome`` (a copy is kept) as the champion of ``generation``."""
+        if self.capacity <= 0:
+            return
+        self.generations.append(int(generation))
+        self.genomes.append(genome.copy())
+        del self.generations[: -self.capacity], self.genomes[: -self.capacity]
+
+    def __len__(self) -> int:
+        return len(self.genomes)
+
+
+def validation_generator(seed: int, generation: int) -> np.random.Generator:
+    """The generator of the validation episodes after ``generation`` generations."""
+    return np.random.default_rng([int(seed), int(generation), _VALIDATION_STREAM])
+
+
+def pick_champion(means: np.ndarray) -> int:
+    """Index of the best validation mean; among equal means the newest champion."""
+    means = np.asarray(means, dtype=np.float64)
+    if means.ndim != 1 or len(means) == 0:
+        raise ValueError("pick_champion needs one validation mean per champion")
+    return int(len(means) - 1 - np.argmax(means[::-1]))

@@ -1,0 +1,104 @@
+"""The validation pick: recent champions replayed on episodes of their own, the best kept."""
+
+import numpy as np
+import pytest
+
+import mentor_envs  # noqa: F401  (registers the navigation ids)
+
+from mentor_trainer import MENTOR
+from mentor_trainer.assessment import evaluate_seeded
+from mentor_trainer.validation import ChampionArchive, pick_champion, validation_generator
+from tests.test_algorithm import SMALL, genome_arrays, history_without_times
+
+PICK = dict(validation_champions=3, validation_episodes=4)
+
+
+def pendulum(seed=0, **kwargs):
+    return MENTOR("Pendulum-v1", seed=seed, **{**SMALL, "population_size": 10, **kwargs})
+
+
+def test_pick_is_the_recent_champion_with_the_best_mean_on_its_own_seeded_episodes():
+    model = pendulum(seed=2, **PICK)
+    model.learn(n_generations=5)
+    report = model.validation
+    assert report["champion_generations"] == [3, 4, 5]
+    means = np.array(report["means"])
+    picked = report["champion_generations"].index(report["picked_generation"])
+    assert means[picked] == means.max()
+    assert genome_arrays(model.best_genome) == genome_arrays(model.champions.genomes[picked])
+    assert model.best_fitness == pytest.approx(means.max())
+
+    # The means are real returns on episodes seeded from (seed, generation): replaying each
+    # champion alone, one env per seed, gives them back.
+    seeds = validation_generator(2, 5).integers(0, 2**31 - 1, size=4)
+    for genome, mean in zip(model.champions.genomes, means, strict=True):
+        model.best_genome, model._best_network = genome, None
+        assert evaluate_seeded(model, "Pendulum-v1", seeds).mean_return == pytest.approx(mean, rel=1e-4)
+    assert model.validation_timesteps == report["env_steps"] == 3 * 4 * 200
+    model.close()
+
+
+def test_pick_changes_neither_the_training_run_nor_its_step_count():
+    plain, picking = pendulum(seed=4), pendulum(seed=4, **PICK)
+    plain.learn(n_generations=4)
+    picking.learn(n_generations=4)
+    assert history_without_times(plain) == history_without_times(picking)
+    assert plain.num_timesteps == picking.num_timesteps
+    assert [genome_arrays(g) for g in plain.population] == [genome_arrays(g) for g in picking.population]
+    assert plain.validation is None and plain.validation_timesteps == 0
+    # Without the pick the final genome is the last generation's best.
+    assert genome_arrays(plain.best_genome) == genome_arrays(picking.champions.genomes[-1])
+
+
+def test_resumed_run_picks_what_the_unbroken_run_picks(tmp_path):
+    unbroken = pendulum(seed=7, **PICK)
+    unbroken.learn(n_generations=5)
+
+    first = pendulum(seed=7, **PICK)
+    first.learn(n_generations=2)
+    first.save(tmp_path / "ckpt.zip")
+    resumed = MENTOR.load(tmp_path / "ckpt.zip")
+    assert resumed.champions.generations == [1, 2]
+    assert [genome_arrays(g) for g in resumed.champions.genomes] == [genome_arrays(g) for g in first.champions.genomes]
+    assert resumed.validation == first.validation and resumed.validation_timesteps == first.validation_timesteps
+    resumed.learn(n_generations=3, reset_num_timesteps=False)
+
+    assert history_without_times(resumed) == history_without_times(unbroken)
+    assert resumed.validation["means"] == unbroken.validation["means"]
+    assert genome_arrays(resumed.best_genome) == genome_arrays(unbroken.best_genome)
+    # The resumed run validated twice (2 champions at generation 2, 3 at 5): its count says so.
+    assert resumed.validation_timesteps == first.validation_timesteps + unbroken.validation_timesteps == 4000
+
+
+def test_pick_on_a_scenario_suite_uses_the_performance_objective():
+    model = MENTOR(
+        "mentor/SwarmNavigation-v0", preset="thesis-swarm", objectives=["performance"], seed=0, population_size=6,
+        episodes_per_genome=2, top_extra_episodes=2, validation_champions=2, validation_episodes=5,
+    )
+    model.learn(n_generations=2)
+    assert model.validation["champion_generations"] == [1, 2]
+    assert len(model.validation["means"]) == 2
+    assert all(0.0 <= m <= 2.0 for m in model.validation["means"])  # f is in [0, 2]
+    model.close()
+
+
+@pytest.mark.parametrize("kwargs, match", [
+    (dict(validation_champions=-1), "validation_champions"),
+    (dict(validation_episodes=0), "validation_episodes"),
+    (dict(validation_champions=2.5), "validation_champions"),
+])
+def test_bad_validation_settings_are_refused(kwargs, match):
+    with pytest.raises(ValueError, match=match):
+        MENTOR("CartPole-v1", n_workers=0, **kwargs)
+
+
+def test_archive_keeps_the_newest_and_ties_go_to_the_newest():
+    archive = ChampionArchive(2)
+    model = MENTOR("CartPole-v1", n_workers=0, population_size=4)
+    for generation, genome in enumerate(model.population[:3], start=1):
+        archive.add(generation, genome)
+    assert archive.generations == [2, 3] and len(archive) == 2
+    assert archive.genomes[0] is not model.population[1]  # a copy
+    assert pick_champion([1.0, 3.0, 3.0, 2.0]) == 2
+    with pytest.raises(ValueError):
+        pick_champion([])
