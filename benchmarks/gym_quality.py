@@ -10,9 +10,9 @@ prints generations, env steps, wall time and the fresh-seed mean +- std.
     python benchmarks/gym_quality.py --tasks pendulum --seconds 420 --validation-champions 12
 
 ``--validation-champions K`` ends training with the validation pick
-(:mod:`mentor_trainer.validation`): the last K generations' bests replayed on
-``--validation-episodes`` episodes of their own, the best kept; its env steps are printed
-apart from the training steps, and its time is inside the wall-time column.
+(:mod:`mentor_trainer.validation`): the last K generations' bests replayed on 30
+episodes of their own, the best kept (Pendulum uses it by default); its env steps are
+printed apart from the training steps, and its time is inside the wall-time column.
 """
 
 from __future__ import annotations
@@ -30,7 +30,10 @@ from mentor_trainer.assessment import evaluate_seeded, fresh_seeds
 #: and spelled out so the table keeps its meaning: "lunarlander" uses MENTOR's current
 #: defaults; the continuous lander was measured with tournament size 3; Pendulum uses
 #: the defaults with 6 episodes per genome (its random starts make 3 a noisy fitness:
-#: after 40 generations, seed 0, fresh-seed mean -274 with 3 episodes, -236 with 6).
+#: after 40 generations, seed 0, fresh-seed mean -274 with 3 episodes, -236 with 6), a
+#: hidden layer of 5 instead of 2 neurons (hidden_alpha 3; seed 0, 420 s: -189.0 vs
+#: -200.7) and the validation pick among the last 12 generations' bests (seed 0: the last
+#: generation's best alone scored -280.0 in one 420 s run).
 TASKS = {
     "cartpole": ("CartPole-v1", {}, 20, 475.0),
     "lunarlander": ("LunarLander-v3", dict(weight_mutation_prob=0.3, weight_mutation_power=0.5, crossover_prob=0.3, tournament_size=5), None, 200.0),
@@ -41,7 +44,12 @@ TASKS = {
         None,
         275.0,
     ),
-    "pendulum": ("Pendulum-v1", dict(episodes_per_genome=6), None, -200.0),
+    "pendulum": (
+        "Pendulum-v1",
+        dict(episodes_per_genome=6, hidden_alpha=3.0, validation_champions=12, validation_episodes=30),
+        None,
+        -200.0,
+    ),
 }
 
 
@@ -60,9 +68,11 @@ class WallClockLimit(BaseCallback):
         return time.perf_counter() - self.started < self.seconds
 
 
-def run_task(name: str, seconds: float, seed: int, episodes: int, champions: int = 0, validation_episodes: int = 30) -> dict:
+def run_task(name: str, seconds: float, seed: int, episodes: int, champions: int | None = None) -> dict:
     env_id, kwargs, generation_cap, goal = TASKS[name]
-    model = MENTOR(env_id, seed=seed, validation_champions=champions, validation_episodes=validation_episodes, **kwargs)
+    if champions is not None:
+        kwargs = {**kwargs, "validation_champions": champions}
+    model = MENTOR(env_id, seed=seed, **kwargs)
     started = time.perf_counter()
     model.learn(n_generations=generation_cap or 10_000, callback=WallClockLimit(seconds))
     wall = time.perf_counter() - started
@@ -90,13 +100,13 @@ def main() -> None:
     parser.add_argument("--seconds", type=float, default=180.0, help="wall-time budget per task")
     parser.add_argument("--seed", type=int, default=0)
     parser.add_argument("--episodes", type=int, default=100, help="fresh evaluation episodes")
-    parser.add_argument("--validation-champions", type=int, default=0,
-                        help="end with the validation pick among the last K generations' bests (0: off)")
-    parser.add_argument("--validation-episodes", type=int, default=30, help="episodes per champion for the pick")
+    parser.add_argument("--validation-champions", type=int, default=None,
+                        help="end with the validation pick among the last K generations' bests (0: off; "
+                        "default: the task's setting)")
     args = parser.parse_args()
     rows = []
     for name in args.tasks:
-        row = run_task(name, args.seconds, args.seed, args.episodes, args.validation_champions, args.validation_episodes)
+        row = run_task(name, args.seconds, args.seed, args.episodes, args.validation_champions)
         rows.append(row)
         print(row, flush=True)
     print(f"\n| task | pop | generations | env steps (+ validation) | picked generation | wall s | best train | fresh {args.episodes} seeds | goal |")
