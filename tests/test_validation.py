@@ -102,3 +102,17 @@ def test_archive_keeps_the_newest_and_ties_go_to_the_newest():
     assert pick_champion([1.0, 3.0, 3.0, 2.0]) == 2
     with pytest.raises(ValueError):
         pick_champion([])
+
+
+def test_pick_is_logged_to_tensorboard(tmp_path):
+    from tensorboard.backend.event_processing.event_accumulator import EventAccumulator
+
+    model = pendulum(seed=1, tensorboard_log=str(tmp_path), **PICK)
+    model.learn(n_generations=3, tb_log_name="run")
+    events = EventAccumulator(str(next(tmp_path.glob("run_*"))))
+    events.Reload()
+    picked = events.Scalars("validation/picked_generation")
+    assert [p.value for p in picked] == [model.validation["picked_generation"]]
+    assert events.Scalars("validation/picked_mean")[0].value == pytest.approx(max(model.validation["means"]), rel=1e-5)
+    assert events.Scalars("validation/env_steps")[0].value == model.validation_timesteps
+    model.close()
