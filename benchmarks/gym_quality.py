@@ -8,6 +8,12 @@ prints generations, env steps, wall time and the fresh-seed mean +- std.
     python benchmarks/gym_quality.py --tasks lunarlander --seconds 180
     python benchmarks/gym_quality.py --tasks lunarlander-thesis --seconds 180
     python benchmarks/gym_quality.py --tasks pendulum --seconds 420 --validation-champions 12
+    python benchmarks/gym_quality.py --tasks lunarlander --seconds 1e9 --generations 40   # reproducible
+
+A wall-time budget makes the generation count depend on the machine's load, so two runs
+of one seed can end far apart (LunarLander seed 1, same settings: 229.9 and 133.8 on
+fresh seeds); ``--generations N`` caps the run at N generations as well, and with a
+budget that never binds the run is the same on every machine.
 
 ``--validation-champions K`` ends training with the validation pick
 (:mod:`mentor_trainer.validation`): the last K generations' bests replayed on 30
@@ -68,8 +74,12 @@ class WallClockLimit(BaseCallback):
         return time.perf_counter() - self.started < self.seconds
 
 
-def run_task(name: str, seconds: float, seed: int, episodes: int, champions: int | None = None) -> dict:
+def run_task(
+    name: str, seconds: float, seed: int, episodes: int, champions: int | None = None, generations: int | None = None
+) -> dict:
     env_id, kwargs, generation_cap, goal = TASKS[name]
+    if generations is not None:
+        generation_cap = min(generation_cap or generations, generations)
     if champions is not None:
         kwargs = {**kwargs, "validation_champions": champions}
     model = MENTOR(env_id, seed=seed, **kwargs)
@@ -100,13 +110,17 @@ def main() -> None:
     parser.add_argument("--seconds", type=float, default=180.0, help="wall-time budget per task")
     parser.add_argument("--seed", type=int, default=0)
     parser.add_argument("--episodes", type=int, default=100, help="fresh evaluation episodes")
+    parser.add_argument("--generations", type=int, default=None,
+                        help="also stop after this many generations (the task's own cap when smaller)")
     parser.add_argument("--validation-champions", type=int, default=None,
                         help="end with the validation pick among the last K generations' bests (0: off; "
                         "default: the task's setting)")
     args = parser.parse_args()
+    if args.generations is not None and args.generations < 1:
+        parser.error(f"--generations must be a positive integer, got {args.generations}")
     rows = []
     for name in args.tasks:
-        row = run_task(name, args.seconds, args.seed, args.episodes, args.validation_champions)
+        row = run_task(name, args.seconds, args.seed, args.episodes, args.validation_champions, args.generations)
         rows.append(row)
         print(row, flush=True)
     print(f"\n| task | pop | generations | env steps (+ validation) | picked generation | wall s | best train | fresh {args.episodes} seeds | goal |")
