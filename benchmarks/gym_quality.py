@@ -37,7 +37,7 @@ from mentor_trainer.assessment import evaluate_seeded, fresh_seeds
 #: defaults; the continuous lander was measured with tournament size 3; Pendulum uses
 #: the defaults with 6 episodes per genome (its random starts make 3 a noisy fitness:
 #: after 40 generations, seed 0, fresh-seed mean -274 with 3 episodes, -236 with 6), a
-#: hidden layer of 5 instead of 2 neurons (hidden_alpha 3; seed 0, 420 s: -189.0 vs
+#: hidden layer of 5 instead of 2 neurons (hidden_alpha 3; seed 0, 420 s, one run each: -189.0 vs
 #: -200.7) and the validation pick among the last 12 generations' bests (seed 0: the last
 #: generation's best alone scored -280.0 in one 420 s run).
 TASKS = {
