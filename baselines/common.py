@@ -459,7 +459,7 @@ def finish_run(
         algo=algo,
         env_id=env_id,
         seed=seed,
-        # MENTOR's validation pick steps the env too: they count against the budget.
+        # MENTOR's validation pick steps the env too: its steps are reported with training's.
         env_steps=int(model.num_timesteps) + int(getattr(model, "validation_timesteps", 0)),
         wall_seconds=float(wall_seconds),
         parameters=parameters,

@@ -13,7 +13,8 @@ from __future__ import annotations
 
 import json
 import time
-from collections.abc import Callable
+from collections.abc import Callable, Iterator
+from contextlib import contextmanager
 from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
@@ -26,7 +27,7 @@ from stable_baselines3.common.logger import Logger
 from stable_baselines3.common.utils import configure_logger
 
 from mentor_trainer.config import PRESET_ENV_KWARGS, MENTORConfig, make_config, resolve_preset
-from mentor_trainer.evaluation import Runner, make_runner
+from mentor_trainer.evaluation import EpisodeResults, Runner, make_runner
 from mentor_trainer.genome import ACTIVATION_IDS, Genome, GenomeLayout, InnovationRegistry, initial_genome
 from mentor_trainer.network import BatchedNetwork, compile_population, complexity
 from mentor_trainer.niching import (
@@ -341,7 +342,7 @@ class MENTOR:
         finally:
             if bar is not None:
                 bar.close()
-        if self.config.validation_champions > 0 and len(self.champions) > 0:
+        if len(self.champions) > 0:  # empty unless validation_champions > 0
             self._validation_pick()
         callback.on_training_end()
         return self
@@ -358,15 +359,8 @@ class MENTOR:
 
     # --- one generation ----------------------------------------------------------------
     def _run_generation(self) -> GenerationStats:
-        # The tensors of a generation are small: torch's intra-op threads only add
-        # synchronisation, and on a busy machine their spin-waits slowed generations by
-        # 10x or more. One thread for the generation, the caller's setting restored after.
-        threads = torch.get_num_threads()
-        torch.set_num_threads(1)
-        try:
+        with _one_torch_thread():
             return self._run_generation_single_threaded()
-        finally:
-            torch.set_num_threads(threads)
 
     def _run_generation_single_threaded(self) -> GenerationStats:
         started = time.perf_counter()
@@ -524,16 +518,9 @@ class MENTOR:
         cfg = self.config
         info_keys = sorted({k for o in self.objectives for k in o.info_keys})
         record_transitions = any(o.needs_transitions for o in self.objectives)
-        s = cfg.episodes_per_genome
-        seeds, scenarios = self._episode_plan(s)
-        genome_index = np.repeat(np.arange(n), s)
-        first = self._runner.run(
-            network,
-            genome_index,
-            np.tile(seeds, n),
-            None if scenarios is None else np.tile(scenarios, n),
-            info_keys=info_keys,
-            record_transitions=record_transitions,
+        seeds, scenarios = self._episode_plan(cfg.episodes_per_genome)
+        genome_index, first = self._run_common_episodes(
+            network, np.arange(n), seeds, scenarios, info_keys, record_transitions
         )
         record = GenerationRecord(
             n,
@@ -553,14 +540,8 @@ class MENTOR:
             top = np.sort(elite_indices(multi_objective_scores(provisional[:, None]), n_top))
             extra = cfg.top_extra_episodes
             seeds2, scenarios2 = self._episode_plan(extra, exclude=scenarios)
-            index2 = np.repeat(top, extra)
-            second = self._runner.run(
-                network,
-                index2,
-                np.tile(seeds2, n_top),
-                None if scenarios2 is None else np.tile(scenarios2, n_top),
-                info_keys=info_keys,
-                record_transitions=record_transitions,
+            index2, second = self._run_common_episodes(
+                network, top, seeds2, scenarios2, info_keys, record_transitions
             )
             record = GenerationRecord(
                 n,
@@ -574,36 +555,47 @@ class MENTOR:
             )
         return record
 
+    def _run_common_episodes(
+        self,
+        network: BatchedNetwork,
+        rows: np.ndarray,
+        seeds: np.ndarray,
+        scenarios: np.ndarray | None,
+        info_keys: list[str],
+        record_transitions: bool,
+    ) -> tuple[np.ndarray, EpisodeResults]:
+        """Every network row of ``rows`` runs the same episodes (``seeds``, ``scenarios``);
+        returns the row of every episode and the runner's results."""
+        genome_index = np.repeat(rows, len(seeds))
+        result = self._runner.run(
+            network,
+            genome_index,
+            np.tile(seeds, len(rows)),
+            None if scenarios is None else np.tile(scenarios, len(rows)),
+            info_keys=info_keys,
+            record_transitions=record_transitions,
+        )
+        return genome_index, result
+
     def _validation_pick(self) -> None:
         """Replay the archived champions on common episodes of their own and make the
         best of them ``best_genome`` (see :mod:`mentor_trainer.validation`)."""
-        threads = torch.get_num_threads()
-        torch.set_num_threads(1)
-        try:
-            cfg = self.config
-            archive = self.champions
-            rng = validation_generator(self.seed, self.generation)
-            n_episodes = cfg.validation_episodes
-            seeds, scenarios = self._episode_plan(n_episodes, rng=rng)
-            k = len(archive)
-            network = compile_population(archive.genomes, self.layout, max_nodes=cfg.max_nodes)
-            genome_index = np.repeat(np.arange(k), n_episodes)
-            objective = self.objectives[0]
-            result = self._runner.run(
-                network,
-                genome_index,
-                np.tile(seeds, k),
-                None if scenarios is None else np.tile(scenarios, k),
-                info_keys=sorted(objective.info_keys),
-                record_transitions=objective.needs_transitions,
+        archive = self.champions
+        k = len(archive)
+        rng = validation_generator(self.seed, self.generation)
+        n_episodes = self.config.validation_episodes
+        seeds, scenarios = self._episode_plan(n_episodes, rng=rng)
+        objective = self.objectives[0]
+        with _one_torch_thread():
+            network = compile_population(archive.genomes, self.layout, max_nodes=self.config.max_nodes)
+            genome_index, result = self._run_common_episodes(
+                network, np.arange(k), seeds, scenarios, sorted(objective.info_keys), objective.needs_transitions
             )
             record = GenerationRecord(
                 k, genome_index, result.returns, result.lengths, result.info,
                 transitions=result.transitions, phase=np.zeros(len(genome_index), dtype=np.int64), rng=rng,
             )
             means = np.asarray(objective(record), dtype=np.float64)
-        finally:
-            torch.set_num_threads(threads)
         chosen = pick_champion(means)
         steps = int(result.lengths.sum())
         self.best_genome = archive.genomes[chosen].copy()
@@ -794,6 +786,22 @@ class MENTOR:
             self._runner.close()
         except Exception:
             pass
+
+
+@contextmanager
+def _one_torch_thread() -> Iterator[None]:
+    """Torch on one thread, the caller's setting restored after.
+
+    The tensors of a generation are small: torch's intra-op threads only add
+    synchronisation, and on a busy machine their spin-waits slowed generations by 10x or
+    more.
+    """
+    threads = torch.get_num_threads()
+    torch.set_num_threads(1)
+    try:
+        yield
+    finally:
+        torch.set_num_threads(threads)
 
 
 def _probe_env(env: Any, env_kwargs: dict[str, Any]) -> tuple[int, int | None]:

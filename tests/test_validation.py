@@ -77,8 +77,17 @@ def test_pick_on_a_scenario_suite_uses_the_performance_objective():
     )
     model.learn(n_generations=2)
     assert model.validation["champion_generations"] == [1, 2]
-    assert len(model.validation["means"]) == 2
-    assert all(0.0 <= m <= 2.0 for m in model.validation["means"])  # f is in [0, 2]
+    # Distinct train-suite scenarios drawn by the validation generator; each mean is the
+    # champion's mean f (info["performance"]) on them, not its return.
+    rng = validation_generator(0, 2)
+    rng.integers(0, 2**31 - 1, size=5)
+    scenarios = rng.choice(20, size=5, replace=False)
+    for genome, mean in zip(model.champions.genomes, model.validation["means"], strict=True):
+        model.best_genome, model._best_network = genome, None
+        replay = evaluate_seeded(model, "mentor/SwarmNavigation-v0", np.arange(5), env_kwargs=model.env_kwargs,
+                                 scenarios=scenarios.tolist(), info_keys=("performance",))
+        assert replay.info["performance"].mean() == pytest.approx(mean, rel=1e-5)
+        assert replay.returns.mean() != pytest.approx(mean)
     model.close()
 
 
