@@ -10,6 +10,8 @@ prints generations, env steps, wall time and the fresh-seed mean +- std.
     python benchmarks/gym_quality.py --tasks pendulum --seconds 420 --validation-champions 12
     python benchmarks/gym_quality.py --tasks lunarlander --seconds 1e9 --generations 40   # reproducible
 
+``--seconds`` bounds the whole run, the validation pick included: training stops when
+the next generation and the pick would not fit in what is left (:class:`WallClockLimit`).
 A wall-time budget makes the generation count depend on the machine's load, so two runs
 of one seed can end far apart (LunarLander seed 1, same settings: 229.9 and 133.8 on
 fresh seeds); ``--generations N`` caps the run at N generations as well, and with a
@@ -17,7 +19,7 @@ budget that never binds the run is the same on every machine.
 
 ``--validation-champions K`` ends training with the validation pick
 (:mod:`mentor_trainer.validation`): the last K generations' bests replayed on 30
-episodes of their own, the best kept (Pendulum uses it by default); its env steps are
+episodes of their own, the best kept (the lunarlander and pendulum tasks use it); its env steps are
 printed apart from the training steps, and its time is inside the wall-time column.
 """
 
@@ -32,17 +34,15 @@ from mentor_trainer import MENTOR
 from mentor_trainer.assessment import evaluate_seeded, fresh_seeds
 
 #: name -> (env id, MENTOR keyword arguments, generation cap, goal on fresh seeds).
-#: The non-thesis settings were chosen by the short sweeps recorded in docs/results.md
-#: and spelled out so the table keeps its meaning: "lunarlander" uses MENTOR's current
-#: defaults; the continuous lander was measured with tournament size 3; Pendulum uses
-#: the defaults with 6 episodes per genome (its random starts make 3 a noisy fitness:
-#: after 40 generations, seed 0, fresh-seed mean -274 with 3 episodes, -236 with 6), a
-#: hidden layer of 5 instead of 2 neurons (hidden_alpha 3; seed 0, 420 s, one run each: -189.0 vs
-#: -200.7) and the validation pick among the last 12 generations' bests (seed 0: the last
-#: generation's best alone scored -280.0 in one 420 s run).
+#: The non-thesis settings were chosen by the short sweeps recorded in docs/results.md.
+#: "lunarlander" and "pendulum" use the presets ``tuned-lunarlander`` (NEAT's minimal
+#: start and the validation pick among the last 12 generations' bests) and
+#: ``tuned-pendulum`` (6 episodes per genome, a hidden layer of 5 instead of 2 neurons,
+#: the pick), whose values and reasons are in :data:`mentor_trainer.config.PRESETS`;
+#: the continuous lander was measured with MENTOR's defaults and tournament size 3.
 TASKS = {
     "cartpole": ("CartPole-v1", {}, 20, 475.0),
-    "lunarlander": ("LunarLander-v3", dict(weight_mutation_prob=0.3, weight_mutation_power=0.5, crossover_prob=0.3, tournament_size=5), None, 200.0),
+    "lunarlander": ("LunarLander-v3", dict(preset="tuned-lunarlander"), None, 200.0),
     "lunarlander-thesis": ("LunarLander-v3", dict(preset="thesis-lunarlander"), None, 200.0),
     "lunarlander-continuous": (
         "LunarLanderContinuous-v3",
@@ -50,17 +50,20 @@ TASKS = {
         None,
         275.0,
     ),
-    "pendulum": (
-        "Pendulum-v1",
-        dict(episodes_per_genome=6, hidden_alpha=3.0, validation_champions=12, validation_episodes=30),
-        None,
-        -200.0,
-    ),
+    "pendulum": ("Pendulum-v1", dict(preset="tuned-pendulum"), None, -200.0),
 }
 
 
 class WallClockLimit(BaseCallback):
-    """Stops training once ``seconds`` of wall time have passed (checked per generation)."""
+    """Stops training so that the whole run, validation pick included, ends within
+    ``seconds`` of wall time.
+
+    Checked once per generation: training stops when the next generation (assumed to
+    take as long as the last one) and the validation pick (its episodes at the last
+    generation's steps per second and episode length) would not fit in what is left.
+    A first version stopped only once ``seconds`` had passed, so runs overshot the
+    budget by up to a generation plus the pick (182-197 s for "3 minutes").
+    """
 
     def __init__(self, seconds: float) -> None:
         super().__init__()
@@ -71,7 +74,15 @@ class WallClockLimit(BaseCallback):
         self.started = time.perf_counter()
 
     def _on_step(self) -> bool:
-        return time.perf_counter() - self.started < self.seconds
+        last = self.model.history[-1]
+        config = self.model.config
+        validation_seconds = 0.0
+        if config.validation_champions > 0:
+            champions = min(config.validation_champions, self.model.generation + 1)
+            steps = champions * config.validation_episodes * last["ep_len_mean"]
+            validation_seconds = steps / max(last["steps_per_second"], 1e-9)
+        elapsed = time.perf_counter() - self.started
+        return elapsed + last["generation_seconds"] + validation_seconds <= self.seconds
 
 
 def run_task(

@@ -20,8 +20,15 @@ from mentor_trainer.config import PRESET_GENERATIONS, resolve_preset
 
 DEFAULT_ENV = "LunarLander-v3"
 DEFAULT_GENERATIONS = 60
-#: The thesis preset each navigation env trains with unless --preset says otherwise.
-NAVIGATION_PRESETS = {"mentor/UGVNavigation-v0": "thesis-ugv", "mentor/SwarmNavigation-v0": "thesis-swarm"}
+#: The preset each env trains with unless --preset says otherwise (``--preset default``:
+#: MENTOR's defaults): the thesis presets for the robots, the settings measured here for
+#: the Gymnasium benchmarks (docs/results.md).
+ENV_PRESETS = {
+    "mentor/UGVNavigation-v0": "thesis-ugv",
+    "mentor/SwarmNavigation-v0": "thesis-swarm",
+    "LunarLander-v3": "tuned-lunarlander",
+    "Pendulum-v1": "tuned-pendulum",
+}
 
 
 def _parse_hyperparameters(pairs: list[str]) -> dict[str, Any]:
@@ -94,8 +101,8 @@ def _train(args: argparse.Namespace) -> int:
     objectives = args.objectives.split(",") if args.objectives else None
     if objectives is None and _suite_size(args.env, env_kwargs):
         objectives = ["performance", "experience"] if args.schedule == "dual" else ["performance"]
-    if args.preset is None and args.env in NAVIGATION_PRESETS:
-        args.preset = NAVIGATION_PRESETS[args.env]
+    if args.preset is None and args.env in ENV_PRESETS:
+        args.preset = ENV_PRESETS[args.env]
     args.preset = resolve_preset(args.preset, args.env)
     generations = args.generations
     if generations is None:
@@ -127,8 +134,10 @@ def _train(args: argparse.Namespace) -> int:
     summary = {
         "env": args.env,
         "schedule": args.schedule,
+        "preset": model.preset,
         "generations": model.generation,
         "env_steps": int(model.num_timesteps),
+        "validation_env_steps": int(model.validation_timesteps),
         "train_seconds": round(train_seconds, 1),
         "model": str(path),
         "evaluation": result,
@@ -156,7 +165,9 @@ def build_parser() -> argparse.ArgumentParser:
 
     train = commands.add_parser("train", help="evolve a controller, save it, evaluate it on fresh seeds")
     train.add_argument("--env", default=DEFAULT_ENV, help=f"Gymnasium env id (default {DEFAULT_ENV})")
-    train.add_argument("--preset", default=None, help="hyperparameter preset, e.g. thesis (the env's thesis preset) or thesis-lunarlander")
+    train.add_argument("--preset", default=None, help="hyperparameter preset: thesis or tuned (the env's thesis or measured preset), "
+                       "default (MENTOR's defaults) or a name such as thesis-lunarlander "
+                       "(default: tuned for LunarLander-v3 and Pendulum-v1, thesis for the robots)")
     train.add_argument("--seed", type=int, default=0)
     train.add_argument("--schedule", choices=("single", "dual"), default="single")
     train.add_argument("--objectives", default=None,

@@ -314,6 +314,25 @@ PRESETS: dict[str, dict[str, Any]] = {
         # Not in the thesis: sensors (0-0.5 m), signal (0-25) and gradients mapped to [-1, 1].
         observation_scaling="bounds",
     ),
+    # Settings measured here for the Gymnasium benchmarks (benchmarks/gym_quality.py,
+    # docs/results.md); ``preset="tuned"`` picks the one of the env.
+    "tuned-lunarlander": dict(
+        # NEAT's minimal start: a linear policy that grows hidden nodes by mutation. In
+        # 3 minutes it beat the prescribed hidden layer on every seed measured.
+        initial_topology="minimal",
+        validation_champions=12,
+        validation_episodes=30,
+    ),
+    "tuned-pendulum": dict(
+        # Random starts make 3 episodes a noisy fitness (seed 0, 40 generations: fresh-seed
+        # mean -274 with 3, -236 with 6); the prescribed layer of round(sqrt(3 * 1)) = 2
+        # neurons swings up less well than 5 (seed 0, 420 s: -200.7 vs -189.0); the last
+        # generation's best alone scored -280.0 in one 420 s run, the pick -200.7.
+        episodes_per_genome=6,
+        hidden_alpha=3.0,
+        validation_champions=12,
+        validation_episodes=30,
+    ),
 }
 
 #: Env keyword arguments a preset implies when the env is given by id (user
@@ -342,21 +361,32 @@ THESIS_PRESET_OF_ENV: dict[str, str] = {
 }
 
 
+#: What ``preset="tuned"`` means for each env with settings measured here.
+TUNED_PRESET_OF_ENV: dict[str, str] = {
+    "LunarLander-v3": "tuned-lunarlander",
+    "Pendulum-v1": "tuned-pendulum",
+}
+
+_PRESET_FAMILIES = {"thesis": THESIS_PRESET_OF_ENV, "tuned": TUNED_PRESET_OF_ENV}
+
+
 def resolve_preset(preset: str | None, env_id: str | None) -> str | None:
-    """``"thesis"`` becomes the thesis preset of ``env_id``; other names pass through."""
-    if preset != "thesis":
+    """``"thesis"`` / ``"tuned"`` become the thesis / tuned preset of ``env_id``; other
+    names pass through."""
+    if preset not in _PRESET_FAMILIES:
         return preset
-    if env_id not in THESIS_PRESET_OF_ENV:
+    of_env = _PRESET_FAMILIES[preset]
+    if env_id not in of_env:
         raise ValueError(
-            f"preset 'thesis' is defined for {sorted(THESIS_PRESET_OF_ENV)}, not for {env_id!r}; "
+            f"preset {preset!r} is defined for {sorted(of_env)}, not for {env_id!r}; "
             f"name one of {sorted(PRESETS)}"
         )
-    return THESIS_PRESET_OF_ENV[env_id]
+    return of_env[env_id]
 
 
 def make_config(preset: str | None = None, **overrides: Any) -> MENTORConfig:
     """The config of ``preset`` (a name of :data:`PRESETS`) with ``overrides`` applied."""
     name = preset or "default"
     if name not in PRESETS:
-        raise ValueError(f"preset must be one of {sorted(PRESETS)} or 'thesis', got {preset!r}")
+        raise ValueError(f"preset must be one of {sorted(PRESETS)}, 'thesis' or 'tuned', got {preset!r}")
     return MENTORConfig.from_dict({**PRESETS[name], **overrides})

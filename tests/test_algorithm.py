@@ -322,6 +322,17 @@ def test_thesis_preset_alias_follows_the_env():
         MENTOR("CartPole-v1", preset="thesis", n_workers=0)
 
 
+def test_tuned_preset_alias_follows_the_env():
+    model = MENTOR("LunarLander-v3", preset="tuned", population_size=4, n_workers=0)
+    assert model.preset == "tuned-lunarlander"
+    assert model.config.initial_topology == "minimal" and model.config.validation_champions == 12
+    assert all(g.num_hidden == 0 for g in model.population)
+    model = MENTOR("Pendulum-v1", preset="tuned", population_size=4, n_workers=0)
+    assert model.config.hidden_alpha == 3.0 and model.config.episodes_per_genome == 6
+    with pytest.raises(ValueError, match="tuned"):
+        MENTOR("CartPole-v1", preset="tuned", n_workers=0)
+
+
 def test_presets_and_empty_start():
     model = MENTOR("CartPole-v1", preset="thesis-lunarlander", population_size=10, n_workers=0)
     assert model.config.weight_mutation_prob == 0.085 and model.config.population_size == 10

@@ -38,6 +38,21 @@ def test_train_dual_stage_on_navigation_reports_both_suites(tmp_path, capsys):
     assert [r["stage"] for r in records] == [1, 2]
 
 
+def test_train_uses_the_tuned_preset_of_a_gymnasium_benchmark(tmp_path, capsys):
+    out = tmp_path / "pendulum"
+    assert main(["train", "--env", "Pendulum-v1", "--generations", "2", "--out", str(out), "--no-progress",
+                 "--eval-episodes", "2", "--set", *TINY]) == 0
+    summary = json.loads(capsys.readouterr().out)
+    assert summary["preset"] == "tuned-pendulum"
+    # The tuned preset ends with the validation pick: 30 episodes of 200 steps for each
+    # of the 2 generations' champions.
+    assert summary["validation_env_steps"] == 2 * 30 * 200
+    assert main(["train", "--env", "Pendulum-v1", "--preset", "default", "--generations", "1", "--out",
+                 str(tmp_path / "plain"), "--no-progress", "--eval-episodes", "1", "--set", *TINY]) == 0
+    summary = json.loads(capsys.readouterr().out)
+    assert summary["preset"] == "default" and summary["validation_env_steps"] == 0
+
+
 def test_bad_hyperparameter_is_a_clear_error(tmp_path, capsys):
     code = main(["train", "--env", "CartPole-v1", "--generations", "1", "--out", str(tmp_path), "--no-progress",
                  "--set", "population_size=1"])
