@@ -35,21 +35,17 @@ from mentor_trainer.assessment import evaluate_seeded, fresh_seeds
 
 #: name -> (env id, MENTOR keyword arguments, generation cap, goal on fresh seeds).
 #: The non-thesis settings were chosen by the short sweeps recorded in docs/results.md.
-#: "lunarlander" and "pendulum" use the presets ``tuned-lunarlander`` (NEAT's minimal
-#: start and the validation pick among the last 12 generations' bests) and
-#: ``tuned-pendulum`` (6 episodes per genome, a hidden layer of 5 instead of 2 neurons,
-#: the pick), whose values and reasons are in :data:`mentor_trainer.config.PRESETS`;
-#: the continuous lander was measured with MENTOR's defaults and tournament size 3.
+#: The lunarlander, lunarlander-continuous and pendulum tasks use the presets
+#: ``tuned-lunarlander`` (NEAT's minimal start and the validation pick among the last 12
+#: generations' bests), ``tuned-lunarlander-continuous`` (the same with 30 genomes and
+#: tournaments of 3) and ``tuned-pendulum`` (6 episodes per genome, a hidden layer of 5
+#: instead of 2 neurons, the pick), whose values and reasons are in
+#: :data:`mentor_trainer.config.PRESETS`.
 TASKS = {
     "cartpole": ("CartPole-v1", {}, 20, 475.0),
     "lunarlander": ("LunarLander-v3", dict(preset="tuned-lunarlander"), None, 200.0),
     "lunarlander-thesis": ("LunarLander-v3", dict(preset="thesis-lunarlander"), None, 200.0),
-    "lunarlander-continuous": (
-        "LunarLanderContinuous-v3",
-        dict(weight_mutation_prob=0.3, weight_mutation_power=0.5, crossover_prob=0.3, tournament_size=3),
-        None,
-        275.0,
-    ),
+    "lunarlander-continuous": ("LunarLanderContinuous-v3", dict(preset="tuned-lunarlander-continuous"), None, 275.0),
     "pendulum": ("Pendulum-v1", dict(preset="tuned-pendulum"), None, -200.0),
 }
 

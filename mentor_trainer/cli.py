@@ -27,6 +27,7 @@ ENV_PRESETS = {
     "mentor/UGVNavigation-v0": "thesis-ugv",
     "mentor/SwarmNavigation-v0": "thesis-swarm",
     "LunarLander-v3": "tuned-lunarlander",
+    "LunarLanderContinuous-v3": "tuned-lunarlander-continuous",
     "Pendulum-v1": "tuned-pendulum",
 }
 
@@ -167,7 +168,7 @@ def build_parser() -> argparse.ArgumentParser:
     train.add_argument("--env", default=DEFAULT_ENV, help=f"Gymnasium env id (default {DEFAULT_ENV})")
     train.add_argument("--preset", default=None, help="hyperparameter preset: thesis or tuned (the env's thesis or measured preset), "
                        "default (MENTOR's defaults) or a name such as thesis-lunarlander "
-                       "(default: tuned for LunarLander-v3 and Pendulum-v1, thesis for the robots)")
+                       "(default: tuned for LunarLander-v3, LunarLanderContinuous-v3 and Pendulum-v1, thesis for the robots)")
     train.add_argument("--seed", type=int, default=0)
     train.add_argument("--schedule", choices=("single", "dual"), default="single")
     train.add_argument("--objectives", default=None,

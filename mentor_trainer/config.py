@@ -323,6 +323,16 @@ PRESETS: dict[str, dict[str, Any]] = {
         validation_champions=12,
         validation_episodes=30,
     ),
+    "tuned-lunarlander-continuous": dict(
+        # The minimal start again, and a small population: 90 s hold 30-46 generations of
+        # 30 (fresh-seed means, seeds 0-1: 232.5 / 219.4 with 30 genomes, 203.8 / 224.4
+        # with 60, 170.6 / 110.3 with 150; the prescribed layer at 150: 80.5 for seed 0).
+        initial_topology="minimal",
+        population_size=30,
+        tournament_size=3,
+        validation_champions=12,
+        validation_episodes=30,
+    ),
     "tuned-pendulum": dict(
         # Random starts make 3 episodes a noisy fitness (seed 0, 40 generations: fresh-seed
         # mean -274 with 3, -236 with 6); the prescribed layer of round(sqrt(3 * 1)) = 2
@@ -364,6 +374,7 @@ THESIS_PRESET_OF_ENV: dict[str, str] = {
 #: What ``preset="tuned"`` means for each env with settings measured here.
 TUNED_PRESET_OF_ENV: dict[str, str] = {
     "LunarLander-v3": "tuned-lunarlander",
+    "LunarLanderContinuous-v3": "tuned-lunarlander-continuous",
     "Pendulum-v1": "tuned-pendulum",
 }
 

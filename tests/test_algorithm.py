@@ -329,6 +329,8 @@ def test_tuned_preset_alias_follows_the_env():
     assert all(g.num_hidden == 0 for g in model.population)
     model = MENTOR("Pendulum-v1", preset="tuned", population_size=4, n_workers=0)
     assert model.config.hidden_alpha == 3.0 and model.config.episodes_per_genome == 6
+    model = MENTOR("LunarLanderContinuous-v3", preset="tuned", n_workers=0)
+    assert model.preset == "tuned-lunarlander-continuous" and len(model.population) == 30
     with pytest.raises(ValueError, match="tuned"):
         MENTOR("CartPole-v1", preset="tuned", n_workers=0)
 
