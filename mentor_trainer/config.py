@@ -245,6 +245,11 @@ def _check_int(name: str, value: Any, *, minimum: int) -> None:
         raise ValueError(f"{name} must be an integer >= {minimum}, got {value!r}")
 
 
+#: The tuned presets end with the validation pick among the last 12 generations' bests,
+#: 30 episodes each (chosen on Pendulum-v1: the same pick with 30 or 100 episodes, from
+#: the last 6, 12 or 20 champions; docs/results.md).
+_VALIDATION_PICK: dict[str, Any] = dict(validation_champions=12, validation_episodes=30)
+
 #: The thesis's parameter tables (SPEC 3) as named presets, plus settings tuned here.
 #: Values not in the thesis tables keep the defaults above. "Generations" of the thesis
 #: is a budget, not a hyperparameter: it is given to ``learn(n_generations=...)`` and
@@ -320,18 +325,16 @@ PRESETS: dict[str, dict[str, Any]] = {
         # NEAT's minimal start: a linear policy that grows hidden nodes by mutation. In
         # 3 minutes it beat the prescribed hidden layer on every seed measured.
         initial_topology="minimal",
-        validation_champions=12,
-        validation_episodes=30,
+        **_VALIDATION_PICK,
     ),
     "tuned-lunarlander-continuous": dict(
-        # The minimal start again, and a small population: 90 s hold 30-46 generations of
+        # The minimal start again, and a small population: 90 s hold 30-47 generations of
         # 30 (fresh-seed means, seeds 0-1: 232.5 / 219.4 with 30 genomes, 203.8 / 224.4
         # with 60, 170.6 / 110.3 with 150; the prescribed layer at 150: 80.5 for seed 0).
         initial_topology="minimal",
         population_size=30,
         tournament_size=3,
-        validation_champions=12,
-        validation_episodes=30,
+        **_VALIDATION_PICK,
     ),
     "tuned-pendulum": dict(
         # Random starts make 3 episodes a noisy fitness (seed 0, 40 generations: fresh-seed
@@ -340,8 +343,7 @@ PRESETS: dict[str, dict[str, Any]] = {
         # generation's best alone scored -280.0 in one 420 s run, the pick -200.7.
         episodes_per_genome=6,
         hidden_alpha=3.0,
-        validation_champions=12,
-        validation_episodes=30,
+        **_VALIDATION_PICK,
     ),
 }
 
