@@ -7,7 +7,7 @@ prints generations, env steps, wall time and the fresh-seed mean +- std.
     python benchmarks/gym_quality.py                        # all tasks, default settings
     python benchmarks/gym_quality.py --tasks lunarlander --seconds 180
     python benchmarks/gym_quality.py --tasks lunarlander-thesis --seconds 180
-    python benchmarks/gym_quality.py --tasks pendulum --seconds 420 --validation-champions 12
+    python benchmarks/gym_quality.py --tasks pendulum --seconds 420 --validation-champions 0   # without the pick
     python benchmarks/gym_quality.py --tasks lunarlander --seconds 1e9 --generations 40   # reproducible
 
 ``--seconds`` bounds the whole run, the validation pick included: training stops when
@@ -19,8 +19,9 @@ budget that never binds the run is the same on every machine.
 
 ``--validation-champions K`` ends training with the validation pick
 (:mod:`mentor_trainer.validation`): the last K generations' bests replayed on 30
-episodes of their own, the best kept (the lunarlander and pendulum tasks use it); its env steps are
-printed apart from the training steps, and its time is inside the wall-time column.
+episodes of their own, the best kept (the tasks with a tuned preset use it; 0 turns it
+off); its env steps are printed apart from the training steps, and its time is inside
+the wall-time column.
 """
 
 from __future__ import annotations
