@@ -10,7 +10,7 @@ import numpy as np
 
 from mentor_envs.layouts import ScenarioSuite
 from mentor_envs.rendering import NavigationRenderer
-from mentor_envs.robots import RobotSpec, get_robot
+from mentor_envs.robots import RobotSpec, get_robot, with_action_ranges
 from mentor_envs.simulation import TIME_LIMIT, BatchSimulator, action_space, observation_space, resolve_suite
 
 __all__ = ["NavigationEnv", "check_sensor_noise", "scenario_option"]
@@ -130,6 +130,10 @@ class NavigationEnv(gym.Env):
     * ``sensor_noise``: standard deviation (m) of Gaussian noise on each reading, 0 = off.
     * ``include_pose``: append the pose (4 values) to the observation.
     * ``time_limit``: simulated seconds per episode.
+    * ``rotate_range``, ``translate_range``: ``(low, high)`` of the two actions instead of
+      the robot's (the thesis's); e.g. ``(-pi/2, pi/2)`` and ``(0.1, 1.0)`` for the UGV.
+      The suites do not change. The registered ``max_episode_steps`` backstop assumes the
+      robot's minimum translation: with a smaller one, pass ``max_episode_steps``.
     * ``render_mode``: ``"rgb_array"`` or ``"human"`` (pygame).
 
     ## Version History
@@ -149,9 +153,11 @@ class NavigationEnv(gym.Env):
         sensor_noise: float = 0.0,
         include_pose: bool = True,
         time_limit: float = TIME_LIMIT,
+        rotate_range: tuple[float, float] | None = None,
+        translate_range: tuple[float, float] | None = None,
         render_mode: str | None = None,
     ) -> None:
-        self.robot = get_robot(robot)
+        self.robot = with_action_ranges(get_robot(robot), rotate_range, translate_range)
         self.scenarios = resolve_suite(scenarios, self.robot)
         self.sensor_noise = check_sensor_noise(sensor_noise)
         self.include_pose = bool(include_pose)

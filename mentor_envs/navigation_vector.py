@@ -11,7 +11,7 @@ from gymnasium.vector.utils import batch_space
 from mentor_envs.layouts import ScenarioSuite
 from mentor_envs.navigation import NavigationEnv, check_sensor_noise, check_time_limit, scenario_option
 from mentor_envs.rendering import NavigationRenderer
-from mentor_envs.robots import RobotSpec, get_robot
+from mentor_envs.robots import RobotSpec, get_robot, with_action_ranges
 from mentor_envs.simulation import TIME_LIMIT, BatchSimulator, action_space, observation_space, resolve_suite
 
 __all__ = ["NavigationVectorEnv"]
@@ -49,6 +49,8 @@ class NavigationVectorEnv(VectorEnv):
 
     :param num_envs: number of sub-envs ``N``.
     :param robot: ``"ugv"``, ``"swarm_robot"`` or a :class:`RobotSpec` (set by the id).
+    :param rotate_range, translate_range: the actions' ranges instead of the robot's, as
+        in :class:`~mentor_envs.navigation.NavigationEnv`.
     :param scenarios: ``"train"``, ``"unseen"``, ``"unseen-large"`` or a :class:`ScenarioSuite`.
     :param sensor_noise: standard deviation (m) of Gaussian noise on each reading.
     :param include_pose: append the pose (4 values) to the observation.
@@ -72,6 +74,8 @@ class NavigationVectorEnv(VectorEnv):
         sensor_noise: float = 0.0,
         include_pose: bool = True,
         time_limit: float = TIME_LIMIT,
+        rotate_range: tuple[float, float] | None = None,
+        translate_range: tuple[float, float] | None = None,
         max_episode_steps: int | None = None,
         autoreset_mode: AutoresetMode | str = AutoresetMode.NEXT_STEP,
         render_mode: str | None = None,
@@ -90,7 +94,7 @@ class NavigationVectorEnv(VectorEnv):
         if render_mode is not None and render_mode not in self.metadata["render_modes"]:
             raise ValueError(f"render_mode must be None or 'rgb_array', got {render_mode!r}")
         self.num_envs = int(num_envs)
-        self.robot = get_robot(robot)
+        self.robot = with_action_ranges(get_robot(robot), rotate_range, translate_range)
         self.scenarios = resolve_suite(scenarios, self.robot)
         self.sensor_noise = check_sensor_noise(sensor_noise)
         self.include_pose = bool(include_pose)

@@ -18,7 +18,7 @@ constants (speeds of comparable platforms, sensor ranges of common parts).
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, replace
 
 import numpy as np
 
@@ -235,3 +235,29 @@ def get_robot(robot: RobotSpec | str) -> RobotSpec:
     if isinstance(robot, str) and robot.lower() in _ROBOTS:
         return _ROBOTS[robot.lower()]
     raise ValueError(f"robot must be a RobotSpec or one of {sorted(_ROBOTS)}, got {robot!r}")
+
+
+def with_action_ranges(
+    robot: RobotSpec,
+    rotate_range: tuple[float, float] | None = None,
+    translate_range: tuple[float, float] | None = None,
+) -> RobotSpec:
+    """``robot`` with other action ranges (``None`` keeps the robot's own).
+
+    Narrower moves than the thesis's (rotation +-pi, translation up to 2.0 m / 0.08 m)
+    help evolved controllers: +-pi/2 and 1.0 m lifted the UGV's unseen-large success from
+    0.34 to 0.44 over 5 seeds (docs/results.md). Layouts and suites do not depend on the
+    action ranges, so the built-in suites stay the same.
+    """
+    changes = {}
+    for name, value in (("rotate_range", rotate_range), ("translate_range", translate_range)):
+        if value is None:
+            continue
+        try:
+            low, high = (float(v) for v in value)
+        except (TypeError, ValueError):
+            raise ValueError(f"{name} must be a pair (low, high) of numbers, got {value!r}") from None
+        if not (np.isfinite(low) and np.isfinite(high)):
+            raise ValueError(f"{name} must be finite, got {value!r}")
+        changes[name] = (low, high)
+    return replace(robot, **changes) if changes else robot

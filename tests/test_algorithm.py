@@ -342,3 +342,15 @@ def test_presets_and_empty_start():
     assert all(g.num_hidden == 0 for g in minimal.population)
     prescribed = small_model()
     assert all(g.num_hidden == 3 for g in prescribed.population)  # round(sqrt(4 inputs * 2 outputs))
+
+
+def test_navigation_action_ranges_travel_with_the_saved_model(tmp_path):
+    import mentor_envs  # noqa: F401  (registers the navigation ids)
+
+    ranges = {"rotate_range": [-1.5708, 1.5708], "translate_range": [0.01, 0.04]}
+    model = MENTOR("mentor/SwarmNavigation-v0", preset="thesis-swarm", population_size=4, episodes_per_genome=2,
+                   top_extra_episodes=1, n_workers=0, seed=0, env_kwargs=ranges)
+    model.learn(n_generations=1)
+    loaded = MENTOR.load(model.save(tmp_path / "narrow.zip"))
+    assert loaded.env_kwargs == {"include_pose": False, **ranges}
+    np.testing.assert_allclose(loaded.get_env().action_space.high, [1.5708, 0.04], rtol=1e-6)

@@ -204,3 +204,39 @@ def test_render_human_headless(monkeypatch):
     env.step(env.action_space.sample())
     assert env.unwrapped._renderer.window is not None
     env.close()
+
+
+def test_narrower_action_ranges_clip_moves_and_keep_the_suites():
+    kwargs = dict(rotate_range=(-math.pi / 2, math.pi / 2), translate_range=[0.1, 1.0])
+    narrow = gym.make("mentor/UGVNavigation-v0", **kwargs)
+    wide = gym.make("mentor/UGVNavigation-v0")
+    np.testing.assert_allclose(narrow.action_space.low, [-math.pi / 2, 0.1], rtol=1e-6)
+    np.testing.assert_allclose(narrow.action_space.high, [math.pi / 2, 1.0], rtol=1e-6)
+    assert [s.start for s in narrow.unwrapped.scenarios] == [s.start for s in wide.unwrapped.scenarios]
+    # A move asking for a full turn and 2 m is cut to the narrow ranges: the same as
+    # asking for exactly a quarter turn and 1 m in the thesis's ranges.
+    obs_n, _ = narrow.reset(options={"scenario": 5})
+    obs_w, _ = wide.reset(options={"scenario": 5})
+    np.testing.assert_array_equal(obs_n, obs_w)
+    step_n = narrow.step(np.array([math.pi, 2.0], dtype=np.float32))
+    step_w = wide.step(np.array([math.pi / 2, 1.0], dtype=np.float32))
+    np.testing.assert_allclose(step_n[0], step_w[0], rtol=1e-6)
+    assert step_n[4]["is_success"] == step_w[4]["is_success"]
+    venv = gym.make_vec("mentor/UGVNavigation-v0", num_envs=2, **kwargs)
+    np.testing.assert_allclose(venv.single_action_space.high, [math.pi / 2, 1.0], rtol=1e-6)
+    for env in (narrow, wide, venv):
+        env.close()
+
+
+@pytest.mark.parametrize(
+    "kwargs, match",
+    [
+        (dict(translate_range=(1.0, 0.5)), "translate_range"),
+        (dict(translate_range=(0.0, 0.5)), "translate_range"),
+        (dict(rotate_range=1.0), "rotate_range"),
+        (dict(rotate_range=(-1.0, float("nan"))), "rotate_range"),
+    ],
+)
+def test_bad_action_ranges_are_clear_errors(kwargs, match):
+    with pytest.raises(ValueError, match=match):
+        gym.make("mentor/SwarmNavigation-v0", **kwargs)
