@@ -16,7 +16,7 @@ import time
 from pathlib import Path
 from typing import Any
 
-from mentor_trainer.config import PRESET_GENERATIONS, resolve_preset
+from mentor_trainer.config import PRESET_GENERATIONS, THESIS_PRESET_OF_ENV, TUNED_PRESET_OF_ENV, resolve_preset
 
 DEFAULT_ENV = "LunarLander-v3"
 DEFAULT_GENERATIONS = 60
@@ -24,11 +24,9 @@ DEFAULT_GENERATIONS = 60
 #: MENTOR's defaults): the thesis presets for the robots, the settings measured here for
 #: the Gymnasium benchmarks (docs/results.md).
 ENV_PRESETS = {
-    "mentor/UGVNavigation-v0": "thesis-ugv",
-    "mentor/SwarmNavigation-v0": "thesis-swarm",
-    "LunarLander-v3": "tuned-lunarlander",
-    "LunarLanderContinuous-v3": "tuned-lunarlander-continuous",
-    "Pendulum-v1": "tuned-pendulum",
+    **TUNED_PRESET_OF_ENV,
+    "mentor/UGVNavigation-v0": THESIS_PRESET_OF_ENV["mentor/UGVNavigation-v0"],
+    "mentor/SwarmNavigation-v0": THESIS_PRESET_OF_ENV["mentor/SwarmNavigation-v0"],
 }
 
 

@@ -222,6 +222,10 @@ def test_narrower_action_ranges_clip_moves_and_keep_the_suites():
     step_w = wide.step(np.array([math.pi / 2, 1.0], dtype=np.float32))
     np.testing.assert_allclose(step_n[0], step_w[0], rtol=1e-6)
     assert step_n[4]["is_success"] == step_w[4]["is_success"]
+    # ... and not what the unclipped move does in the thesis's ranges.
+    wide.reset(options={"scenario": 5})
+    unclipped = wide.step(np.array([math.pi, 2.0], dtype=np.float32))
+    assert not np.allclose(unclipped[0], step_n[0])
     venv = gym.make_vec("mentor/UGVNavigation-v0", num_envs=2, **kwargs)
     np.testing.assert_allclose(venv.single_action_space.high, [math.pi / 2, 1.0], rtol=1e-6)
     for env in (narrow, wide, venv):
