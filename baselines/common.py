@@ -57,14 +57,20 @@ def is_navigation(env_id: str) -> bool:
 NAVIGATION_ENV_KWARGS: dict[str, Any] = {"include_pose": False}
 
 
-def suite_env_kwargs(env_id: str, suite: str) -> dict[str, Any]:
-    """``gymnasium.make`` kwargs for ``suite`` (``"train"`` / ``"unseen"``) of a navigation env."""
-    return {"scenarios": suite, **NAVIGATION_ENV_KWARGS} if is_navigation(env_id) else {}
+def suite_env_kwargs(env_id: str, suite: str, env_kwargs: dict[str, Any] | None = None) -> dict[str, Any]:
+    """``gymnasium.make`` kwargs for ``suite`` (``"train"`` / ``"unseen"``) of a navigation env,
+    plus the user's ``env_kwargs`` (``--env-kwargs``; they win over the defaults, never
+    over ``scenarios``)."""
+    extra = dict(env_kwargs or {})
+    if not is_navigation(env_id):
+        return extra
+    return {**NAVIGATION_ENV_KWARGS, **extra, "scenarios": suite}
 
 
-def train_env_kwargs(env_id: str) -> dict[str, Any]:
-    """``gymnasium.make`` kwargs of the env every algorithm trains on (navigation: the train suite)."""
-    return suite_env_kwargs(env_id, "train")
+def train_env_kwargs(env_id: str, env_kwargs: dict[str, Any] | None = None) -> dict[str, Any]:
+    """``gymnasium.make`` kwargs of the env every algorithm trains on (navigation: the train
+    suite), with the user's ``env_kwargs``."""
+    return suite_env_kwargs(env_id, "train", env_kwargs)
 
 
 def suite_size(env_id: str, suite: str) -> int:
@@ -121,32 +127,38 @@ class SuiteResult:
         )
 
 
-def evaluation_suites(env_id: str, n_episodes: int, train_episodes: int | None = None) -> dict[str, dict[str, Any]]:
+def evaluation_suites(
+    env_id: str, n_episodes: int, train_episodes: int | None = None, env_kwargs: dict[str, Any] | None = None
+) -> dict[str, dict[str, Any]]:
     """The suites every final policy is evaluated on, as ``evaluate_seeded`` arguments.
 
     Navigation: ``train`` (the training scenarios, one episode each; the first
     ``train_episodes`` only if given), ``unseen`` (the thesis's test: a held-out layout's
     10 pairs) and ``unseen-large`` (50 pairs on 5 more held-out layouts).
     Benchmarks: ``test``, ``n_episodes`` fresh seeds. Seeds are fresh (never used in
-    training) and the same for every algorithm.
+    training) and the same for every algorithm. ``env_kwargs`` (the user's) go to every suite's env.
     """
     if not is_navigation(env_id):
-        return {"test": {"seeds": fresh_seeds(n_episodes), "env_kwargs": {}, "scenarios": None}}
+        return {"test": {"seeds": fresh_seeds(n_episodes), "env_kwargs": dict(env_kwargs or {}), "scenarios": None}}
     suites = {}
     for suite in ("train", "unseen", "unseen-large"):
         n = suite_size(env_id, suite)
         if suite == "train" and train_episodes is not None:
             n = min(n, train_episodes)
-        suites[suite] = {"seeds": fresh_seeds(n), "env_kwargs": suite_env_kwargs(env_id, suite), "scenarios": range(n)}
+        suites[suite] = {
+            "seeds": fresh_seeds(n), "env_kwargs": suite_env_kwargs(env_id, suite, env_kwargs), "scenarios": range(n)
+        }
     return suites
 
 
 def evaluate_suites(
-    model: Any, env_id: str, n_episodes: int = 50, train_episodes: int | None = None
+    model: Any, env_id: str, n_episodes: int = 50, train_episodes: int | None = None,
+    env_kwargs: dict[str, Any] | None = None,
 ) -> dict[str, SuiteResult]:
-    """Evaluate ``model`` (anything with SB3's ``predict``) on every suite of ``env_id``."""
+    """Evaluate ``model`` (anything with SB3's ``predict``) on every suite of ``env_id``
+    (its envs made with ``env_kwargs`` too)."""
     results = {}
-    for name, plan in evaluation_suites(env_id, n_episodes, train_episodes).items():
+    for name, plan in evaluation_suites(env_id, n_episodes, train_episodes, env_kwargs).items():
         assessment = evaluate_seeded(
             model,
             env_id,
@@ -180,7 +192,7 @@ class SeededCurveCallback(BaseCallback):
 
     def __init__(
         self, env_id: str, eval_freq: int, n_episodes: int = 10, verbose: int = 0,
-        eval_interval_seconds: float | None = None,
+        eval_interval_seconds: float | None = None, env_kwargs: dict[str, Any] | None = None,
     ) -> None:
         super().__init__(verbose)
         if eval_freq < 1:
@@ -196,10 +208,10 @@ class SeededCurveCallback(BaseCallback):
         self.eval_seconds = 0.0
         if is_navigation(env_id):
             n = min(n_episodes, suite_size(env_id, "unseen"))
-            self._plan = {"env_kwargs": suite_env_kwargs(env_id, "unseen"), "scenarios": range(n)}
+            self._plan = {"env_kwargs": suite_env_kwargs(env_id, "unseen", env_kwargs), "scenarios": range(n)}
         else:
             n = n_episodes
-            self._plan = {"env_kwargs": {}, "scenarios": None}
+            self._plan = {"env_kwargs": dict(env_kwargs or {}), "scenarios": None}
         self._seeds = fresh_seeds(n, offset=CURVE_SEED_OFFSET)
         self._next = 0
 
@@ -275,7 +287,8 @@ class WallTimeBudget(BaseCallback):
 
 
 def training_callbacks(
-    env_id: str, budget_timesteps: int, budget_seconds: float | None, curve_points: int, curve_episodes: int
+    env_id: str, budget_timesteps: int, budget_seconds: float | None, curve_points: int, curve_episodes: int,
+    env_kwargs: dict[str, Any] | None = None,
 ) -> tuple[SeededCurveCallback, list[BaseCallback]]:
     """The learning curve (``curve_points`` points over the budget) and, with
     ``budget_seconds``, the :class:`WallTimeBudget` that stops training at that time.
@@ -288,6 +301,7 @@ def training_callbacks(
         eval_freq=max(1, budget_timesteps // curve_points),
         n_episodes=curve_episodes,
         eval_interval_seconds=None if budget_seconds is None else budget_seconds / curve_points,
+        env_kwargs=env_kwargs,
     )
     callbacks: list[BaseCallback] = [curve]
     if budget_seconds is not None:
@@ -452,8 +466,9 @@ def finish_run(
     eval_episodes: int,
     train_eval_episodes: int | None = None,
     notes: str = "",
+    env_kwargs: dict[str, Any] | None = None,
 ) -> RunResult:
-    """Evaluate the final policy on every suite and measure its size."""
+    """Evaluate the final policy on every suite (envs made with ``env_kwargs``) and measure its size."""
     parameters, flops = policy_size(model)
     return RunResult(
         algo=algo,
@@ -464,7 +479,7 @@ def finish_run(
         wall_seconds=float(wall_seconds),
         parameters=parameters,
         flops=flops,
-        suites=evaluate_suites(model, env_id, eval_episodes, train_eval_episodes),
+        suites=evaluate_suites(model, env_id, eval_episodes, train_eval_episodes, env_kwargs),
         curve=list(curve.points),
         model_path=str(model_path),
         notes=notes,

@@ -41,6 +41,7 @@ import gymnasium as gym
 import numpy as np
 
 from baselines import ppo, sac
+from mentor_trainer.cli import parse_env_kwargs
 from baselines.common import (
     HYPERPARAMS_DIR,
     HyperparameterTextCallback,
@@ -101,9 +102,10 @@ def train_mentor(
     train_eval_episodes: int | None,
     curve_points: int,
     curve_episodes: int,
+    env_kwargs: dict[str, Any] | None = None,
 ) -> RunResult:
     """Train MENTOR (single or dual stage) with the budget (env steps, and seconds of
-    training when ``budget_seconds`` is given) and evaluate it."""
+    training when ``budget_seconds`` is given) and evaluate it; ``env_kwargs`` go to every env."""
     from mentor_trainer import MENTOR
 
     schedule, objectives = mentor_schedule(algo, env_id)
@@ -115,13 +117,14 @@ def train_mentor(
         schedule=schedule,
         objectives=objectives,
         seed=seed,
-        env_kwargs=train_env_kwargs(env_id),
+        env_kwargs=train_env_kwargs(env_id, env_kwargs),
         tensorboard_log=str(tensorboard_log),
         **settings,
     )
-    curve, callbacks = training_callbacks(env_id, budget, budget_seconds, curve_points, curve_episodes)
+    curve, callbacks = training_callbacks(env_id, budget, budget_seconds, curve_points, curve_episodes, env_kwargs)
     table = HyperparameterTextCallback(
-        {"algo": algo, "preset": preset, "schedule": schedule, "objectives": objectives, **model.config.to_dict()}
+        {"algo": algo, "preset": preset, "schedule": schedule, "objectives": objectives, "env_kwargs": env_kwargs or {},
+         **model.config.to_dict()}
     )
     try:
         started = time.perf_counter()
@@ -138,13 +141,17 @@ def train_mentor(
             model_path=model_path,
             eval_episodes=eval_episodes,
             train_eval_episodes=train_eval_episodes,
+            env_kwargs=env_kwargs,
         )
     finally:
         model.close()
 
 
-def train_one(algo: str, env_id: str, seed: int, args: argparse.Namespace, out: Path) -> RunResult:
-    """Train and evaluate one (algorithm, seed) with the budget of ``args``."""
+def train_one(
+    algo: str, env_id: str, seed: int, args: argparse.Namespace, out: Path, env_kwargs: dict[str, Any] | None = None
+) -> RunResult:
+    """Train and evaluate one (algorithm, seed) with the budget of ``args``, every env made
+    with ``env_kwargs`` too."""
     tensorboard_log = out / "tensorboard"
     models = out / "models"
     models.mkdir(parents=True, exist_ok=True)
@@ -164,6 +171,7 @@ def train_one(algo: str, env_id: str, seed: int, args: argparse.Namespace, out: 
             tensorboard_log=tensorboard_log,
             model_path=models / f"{algo}_s{seed}.zip",
             hyperparams=args.hyperparams,
+            env_kwargs=env_kwargs,
             **common,
         )
     script = {"ppo": ppo, "sac": sac}[algo]
@@ -177,6 +185,7 @@ def train_one(algo: str, env_id: str, seed: int, args: argparse.Namespace, out: 
         tb_log_name=f"{algo}_s{seed}",
         hyperparams=str(args.hyperparams),
         torch_threads=args.torch_threads,
+        env_kwargs=json.dumps(env_kwargs) if env_kwargs else None,
         **common,
     )
     result = script.train(run_args)
@@ -330,10 +339,16 @@ def add_compare_arguments(parser: argparse.ArgumentParser) -> argparse.ArgumentP
     parser.add_argument("--curve-episodes", type=int, default=10, help="episodes per learning-curve point")
     parser.add_argument("--hyperparams", default=str(HYPERPARAMS_DIR), help="folder with ppo.yml, sac.yml, mentor.yml")
     parser.add_argument("--torch-threads", type=int, default=1, help="torch threads for every algorithm (0: default)")
+    parser.add_argument(
+        "--env-kwargs", default=None,
+        help="JSON keyword arguments of every env (training, curves, suites), the same for all algorithms, "
+        "e.g. '{\"rotate_range\": [-1.5708, 1.5708], \"translate_range\": [0.1, 1.0]}'",
+    )
     return parser
 
 
-def _validate(args: argparse.Namespace) -> list[str]:
+def _validate(args: argparse.Namespace) -> tuple[list[str], dict[str, Any]]:
+    """The algorithms and the env kwargs of ``args``, or a ``ValueError`` naming the bad option."""
     algos = [a.strip() for a in args.algos.split(",") if a.strip()]
     if not algos:
         raise ValueError("algos must name at least one algorithm")
@@ -346,7 +361,11 @@ def _validate(args: argparse.Namespace) -> list[str]:
         gym.spec(args.env)
     except gym.error.Error as error:
         raise ValueError(f"env: unknown env id {args.env!r} ({error})") from error
-    return algos
+    env_kwargs = parse_env_kwargs(getattr(args, "env_kwargs", None))
+    if "scenarios" in env_kwargs:
+        raise ValueError("env-kwargs must not set scenarios: every algorithm trains on the train suite and is "
+                         "evaluated on the train, unseen and unseen-large suites")
+    return algos, env_kwargs
 
 
 def run_compare(args: argparse.Namespace, command: str | None = None) -> int:
@@ -357,7 +376,7 @@ def run_compare(args: argparse.Namespace, command: str | None = None) -> int:
 
 def compare_algorithms(args: argparse.Namespace, command: str | None = None) -> list[dict[str, Any]]:
     """Run the comparison described by ``args``; write and print the table; return its rows."""
-    algos = _validate(args)
+    algos, env_kwargs = _validate(args)
     configure_torch(args.torch_threads)
     out = Path(args.out or Path("runs") / "compare" / args.env.replace("/", "_"))
     out.mkdir(parents=True, exist_ok=True)
@@ -367,7 +386,7 @@ def compare_algorithms(args: argparse.Namespace, command: str | None = None) -> 
     results: list[RunResult] = []
     for algo in (a for a in algos if a not in skipped):
         for seed in range(args.seeds):
-            result = train_one(algo, args.env, seed, args, out)
+            result = train_one(algo, args.env, seed, args, out, env_kwargs)
             print_result(result)
             results.append(result)
     if not results:
@@ -383,12 +402,14 @@ def compare_algorithms(args: argparse.Namespace, command: str | None = None) -> 
     command = command or " ".join(shlex.quote(a) for a in [Path(sys.argv[0]).name, *sys.argv[1:]])
     notes = [f"- {row['algo']}: {row['notes']}" for row in rows if row["notes"]]
     notes += [f"- {algo}: not run ({reason})" for algo, reason in skipped.items()]
+    env_line = (f"Every env (all algorithms, training and evaluation) made with `{json.dumps(env_kwargs)}`.\n\n"
+                if env_kwargs else "")
     (out / "summary.md").write_text(
         f"# {args.env}: MENTOR vs RL at {budget_text(args)}\n\n"
         f"```\n{command}\n```\n\n"
         f"Machine: {platform.machine()}, {_cpu_count()} CPU cores, torch threads {args.torch_threads}; "
         f"{time.strftime('%Y-%m-%d')}. Mean ± std over seeds 0..{args.seeds - 1}.\n\n"
-        f"{table}\n\n" + ("\n".join(notes) + "\n\n" if notes else "") + "![learning curves](curves.png)\n"
+        f"{env_line}{table}\n\n" + ("\n".join(notes) + "\n\n" if notes else "") + "![learning curves](curves.png)\n"
     )
     print(table)
     return rows

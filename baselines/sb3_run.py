@@ -31,6 +31,7 @@ from baselines.common import (
     training_callbacks,
 )
 from baselines.vec_env import has_native_vector_env, make_native_vec_env
+from mentor_trainer.cli import parse_env_kwargs
 
 
 ALGORITHMS = {"ppo": PPO, "sac": SAC}
@@ -64,6 +65,8 @@ class Args:
     """episodes per learning-curve point"""
     torch_threads: int = 1
     """torch threads (0: torch's default)"""
+    env_kwargs: str | None = None
+    """JSON keyword arguments of every env (training, curve, suites), e.g. '{"translate_range": [0.1, 1.0]}'"""
     verbose: int = 0
     """SB3 verbosity"""
 
@@ -75,6 +78,10 @@ def train_sb3(algo: str, args: Args) -> RunResult:
     out = Path(args.out or f"runs/{algo}")
     out.mkdir(parents=True, exist_ok=True)
 
+    env_kwargs = parse_env_kwargs(args.env_kwargs)
+    if "scenarios" in env_kwargs:
+        raise ValueError("env-kwargs must not set scenarios: training uses the train suite, evaluation every suite")
+
     # 1. Hyperparameters: the RL-Zoo-style entry of this env.
     hyperparameters = load_hyperparameters(algo, args.env_id, args.hyperparams)
     n_envs = int(hyperparameters.pop("n_envs", 1))
@@ -85,9 +92,9 @@ def train_sb3(algo: str, args: Args) -> RunResult:
     # 2. Envs: n_envs copies of the training env (navigation: the train suite). Envs with
     # a native vector env (navigation) run as one batch: PPO trained 1.5x faster that way.
     if has_native_vector_env(args.env_id):
-        env = make_native_vec_env(args.env_id, n_envs, seed=args.seed, env_kwargs=train_env_kwargs(args.env_id))
+        env = make_native_vec_env(args.env_id, n_envs, seed=args.seed, env_kwargs=train_env_kwargs(args.env_id, env_kwargs))
     else:
-        env = make_vec_env(args.env_id, n_envs=n_envs, seed=args.seed, env_kwargs=train_env_kwargs(args.env_id))
+        env = make_vec_env(args.env_id, n_envs=n_envs, seed=args.seed, env_kwargs=train_env_kwargs(args.env_id, env_kwargs))
 
     # 3. The model.
     model = algo_class(
@@ -103,7 +110,9 @@ def train_sb3(algo: str, args: Args) -> RunResult:
     # 4. Learn until the step budget or, when set, the time budget, whichever comes
     # first, with a learning curve on fixed fresh seeds.
     table = HyperparameterTextCallback({**asdict(args), "n_envs": n_envs, "policy": policy, **hyperparameters})
-    curve, callbacks = training_callbacks(args.env_id, budget, args.time_budget_seconds, args.curve_points, args.curve_episodes)
+    curve, callbacks = training_callbacks(
+        args.env_id, budget, args.time_budget_seconds, args.curve_points, args.curve_episodes, env_kwargs
+    )
     started = time.perf_counter()
     model.learn(total_timesteps=budget, callback=[table, *callbacks], tb_log_name=args.tb_log_name or algo.upper())
     wall_seconds = time.perf_counter() - started - curve.eval_seconds
@@ -124,6 +133,7 @@ def train_sb3(algo: str, args: Args) -> RunResult:
         model_path=model_path,
         eval_episodes=args.eval_episodes,
         train_eval_episodes=args.train_eval_episodes,
+        env_kwargs=env_kwargs,
     )
     (out / "result.json").write_text(json.dumps(result.to_dict(), indent=1))
     return result

@@ -43,6 +43,24 @@ def _parse_hyperparameters(pairs: list[str]) -> dict[str, Any]:
     return values
 
 
+def parse_env_kwargs(text: str | None, argument: str = "--env-kwargs") -> dict[str, Any]:
+    """A JSON object of env keyword arguments from the command line (``None`` or ``""``: none).
+
+    Navigation envs take pairs as JSON lists: ``'{"rotate_range": [-1.5708, 1.5708]}'``.
+
+    :raises ValueError: naming ``argument`` when the text is not a JSON object.
+    """
+    if not text:
+        return {}
+    try:
+        value = json.loads(text)
+    except json.JSONDecodeError as error:
+        raise ValueError(f"{argument} must be a JSON object such as '{{\"sensor_noise\": 0.01}}', got {text!r} ({error})") from None
+    if not isinstance(value, dict):
+        raise ValueError(f"{argument} must be a JSON object of keyword arguments, got {text!r}")
+    return value
+
+
 def _import_env_packages() -> None:
     import mentor_envs  # noqa: F401  (registers mentor/... ids)
 
@@ -96,7 +114,7 @@ def _train(args: argparse.Namespace) -> int:
     out = Path(args.out)
     out.mkdir(parents=True, exist_ok=True)
     hyperparameters = _parse_hyperparameters(args.set or [])
-    env_kwargs = json.loads(args.env_kwargs) if args.env_kwargs else {}
+    env_kwargs = parse_env_kwargs(args.env_kwargs)
     objectives = args.objectives.split(",") if args.objectives else None
     if objectives is None and _suite_size(args.env, env_kwargs):
         objectives = ["performance", "experience"] if args.schedule == "dual" else ["performance"]

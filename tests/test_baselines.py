@@ -287,3 +287,52 @@ def test_dataclass_cli_reads_field_docstrings():
     assert docs["total_timesteps"].startswith("env-step budget")
     args = parse_args(Args, ["--env-id", "Pendulum-v1", "--total-timesteps", "64", "--train-eval-episodes", "3"])
     assert (args.env_id, args.total_timesteps, args.train_eval_episodes, args.seed) == ("Pendulum-v1", 64, 3, 0)
+
+
+NARROW = {"rotate_range": [-1.5, 1.5], "translate_range": [0.1, 0.5]}
+
+
+def test_env_kwargs_reach_every_algorithm_and_every_suite(tmp_path, tiny_hyperparams):
+    from mentor_trainer import MENTOR
+
+    out = tmp_path / "narrow"
+    compare.compare_algorithms(
+        compare.build_parser().parse_args([
+            "--env", UGV, "--algos", "mentor-single,ppo", "--seeds", "1", "--budget-timesteps", "128",
+            "--out", str(out), "--train-eval-episodes", "2", "--curve-points", "1", "--curve-episodes", "2",
+            "--hyperparams", str(tiny_hyperparams), "--env-kwargs", json.dumps(NARROW),
+        ])
+    )
+    # Both trained on the narrowed action space: MENTOR keeps the kwargs in its model, PPO its action space.
+    mentor = MENTOR.load(out / "models" / "mentor-single_s0.zip")
+    assert mentor.env_kwargs["translate_range"] == [0.1, 0.5] and mentor.env_kwargs["scenarios"] == "train"
+    assert mentor.action_space.high.tolist() == pytest.approx([1.5, 0.5])
+    ppo = PPO.load(out / "models" / "ppo_s0.zip", device="cpu")
+    assert ppo.action_space.high.tolist() == pytest.approx([1.5, 0.5])
+    assert json.dumps(NARROW) in (out / "summary.md").read_text()
+
+
+def test_evaluation_suites_use_the_env_kwargs():
+    from baselines.common import evaluation_suites
+
+    for name, plan in evaluation_suites(UGV, 5, train_episodes=3, env_kwargs=NARROW).items():
+        assert plan["env_kwargs"]["translate_range"] == [0.1, 0.5]
+        assert plan["env_kwargs"]["scenarios"] == name and plan["env_kwargs"]["include_pose"] is False
+
+    class Far:  # always asks for the longest translation
+        def predict(self, obs, deterministic=True):
+            return np.tile(np.array([0.0, 2.0], dtype=np.float32), (len(obs), 1)), None
+
+    wide = evaluate_suites(Far(), UGV, train_episodes=3)["train"]
+    narrow = evaluate_suites(Far(), UGV, train_episodes=3, env_kwargs=NARROW)["train"]
+    assert narrow.mean_return != wide.mean_return  # the 2.0 m asked for is clipped to 0.5 m
+
+
+def test_compare_rejects_bad_env_kwargs(tmp_path, capsys):
+    base = ["--env", UGV, "--algos", "ppo", "--budget-timesteps", "10", "--out", str(tmp_path)]
+    assert compare.main(base + ["--env-kwargs", "[1, 2]"]) == 2
+    assert "env-kwargs must be a JSON object" in capsys.readouterr().err
+    assert compare.main(base + ["--env-kwargs", "{not json"]) == 2
+    assert "env-kwargs must be a JSON object" in capsys.readouterr().err
+    assert compare.main(base + ["--env-kwargs", '{"scenarios": "unseen"}']) == 2
+    assert "must not set scenarios" in capsys.readouterr().err

@@ -58,3 +58,11 @@ def test_bad_hyperparameter_is_a_clear_error(tmp_path, capsys):
                  "--set", "population_size=1"])
     assert code == 2
     assert "population_size" in capsys.readouterr().err
+
+
+def test_bad_env_kwargs_are_a_clear_error(tmp_path, capsys):
+    for text in ("[1]", "{oops"):
+        code = main(["train", "--env", "CartPole-v1", "--generations", "1", "--out", str(tmp_path), "--no-progress",
+                     "--env-kwargs", text])
+        assert code == 2
+        assert "--env-kwargs must be a JSON object" in capsys.readouterr().err
