@@ -12,11 +12,12 @@ and selection + variation.
     python benchmarks/generalization.py                    # 5 seeds, both robots
     python benchmarks/generalization.py --seeds 2 --generations 20 --robots swarm
     python benchmarks/generalization.py --jobs 2           # two runs at a time (2 cores)
-    python benchmarks/generalization.py --narrow-moves     # rotation +-pi/2, translation up to half the thesis's
+    python benchmarks/generalization.py --preset tuned     # the tuned presets: narrower moves
 
-``--env-kwargs JSON`` passes keyword arguments to both robots' envs (training and every
-suite: the model keeps them); ``--narrow-moves`` is the action ranges of
-:data:`NARROW_MOVES` for each robot (docs/navigation.md).
+``--preset tuned`` runs each robot's tuned preset instead of the thesis's: the same
+hyperparameters on narrower moves (``mentor_trainer.config.PRESET_ENV_KWARGS``).
+``--env-kwargs JSON`` passes more keyword arguments to both robots' envs (training and
+every suite: the model keeps them).
 
 With ``--jobs 2`` two runs share the machine: each run is one process on one core (the
 navigation envs are stepped in-process), so the wall time per run is about what it is
@@ -28,7 +29,6 @@ from __future__ import annotations
 import argparse
 import json
 import csv
-import math
 import multiprocessing as mp
 import time
 from pathlib import Path
@@ -38,25 +38,17 @@ import numpy as np
 import mentor_envs  # noqa: F401
 from mentor_trainer import MENTOR
 from mentor_trainer.cli import assess, parse_env_kwargs
-from mentor_trainer.config import PRESET_GENERATIONS
+from mentor_trainer.config import PRESET_GENERATIONS, resolve_preset
 
-ROBOTS = {
-    "ugv": ("mentor/UGVNavigation-v0", "thesis-ugv"),
-    "swarm": ("mentor/SwarmNavigation-v0", "thesis-swarm"),
-}
+ROBOTS = {"ugv": "mentor/UGVNavigation-v0", "swarm": "mentor/SwarmNavigation-v0"}
 SCHEDULES = {"single": ["performance"], "dual": ["performance", "experience"]}
 SUITES = ["train", "unseen", "unseen-large"]
-#: The narrower moves measured in docs/results.md: a quarter turn either way and at most
-#: half the thesis's longest translation (UGV 2.0 m, Swarm-robot 0.08 m).
-NARROW_MOVES = {
-    "ugv": {"rotate_range": [-math.pi / 2, math.pi / 2], "translate_range": [0.1, 1.0]},
-    "swarm": {"rotate_range": [-math.pi / 2, math.pi / 2], "translate_range": [0.01, 0.04]},
-}
 
 
 def run_one(robot: str, schedule: str, seed: int, generations: int | None, out: Path | None,
-            env_kwargs: dict | None = None) -> dict:
-    env_id, preset = ROBOTS[robot]
+            env_kwargs: dict | None = None, family: str = "thesis") -> dict:
+    env_id = ROBOTS[robot]
+    preset = resolve_preset(family, env_id)
     n_generations = generations or PRESET_GENERATIONS[preset]
     run_dir = None if out is None else out / f"{robot}-{schedule}-seed{seed}"
     model = MENTOR(env_id, preset=preset, schedule=schedule, objectives=SCHEDULES[schedule], seed=seed, run_dir=run_dir,
@@ -76,7 +68,8 @@ def run_one(robot: str, schedule: str, seed: int, generations: int | None, out: 
         "robot": robot,
         "schedule": schedule,
         "seed": seed,
-        "env_kwargs": json.dumps(env_kwargs or {}),
+        "preset": preset,
+        "env_kwargs": json.dumps(model.env_kwargs),
         "generations": n_generations,
         "population": model.config.population_size,
         "env_steps": int(model.num_timesteps),
@@ -111,7 +104,8 @@ def main() -> None:
     parser.add_argument("--out", default=None, help="keep run directories and write results.csv here")
     parser.add_argument("--jobs", type=int, default=1, help="runs at a time (one core each)")
     parser.add_argument("--env-kwargs", default=None, help='JSON keyword arguments of the envs, e.g. \'{"sensor_noise": 0.01}\'')
-    parser.add_argument("--narrow-moves", action="store_true", help="each robot's NARROW_MOVES action ranges")
+    parser.add_argument("--preset", choices=("thesis", "tuned"), default="thesis",
+                        help="each robot's thesis preset, or its tuned one (narrower moves)")
     args = parser.parse_args()
     out = None if args.out is None else Path(args.out)
     try:
@@ -119,10 +113,7 @@ def main() -> None:
     except ValueError as error:
         parser.error(str(error))
 
-    def kwargs_of(robot: str) -> dict:
-        return {**(NARROW_MOVES[robot] if args.narrow_moves else {}), **env_kwargs}
-
-    tasks = [(robot, schedule, seed, args.generations, out, kwargs_of(robot))
+    tasks = [(robot, schedule, seed, args.generations, out, env_kwargs, args.preset)
              for robot in args.robots for schedule in SCHEDULES for seed in range(args.seeds)]
     rows = []
     with mp.get_context("fork").Pool(max(1, args.jobs), maxtasksperchild=1) as pool:
@@ -143,8 +134,8 @@ def main() -> None:
             writer.writeheader()
             writer.writerows(rows)
 
-    print(f"\n{args.seeds} seeds per cell, mean +- std over seeds; env kwargs: "
-          + "; ".join(f"{robot} {json.dumps(kwargs_of(robot))}" for robot in args.robots))
+    print(f"\n{args.seeds} seeds per cell, mean +- std over seeds; presets and env kwargs: "
+          + "; ".join(f"{r['preset']} {r['env_kwargs']}" for r in rows if r["seed"] == 0 and r["schedule"] == "single"))
     print("| robot | schedule | train success | train f | unseen success | unseen f | unseen-large success | wall s |")
     print("|---|---|---|---|---|---|---|---|")
     for robot in args.robots:

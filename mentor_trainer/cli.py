@@ -16,18 +16,15 @@ import time
 from pathlib import Path
 from typing import Any
 
-from mentor_trainer.config import PRESET_GENERATIONS, THESIS_PRESET_OF_ENV, TUNED_PRESET_OF_ENV, resolve_preset
+from mentor_trainer.config import PRESET_GENERATIONS, TUNED_PRESET_OF_ENV, resolve_preset
 
 DEFAULT_ENV = "LunarLander-v3"
 DEFAULT_GENERATIONS = 60
-#: The preset each env trains with unless --preset says otherwise (``--preset default``:
-#: MENTOR's defaults): the thesis presets for the robots, the settings measured here for
-#: the Gymnasium benchmarks (docs/results.md).
-ENV_PRESETS = {
-    **TUNED_PRESET_OF_ENV,
-    "mentor/UGVNavigation-v0": THESIS_PRESET_OF_ENV["mentor/UGVNavigation-v0"],
-    "mentor/SwarmNavigation-v0": THESIS_PRESET_OF_ENV["mentor/SwarmNavigation-v0"],
-}
+#: The preset each env trains with unless --preset says otherwise (``--preset thesis``:
+#: the thesis's tables and action ranges; ``--preset default``: MENTOR's defaults): the
+#: settings measured best here (docs/results.md). For the robots that is the thesis's
+#: hyperparameters on narrower moves, which the saved model's env kwargs keep.
+ENV_PRESETS = dict(TUNED_PRESET_OF_ENV)
 
 
 def _parse_hyperparameters(pairs: list[str]) -> dict[str, Any]:
@@ -184,7 +181,7 @@ def build_parser() -> argparse.ArgumentParser:
     train.add_argument("--env", default=DEFAULT_ENV, help=f"Gymnasium env id (default {DEFAULT_ENV})")
     train.add_argument("--preset", default=None, help="hyperparameter preset: thesis or tuned (the env's thesis or measured preset), "
                        "default (MENTOR's defaults) or a name such as thesis-lunarlander "
-                       "(default: tuned for LunarLander-v3, LunarLanderContinuous-v3 and Pendulum-v1, thesis for the robots)")
+                       f"(default: tuned for {', '.join(ENV_PRESETS)}; the robots' tuned presets narrow the moves)")
     train.add_argument("--seed", type=int, default=0)
     train.add_argument("--schedule", choices=("single", "dual"), default="single")
     train.add_argument("--objectives", default=None,

@@ -347,13 +347,25 @@ PRESETS: dict[str, dict[str, Any]] = {
     ),
 }
 
+# The tuned navigation presets: the thesis's hyperparameters, on narrower moves
+# (PRESET_ENV_KWARGS below).
+PRESETS["tuned-ugv"] = dict(PRESETS["thesis-ugv"])
+PRESETS["tuned-swarm"] = dict(PRESETS["thesis-swarm"])
+
 #: Env keyword arguments a preset implies when the env is given by id (user
 #: ``env_kwargs`` win). The navigation presets feed the thesis's network inputs (11 for
 #: the UGV, 6 for the Swarm-robot): no pose. With the pose, 8 generations of dual-stage
-#: evolution on the Swarm-robot reached a best f of 0.51, without it 0.84.
+#: evolution on the Swarm-robot reached a best f of 0.51, without it 0.84. The tuned ones
+#: also narrow the moves to a quarter turn either way and half the thesis's longest
+#: translation (UGV 2.0 -> 1.0 m, Swarm-robot 0.08 -> 0.04 m): a shorter move sweeps the
+#: body through less space its sensors did not see, and turning round takes two moves.
+#: Over 5 seeds (``benchmarks/generalization.py --preset tuned``) the UGV's unseen-large
+#: success rose from 0.34 / 0.27 (single / dual) to 0.39 / 0.44 (docs/results.md).
 PRESET_ENV_KWARGS: dict[str, dict[str, Any]] = {
     "thesis-ugv": {"include_pose": False},
     "thesis-swarm": {"include_pose": False},
+    "tuned-ugv": {"include_pose": False, "rotate_range": [-math.pi / 2, math.pi / 2], "translate_range": [0.1, 1.0]},
+    "tuned-swarm": {"include_pose": False, "rotate_range": [-math.pi / 2, math.pi / 2], "translate_range": [0.01, 0.04]},
 }
 
 PRESET_GENERATIONS: dict[str, int] = {
@@ -361,6 +373,8 @@ PRESET_GENERATIONS: dict[str, int] = {
     "thesis-pendulum": 100,
     "thesis-ugv": 50,
     "thesis-swarm": 50,
+    "tuned-ugv": 50,
+    "tuned-swarm": 50,
 }
 
 
@@ -378,6 +392,8 @@ TUNED_PRESET_OF_ENV: dict[str, str] = {
     "LunarLander-v3": "tuned-lunarlander",
     "LunarLanderContinuous-v3": "tuned-lunarlander-continuous",
     "Pendulum-v1": "tuned-pendulum",
+    "mentor/UGVNavigation-v0": "tuned-ugv",
+    "mentor/SwarmNavigation-v0": "tuned-swarm",
 }
 
 _PRESET_FAMILIES = {"thesis": THESIS_PRESET_OF_ENV, "tuned": TUNED_PRESET_OF_ENV}

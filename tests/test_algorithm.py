@@ -16,6 +16,7 @@ from stable_baselines3.common.callbacks import (
 from stable_baselines3.common.evaluation import evaluate_policy
 
 from mentor_trainer import MENTOR
+from mentor_trainer.config import resolve_preset
 from mentor_trainer.serialization import FORMAT_VERSION
 
 SMALL = dict(population_size=16, episodes_per_genome=2, top_extra_episodes=2, top_fraction=0.25, n_workers=0)
@@ -333,6 +334,27 @@ def test_tuned_preset_alias_follows_the_env():
     assert model.preset == "tuned-lunarlander-continuous" and len(model.population) == 30
     with pytest.raises(ValueError, match="tuned"):
         MENTOR("CartPole-v1", preset="tuned", n_workers=0)
+
+
+def test_tuned_navigation_presets_are_the_thesis_hyperparameters_on_narrower_moves():
+    import math
+
+    import mentor_envs  # noqa: F401  (registers the navigation ids)
+
+    for env_id, thesis, longest in (("mentor/UGVNavigation-v0", "thesis-ugv", 1.0),
+                                    ("mentor/SwarmNavigation-v0", "thesis-swarm", 0.04)):
+        tuned = MENTOR(env_id, preset="tuned", n_workers=0)
+        reference = MENTOR(env_id, preset=thesis, n_workers=0)
+        assert tuned.preset == resolve_preset("tuned", env_id) != thesis
+        assert tuned.config == reference.config
+        assert tuned.action_space.high.tolist() == pytest.approx([math.pi / 2, longest])
+        assert reference.action_space.high[0] == pytest.approx(math.pi)
+        assert tuned.observation_space.shape == reference.observation_space.shape  # no pose either
+        # The user's env kwargs still win over the preset's.
+        wide = MENTOR(env_id, preset="tuned", env_kwargs={"rotate_range": [-3.0, 3.0]}, n_workers=0)
+        assert wide.action_space.high.tolist() == pytest.approx([3.0, longest])
+        for model in (tuned, reference, wide):
+            model.close()
 
 
 def test_presets_and_empty_start():

@@ -30,6 +30,10 @@ def test_train_dual_stage_on_navigation_reports_both_suites(tmp_path, capsys):
                  "--out", str(out), "--no-progress", "--set", *TINY]) == 0
     summary = json.loads(capsys.readouterr().out)
     assert summary["schedule"] == "dual"
+    assert summary["preset"] == "tuned-swarm"  # the thesis's hyperparameters on narrower moves
+    from mentor_trainer import MENTOR
+
+    assert MENTOR.load(out / "model.zip").env_kwargs["translate_range"] == [0.01, 0.04]
     assert summary["evaluation"]["train"]["episodes"] == 20  # every train scenario once
     assert summary["evaluation"]["unseen"]["episodes"] == 10  # every unseen start/goal pair
     assert summary["evaluation"]["unseen-large"]["episodes"] == 50
