@@ -3,4 +3,4 @@
 from navigation_demo import run
 
 if __name__ == "__main__":
-    run("mentor/SwarmNavigation-v0", preset="thesis-swarm", name="swarm")
+    run("mentor/SwarmNavigation-v0", name="swarm")

@@ -3,4 +3,4 @@
 from navigation_demo import run
 
 if __name__ == "__main__":
-    run("mentor/UGVNavigation-v0", preset="thesis-ugv", name="ugv")
+    run("mentor/UGVNavigation-v0", name="ugv")
