@@ -41,7 +41,6 @@ import gymnasium as gym
 import numpy as np
 
 from baselines import ppo, sac
-from mentor_trainer.cli import parse_env_kwargs
 from baselines.common import (
     HYPERPARAMS_DIR,
     HyperparameterTextCallback,
@@ -54,6 +53,7 @@ from baselines.common import (
     train_env_kwargs,
     training_callbacks,
 )
+from mentor_trainer.cli import parse_env_kwargs
 
 ALGOS = ("mentor-single", "mentor-dual", "ppo", "sac")
 

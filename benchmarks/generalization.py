@@ -27,8 +27,8 @@ alone on an idle 2-core machine, but not the same measurement.
 from __future__ import annotations
 
 import argparse
-import json
 import csv
+import json
 import multiprocessing as mp
 import time
 from pathlib import Path
