@@ -339,8 +339,9 @@ def policy_size(model: Any) -> tuple[int, int]:
     * a weight (bias included) costs 2 FLOPs (multiply and add) and counts as 1 parameter;
     * an activation costs :data:`mentor_trainer.genome.ACTIVATION_FLOPS` per unit
       (tanh and sigmoid 12, ReLU 1, linear 0);
-    * an output squashing by tanh into the action bounds (MENTOR on ``Box`` actions,
-      SAC) costs 12 per action dimension; clipping and argmax cost nothing.
+    * an output squashing by tanh into the action bounds (MENTOR on ``Box`` actions
+      with ``action_squashing="tanh"``, SAC) costs 12 per action dimension; clipping
+      and argmax cost nothing.
 
     MENTOR: the best genome (parameters = enabled connections, FLOPs =
     :func:`mentor_trainer.network.forward_flops` + the squashing). SB3: only the modules
@@ -357,7 +358,7 @@ def _mentor_size(model: Any) -> tuple[int, int]:
 
     genome = model.best_genome if model.best_genome is not None else model.population[0]
     squash = 0
-    if isinstance(model.action_space, gym.spaces.Box):
+    if isinstance(model.action_space, gym.spaces.Box) and model.config.action_squashing == "tanh":
         squash = ACTIVATION_FLOPS["tanh"] * int(np.prod(model.action_space.shape))
     return int(genome.num_enabled_connections), int(forward_flops(genome)) + squash
 

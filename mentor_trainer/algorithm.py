@@ -151,7 +151,7 @@ class MENTOR:
         self._env_source = env
 
         self._runner: Runner = make_runner(env, self.env_kwargs, self.config.n_workers,
-                                           self.config.observation_scaling)
+                                           self.config.observation_scaling, self.config.action_squashing)
         self.observation_adapter: ObservationAdapter = self._runner.observation_adapter
         self.action_adapter: ActionAdapter = self._runner.action_adapter
         self.observation_space = self.observation_adapter.space

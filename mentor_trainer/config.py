@@ -14,7 +14,7 @@ from dataclasses import dataclass, field
 from typing import Any
 
 from mentor_trainer.genome import ACTIVATIONS
-from mentor_trainer.spaces import OBSERVATION_SCALINGS
+from mentor_trainer.spaces import ACTION_SQUASHINGS, OBSERVATION_SCALINGS
 
 _PROBABILITIES = (
     "elite_fraction",
@@ -108,6 +108,9 @@ class MENTORConfig:
     :param observation_scaling: ``"none"`` (network inputs are the observations) or
         ``"bounds"`` (Box entries with finite bounds mapped to ``[-1, 1]``; see
         :mod:`mentor_trainer.spaces`). The navigation presets use ``"bounds"``.
+    :param action_squashing: how outputs become ``Box`` actions: ``"tanh"`` (squashed
+        into the bounds) or ``"clip"`` (clipped to them; the raw output inside). The
+        continuous lander's tuned preset uses ``"clip"``.
     :param n_workers: processes stepping envs that have no native vector env
         (``None``: one per CPU core).
     :param max_nodes: capacity of a compiled network; a genome with more nodes is an
@@ -157,6 +160,7 @@ class MENTORConfig:
     stage2_selection: str = "rank_proportionate"
 
     observation_scaling: str = "none"
+    action_squashing: str = "tanh"
     n_workers: int | None = None
     max_nodes: int = 512
 
@@ -199,6 +203,8 @@ class MENTORConfig:
             )
         if self.observation_scaling not in OBSERVATION_SCALINGS:
             raise ValueError(f"observation_scaling must be one of {OBSERVATION_SCALINGS}, got {self.observation_scaling!r}")
+        if self.action_squashing not in ACTION_SQUASHINGS:
+            raise ValueError(f"action_squashing must be one of {ACTION_SQUASHINGS}, got {self.action_squashing!r}")
         if self.initial_topology not in ("prescribed", "minimal"):
             raise ValueError(f"initial_topology must be 'prescribed' or 'minimal', got {self.initial_topology!r}")
         if self.structural_mutation not in ("per_genome", "per_gene"):
@@ -334,6 +340,9 @@ PRESETS: dict[str, dict[str, Any]] = {
         initial_topology="minimal",
         population_size=30,
         tournament_size=3,
+        # Outputs clipped to the bounds, as the env itself does, instead of tanh-squashed:
+        # seeds 0-4 in 90 s, mean 244.9 against 228.3 (seed 3: 276.1).
+        action_squashing="clip",
         **_VALIDATION_PICK,
     ),
     "tuned-pendulum": dict(

@@ -127,13 +127,13 @@ class VectorEnvRunner:
     """
 
     def __init__(self, env_id: str | gym.envs.registration.EnvSpec, env_kwargs: dict[str, Any] | None = None,
-                 observation_scaling: str = "none") -> None:
+                 observation_scaling: str = "none", action_squashing: str = "tanh") -> None:
         self.env_id = env_id
         self.env_kwargs = dict(env_kwargs or {})
         self._envs: dict[int, gym.vector.VectorEnv] = {}
         probe = self._env(1)
         self.observation_adapter = ObservationAdapter(probe.single_observation_space, observation_scaling)
-        self.action_adapter = ActionAdapter(probe.single_action_space)
+        self.action_adapter = ActionAdapter(probe.single_action_space, action_squashing)
 
     def _env(self, num_envs: int) -> gym.vector.VectorEnv:
         env = self._envs.get(num_envs)
@@ -198,12 +198,13 @@ class VectorEnvRunner:
 class _EnvShard:
     """Single envs made on demand, each running one episode at a time (in a worker)."""
 
-    def __init__(self, make_env: Callable[[], gym.Env], observation_scaling: str = "none") -> None:
+    def __init__(self, make_env: Callable[[], gym.Env], observation_scaling: str = "none",
+                 action_squashing: str = "tanh") -> None:
         self.make_env = make_env
         self.envs: list[gym.Env] = []
         probe = make_env()
         self.observation_adapter = ObservationAdapter(probe.observation_space, observation_scaling)
-        self.action_adapter = ActionAdapter(probe.action_space)
+        self.action_adapter = ActionAdapter(probe.action_space, action_squashing)
         self.envs.append(probe)
 
     def run(
@@ -266,10 +267,10 @@ def _make_from_spec(spec: gym.envs.registration.EnvSpec, kwargs: dict[str, Any])
 
 
 def _worker_main(conn: Any, spec: gym.envs.registration.EnvSpec, kwargs: dict[str, Any],
-                 observation_scaling: str) -> None:
+                 observation_scaling: str, action_squashing: str) -> None:
     # One core per worker: torch's own thread pool would only fight the other workers.
     torch.set_num_threads(1)
-    shard = _EnvShard(_make_from_spec(spec, kwargs), observation_scaling)
+    shard = _EnvShard(_make_from_spec(spec, kwargs), observation_scaling, action_squashing)
     try:
         while True:
             command, payload = conn.recv()
@@ -303,11 +304,12 @@ class ShardedRunner:
         env_kwargs: dict[str, Any] | None = None,
         n_workers: int = 0,
         observation_scaling: str = "none",
+        action_squashing: str = "tanh",
     ) -> None:
-        self._inline = _EnvShard(make_env, observation_scaling) if n_workers == 0 else None
+        self._inline = _EnvShard(make_env, observation_scaling, action_squashing) if n_workers == 0 else None
         probe = self._inline.envs[0] if self._inline else make_env()
         self.observation_adapter = ObservationAdapter(probe.observation_space, observation_scaling)
-        self.action_adapter = ActionAdapter(probe.action_space)
+        self.action_adapter = ActionAdapter(probe.action_space, action_squashing)
         if self._inline is None:
             probe.close()
         self._workers: list[Any] = []
@@ -321,7 +323,8 @@ class ShardedRunner:
             context = mp.get_context("fork" if "fork" in methods else "spawn")
             for _ in range(n_workers):
                 parent, child = context.Pipe()
-                process = context.Process(target=_worker_main, args=(child, spec, dict(env_kwargs or {}), observation_scaling),
+                process = context.Process(target=_worker_main, args=(child, spec, dict(env_kwargs or {}), observation_scaling,
+                                                                       action_squashing),
                                           daemon=True)
                 process.start()
                 child.close()
@@ -408,10 +411,11 @@ Runner = VectorEnvRunner | ShardedRunner
 
 
 def make_runner(env: str | gym.Env | gym.vector.VectorEnv, env_kwargs: dict[str, Any] | None, n_workers: int | None,
-                observation_scaling: str = "none") -> Runner:
+                observation_scaling: str = "none", action_squashing: str = "tanh") -> Runner:
     """The fastest backend for ``env`` (an id, an Env or a VectorEnv's spec).
 
-    ``observation_scaling`` is passed to every :class:`ObservationAdapter` it makes.
+    ``observation_scaling`` is passed to every :class:`ObservationAdapter` it makes,
+    ``action_squashing`` to every :class:`ActionAdapter`.
 
     :raises ValueError: for an unknown env id or an env this trainer cannot run.
     """
@@ -429,7 +433,7 @@ def make_runner(env: str | gym.Env | gym.vector.VectorEnv, env_kwargs: dict[str,
             spec = _spec_without_kwargs(spec)
     if spec is not None and spec.vector_entry_point is not None:
         try:
-            return VectorEnvRunner(spec.id, env_kwargs, observation_scaling)
+            return VectorEnvRunner(spec.id, env_kwargs, observation_scaling, action_squashing)
         except TypeError:
             # A native vector env without AutoresetMode.DISABLED (e.g. Gymnasium's
             # CartPoleVectorEnv) cannot seed sub-envs one by one or leave finished ones
@@ -438,13 +442,14 @@ def make_runner(env: str | gym.Env | gym.vector.VectorEnv, env_kwargs: dict[str,
     workers = default_n_workers() if n_workers is None else n_workers
     if spec is not None:
         return ShardedRunner(_make_from_spec(spec, env_kwargs), spec=spec, env_kwargs=env_kwargs, n_workers=workers,
-                             observation_scaling=observation_scaling)
+                             observation_scaling=observation_scaling, action_squashing=action_squashing)
     if isinstance(env, gym.Env):
         # No spec: the only way to get more copies is to copy this instance (in process).
         import copy
 
         template = copy.deepcopy(env)
-        return ShardedRunner(lambda: copy.deepcopy(template), n_workers=0, observation_scaling=observation_scaling)
+        return ShardedRunner(lambda: copy.deepcopy(template), n_workers=0, observation_scaling=observation_scaling,
+                             action_squashing=action_squashing)
     raise ValueError(f"env must be a Gymnasium env id or a gymnasium.Env, got {type(env).__name__}")
 
 

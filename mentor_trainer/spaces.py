@@ -8,8 +8,10 @@
   for the same weight mutation power.
 * Actions: ``Discrete(n)``: n output neurons, the action is the argmax. ``Box``: one
   output per action dimension, squashed into the bounds by
-  ``low + (tanh(y) + 1) / 2 * (high - low)``; a dimension with an infinite bound gets
-  the raw output instead.
+  ``low + (tanh(y) + 1) / 2 * (high - low)`` (``squashing="tanh"``, the default) or
+  clipped to them (``squashing="clip"``: the raw output inside the bounds, as SB3 does
+  for PPO's actions and EvoTorch for its linear policies); a dimension with an infinite
+  bound gets the raw output either way.
 """
 
 from __future__ import annotations
@@ -21,6 +23,8 @@ from gymnasium import spaces
 
 #: Values of ``observation_scaling``.
 OBSERVATION_SCALINGS = ("none", "bounds")
+#: Values of ``action_squashing``.
+ACTION_SQUASHINGS = ("tanh", "clip")
 
 
 class ObservationAdapter:
@@ -70,9 +74,15 @@ class ObservationAdapter:
 
 
 class ActionAdapter:
-    """Network outputs ``[B, n_outputs]`` -> a batch of env actions."""
+    """Network outputs ``[B, n_outputs]`` -> a batch of env actions.
 
-    def __init__(self, space: spaces.Space) -> None:
+    :param squashing: ``"tanh"`` or ``"clip"`` (see the module docstring; Box only).
+    """
+
+    def __init__(self, space: spaces.Space, squashing: str = "tanh") -> None:
+        if squashing not in ACTION_SQUASHINGS:
+            raise ValueError(f"action_squashing must be one of {ACTION_SQUASHINGS}, got {squashing!r}")
+        self.squashing = squashing
         self.space = space
         if isinstance(space, spaces.Discrete):
             self.n_outputs = int(space.n)
@@ -86,6 +96,7 @@ class ActionAdapter:
             self._bounded = np.isfinite(low) & np.isfinite(high)
             self._low = torch.as_tensor(np.where(self._bounded, low, 0.0), dtype=torch.float32)
             self._span = torch.as_tensor(np.where(self._bounded, high - low, 0.0), dtype=torch.float32)
+            self._high = self._low + self._span
             self._bounded_t = torch.as_tensor(self._bounded)
             self._shape = tuple(space.shape)
             self._dtype = space.dtype
@@ -96,6 +107,9 @@ class ActionAdapter:
         if self.discrete:
             # torch.argmax picks the first maximum, so ties are deterministic.
             return (torch.argmax(outputs, dim=1) + self._start).numpy()
-        squashed = self._low + (torch.tanh(outputs) + 1.0) * 0.5 * self._span
+        if self.squashing == "clip":
+            squashed = torch.minimum(torch.maximum(outputs, self._low), self._high)
+        else:
+            squashed = self._low + (torch.tanh(outputs) + 1.0) * 0.5 * self._span
         actions = torch.where(self._bounded_t, squashed, outputs)
         return actions.numpy().astype(self._dtype, copy=False).reshape(-1, *self._shape)

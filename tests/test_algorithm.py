@@ -110,6 +110,40 @@ def test_box_actions_are_squashed_into_bounds():
     assert np.all(actions >= -2.0) and np.all(actions <= 2.0)
 
 
+def test_action_squashing_tanh_or_clip():
+    import torch
+    from gymnasium import spaces
+
+    from mentor_trainer.spaces import ActionAdapter
+
+    space = spaces.Box(np.array([-1.0, 0.0, -np.inf]), np.array([1.0, 4.0, np.inf]), dtype=np.float32)
+    outputs = torch.tensor([[0.5, -3.0, 7.0], [-2.0, 2.5, -9.0]])
+    clipped = ActionAdapter(space, "clip")(outputs)
+    # Inside the bounds the raw output, outside the bound; an infinite bound passes it.
+    assert np.allclose(clipped, [[0.5, 0.0, 7.0], [-1.0, 2.5, -9.0]])
+    squashed = ActionAdapter(space)(outputs)  # "tanh" by default
+    assert np.allclose(squashed[:, 0], np.tanh([0.5, -2.0]))
+    assert np.allclose(squashed[:, 1], (np.tanh([-3.0, 2.5]) + 1) / 2 * 4)
+    with pytest.raises(ValueError, match="action_squashing must be one of"):
+        ActionAdapter(space, "sigmoid")
+    with pytest.raises(ValueError, match="action_squashing"):
+        MENTOR("Pendulum-v1", action_squashing="none", n_workers=0)
+
+
+def test_clipped_actions_in_training_predict_and_the_saved_model(tmp_path):
+    model = small_model("Pendulum-v1", episodes_per_genome=1, top_extra_episodes=0, action_squashing="clip")
+    model.learn(n_generations=1)
+    obs = np.random.default_rng(0).normal(size=(50, 3)).astype(np.float32) * 100
+    actions, _ = model.predict(obs)
+    assert np.all(np.abs(actions) <= 2.0)
+    raw = model._policy_network().select(np.zeros(50, dtype=np.int64)).forward(model.observation_adapter(obs))
+    assert np.allclose(actions, np.clip(raw.numpy(), -2.0, 2.0))  # tanh would give 2 tanh(raw)
+    model.save(tmp_path / "clip.zip")
+    loaded = MENTOR.load(tmp_path / "clip.zip")
+    assert loaded.config.action_squashing == "clip"
+    assert np.array_equal(loaded.predict(obs)[0], actions)
+
+
 def test_observation_scaling_maps_finite_bounds_to_unit_interval():
     from gymnasium import spaces
 

@@ -336,3 +336,18 @@ def test_compare_rejects_bad_env_kwargs(tmp_path, capsys):
     assert "env-kwargs must be a JSON object" in capsys.readouterr().err
     assert compare.main(base + ["--env-kwargs", '{"scenarios": "unseen"}']) == 2
     assert "must not set scenarios" in capsys.readouterr().err
+
+
+def test_mentor_policy_size_counts_the_squashing_it_uses():
+    from mentor_trainer import MENTOR
+    from mentor_trainer.network import forward_flops
+
+    sizes = {}
+    for squashing in ("tanh", "clip"):
+        model = MENTOR("Pendulum-v1", population_size=2, n_workers=0, action_squashing=squashing)
+        genome = model.population[0]
+        sizes[squashing] = policy_size(model)
+        assert sizes[squashing][0] == genome.num_enabled_connections
+        model.close()
+    assert sizes["tanh"][1] == forward_flops(genome) + 12  # one tanh per action dimension
+    assert sizes["clip"][1] == forward_flops(genome)
