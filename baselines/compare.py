@@ -43,6 +43,7 @@ import numpy as np
 from baselines import ppo, sac
 from baselines.common import (
     HYPERPARAMS_DIR,
+    NAVIGATION_ENV_KWARGS,
     HyperparameterTextCallback,
     RunResult,
     configure_torch,
@@ -108,9 +109,19 @@ def train_mentor(
     training when ``budget_seconds`` is given) and evaluate it; ``env_kwargs`` go to every env."""
     from mentor_trainer import MENTOR
 
+    from mentor_trainer.config import PRESET_ENV_KWARGS, resolve_preset
+
     schedule, objectives = mentor_schedule(algo, env_id)
     settings = load_hyperparameters("mentor", env_id, hyperparams)
     preset = settings.pop("preset", None)
+    implied = PRESET_ENV_KWARGS.get(resolve_preset(preset, env_id) or "", {})
+    changed = {k: v for k, v in implied.items() if NAVIGATION_ENV_KWARGS.get(k, object()) != v}
+    if changed:
+        # The env is the comparison's, the same for every algorithm: a MENTOR preset must not change it.
+        raise ValueError(
+            f"mentor.yml: preset {preset!r} changes the env ({changed}); the comparison gives every algorithm the "
+            "same env: use a thesis preset and pass these as --env-kwargs"
+        )
     model = MENTOR(
         env_id,
         preset=preset,
@@ -363,7 +374,7 @@ def _validate(args: argparse.Namespace) -> tuple[list[str], dict[str, Any]]:
         raise ValueError(f"env: unknown env id {args.env!r} ({error})") from error
     env_kwargs = parse_env_kwargs(getattr(args, "env_kwargs", None))
     if "scenarios" in env_kwargs:
-        raise ValueError("env-kwargs must not set scenarios: every algorithm trains on the train suite and is "
+        raise ValueError("--env-kwargs must not set scenarios: every algorithm trains on the train suite and is "
                          "evaluated on the train, unseen and unseen-large suites")
     return algos, env_kwargs
 

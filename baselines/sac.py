@@ -11,8 +11,8 @@ evaluates the final policy on the train and unseen suites with the one evaluatio
 
 from __future__ import annotations
 
-from baselines.common import RunResult, parse_args, print_result
-from baselines.sb3_run import Args, train_sb3
+from baselines.common import RunResult, parse_args
+from baselines.sb3_run import Args, run_script, train_sb3
 
 __all__ = ["Args", "main", "train"]
 
@@ -23,8 +23,7 @@ def train(args: Args) -> RunResult:
 
 
 def main(argv: list[str] | None = None) -> int:
-    print_result(train(parse_args(Args, argv, description=__doc__.splitlines()[0])))
-    return 0
+    return run_script(train, parse_args(Args, argv, description=__doc__.splitlines()[0]))
 
 
 if __name__ == "__main__":

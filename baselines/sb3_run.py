@@ -11,7 +11,9 @@ go to ``<out>/tensorboard/<PPO|SAC>_<n>/`` (MENTOR's layout and tags).
 from __future__ import annotations
 
 import json
+import sys
 import time
+from collections.abc import Callable
 from dataclasses import asdict, dataclass
 from pathlib import Path
 
@@ -71,16 +73,26 @@ class Args:
     """SB3 verbosity"""
 
 
+def run_script(train: Callable[[Args], RunResult], args: Args) -> int:
+    """A script's ``main``: train, print the result, 0; a bad argument: its message, 2."""
+    try:
+        print_result(train(args))
+    except ValueError as error:
+        print(f"error: {error}", file=sys.stderr)
+        return 2
+    return 0
+
+
 def train_sb3(algo: str, args: Args) -> RunResult:
     """Train ``algo`` ("ppo" or "sac") as ``args`` say, save it, evaluate it on the suites."""
     algo_class = ALGORITHMS[algo]
+    # Checked before anything is written.
+    env_kwargs = parse_env_kwargs(args.env_kwargs)
+    if "scenarios" in env_kwargs:
+        raise ValueError("--env-kwargs must not set scenarios: training uses the train suite, evaluation every suite")
     configure_torch(args.torch_threads)
     out = Path(args.out or f"runs/{algo}")
     out.mkdir(parents=True, exist_ok=True)
-
-    env_kwargs = parse_env_kwargs(args.env_kwargs)
-    if "scenarios" in env_kwargs:
-        raise ValueError("env-kwargs must not set scenarios: training uses the train suite, evaluation every suite")
 
     # 1. Hyperparameters: the RL-Zoo-style entry of this env.
     hyperparameters = load_hyperparameters(algo, args.env_id, args.hyperparams)

@@ -112,6 +112,8 @@ def main() -> None:
         env_kwargs = parse_env_kwargs(args.env_kwargs)
     except ValueError as error:
         parser.error(str(error))
+    if "scenarios" in env_kwargs:
+        parser.error("--env-kwargs must not set scenarios: runs train on the train suite and are tested on the others")
 
     tasks = [(robot, schedule, seed, args.generations, out, env_kwargs, args.preset)
              for robot in args.robots for schedule in SCHEDULES for seed in range(args.seeds)]

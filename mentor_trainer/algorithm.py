@@ -13,6 +13,7 @@ from __future__ import annotations
 
 import json
 import time
+import warnings
 from collections.abc import Callable, Iterator
 from contextlib import contextmanager
 from dataclasses import dataclass
@@ -145,8 +146,16 @@ class MENTOR:
         self.verbose = verbose
         self.tensorboard_log = tensorboard_log
         self.env_kwargs = dict(env_kwargs or {})
-        if isinstance(env, str) and preset in PRESET_ENV_KWARGS:
-            self.env_kwargs = {**PRESET_ENV_KWARGS[preset], **self.env_kwargs}
+        if preset in PRESET_ENV_KWARGS:
+            if isinstance(env, str):
+                self.env_kwargs = {**PRESET_ENV_KWARGS[preset], **self.env_kwargs}
+            else:
+                warnings.warn(
+                    f"preset {preset!r} implies the env kwargs {PRESET_ENV_KWARGS[preset]}, which apply only when env "
+                    "is an id: the env instance given is used as it is",
+                    UserWarning,
+                    stacklevel=2,
+                )
         self.env_id: str | None = env_name
         self._env_source = env
 

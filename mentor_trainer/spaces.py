@@ -96,7 +96,8 @@ class ActionAdapter:
             self._bounded = np.isfinite(low) & np.isfinite(high)
             self._low = torch.as_tensor(np.where(self._bounded, low, 0.0), dtype=torch.float32)
             self._span = torch.as_tensor(np.where(self._bounded, high - low, 0.0), dtype=torch.float32)
-            self._high = self._low + self._span
+            # The bound itself, not low + span: float32 rounding could put that one ulp outside.
+            self._high = torch.as_tensor(np.where(self._bounded, high, 0.0), dtype=torch.float32)
             self._bounded_t = torch.as_tensor(self._bounded)
             self._shape = tuple(space.shape)
             self._dtype = space.dtype

@@ -174,6 +174,24 @@ def test_observation_scaling_is_used_in_workers_and_kept_by_save(tmp_path):
     scaled.close(), inline.close(), plain.close()
 
 
+def test_action_squashing_is_used_in_workers_and_the_vector_runner():
+    pendulum = dict(episodes_per_genome=1, top_extra_episodes=0)
+    clipped = small_model("Pendulum-v1", action_squashing="clip", n_workers=2, **pendulum)
+    clipped.learn(n_generations=2)
+    inline = small_model("Pendulum-v1", action_squashing="clip", **pendulum)
+    inline.learn(n_generations=2)
+    squashed = small_model("Pendulum-v1", **pendulum)
+    squashed.learn(n_generations=2)
+    assert history_without_times(clipped) == history_without_times(inline)
+    assert history_without_times(clipped) != history_without_times(squashed)
+    clipped.close(), inline.close(), squashed.close()
+    import mentor_envs  # noqa: F401  (registers the navigation ids)
+
+    navigation = MENTOR("mentor/SwarmNavigation-v0", action_squashing="clip", population_size=2)
+    assert navigation._runner.action_adapter.squashing == "clip"
+    navigation.close()
+
+
 def test_sb3_evaluate_policy_and_callbacks_work_unmodified(tmp_path):
     model = small_model()
     eval_env = gym.make("CartPole-v1")
@@ -389,6 +407,9 @@ def test_tuned_navigation_presets_are_the_thesis_hyperparameters_on_narrower_mov
         assert wide.action_space.high.tolist() == pytest.approx([3.0, longest])
         for model in (tuned, reference, wide):
             model.close()
+    # With an env instance the preset cannot change the env: said, not silently ignored.
+    with pytest.warns(UserWarning, match="apply only when env is an id"):
+        MENTOR(gym.make("mentor/UGVNavigation-v0"), preset="tuned-ugv", n_workers=0).close()
 
 
 def test_presets_and_empty_start():

@@ -342,12 +342,52 @@ def test_mentor_policy_size_counts_the_squashing_it_uses():
     from mentor_trainer import MENTOR
     from mentor_trainer.network import forward_flops
 
-    sizes = {}
-    for squashing in ("tanh", "clip"):
-        model = MENTOR("Pendulum-v1", population_size=2, n_workers=0, action_squashing=squashing)
+    for squashing, squash_flops in (("tanh", 12), ("clip", 0)):  # one tanh per action dimension
+        model = MENTOR("Pendulum-v1", population_size=2, n_workers=0, seed=0, action_squashing=squashing)
         genome = model.population[0]
-        sizes[squashing] = policy_size(model)
-        assert sizes[squashing][0] == genome.num_enabled_connections
+        assert policy_size(model) == (genome.num_enabled_connections, forward_flops(genome) + squash_flops)
         model.close()
-    assert sizes["tanh"][1] == forward_flops(genome) + 12  # one tanh per action dimension
-    assert sizes["clip"][1] == forward_flops(genome)
+
+
+def test_env_kwargs_reach_the_curve_and_the_final_evaluation_of_every_algorithm(tmp_path, tiny_hyperparams,
+                                                                                 monkeypatch):
+    import baselines.common as common
+
+    seen = []
+    real = common.evaluate_seeded
+
+    def spy(model, env_id, seeds, *, env_kwargs=None, **kwargs):
+        seen.append((type(model).__name__, dict(env_kwargs or {})))
+        return real(model, env_id, seeds, env_kwargs=env_kwargs, **kwargs)
+
+    monkeypatch.setattr(common, "evaluate_seeded", spy)
+    compare.compare_algorithms(
+        compare.build_parser().parse_args([
+            "--env", UGV, "--algos", "mentor-single,ppo", "--seeds", "1", "--budget-timesteps", "64",
+            "--out", str(tmp_path), "--train-eval-episodes", "2", "--curve-points", "1", "--curve-episodes", "1",
+            "--hyperparams", str(tiny_hyperparams), "--env-kwargs", json.dumps(NARROW),
+        ])
+    )
+    # Curve points (unseen) and the three final suites, for both algorithms, all on the narrowed moves.
+    assert {name for name, _ in seen} == {"MENTOR", "PPO"}
+    assert all(kwargs["translate_range"] == [0.1, 0.5] for _, kwargs in seen)
+    assert {kwargs["scenarios"] for _, kwargs in seen} == {"train", "unseen", "unseen-large"}
+
+
+def test_compare_refuses_a_mentor_preset_that_changes_the_env(tmp_path, tiny_hyperparams, capsys):
+    entries = yaml.safe_load((tiny_hyperparams / "mentor.yml").read_text())
+    entries[UGV]["preset"] = "tuned"  # the narrower moves for MENTOR alone would not be a fair comparison
+    (tiny_hyperparams / "mentor.yml").write_text(yaml.safe_dump(entries))
+    code = compare.main(["--env", UGV, "--algos", "mentor-single", "--seeds", "1", "--budget-timesteps", "10",
+                         "--out", str(tmp_path), "--hyperparams", str(tiny_hyperparams)])
+    assert code == 2
+    assert "changes the env" in capsys.readouterr().err
+
+
+def test_script_rejects_bad_env_kwargs_before_writing(tmp_path, capsys):
+    from baselines import ppo
+
+    out = tmp_path / "never"
+    assert ppo.main(["--env-id", UGV, "--out", str(out), "--env-kwargs", '{"scenarios": "unseen"}']) == 2
+    assert "must not set scenarios" in capsys.readouterr().err
+    assert not out.exists()
