@@ -46,7 +46,7 @@ from mentor_trainer.selection import (
     rank_proportionate_select,
     tournament_select,
 )
-from mentor_trainer.spaces import ActionAdapter, ObservationAdapter
+from mentor_trainer.spaces import ActionAdapter, IOSettings, ObservationAdapter
 from mentor_trainer.validation import ChampionArchive, pick_champion, validation_generator
 from mentor_trainer.variation import crossover, mutate
 
@@ -159,8 +159,8 @@ class MENTOR:
         self.env_id: str | None = env_name
         self._env_source = env
 
-        self._runner: Runner = make_runner(env, self.env_kwargs, self.config.n_workers,
-                                           self.config.observation_scaling, self.config.action_squashing)
+        io = IOSettings(self.config.observation_scaling, self.config.action_squashing)
+        self._runner: Runner = make_runner(env, self.env_kwargs, self.config.n_workers, io)
         self.observation_adapter: ObservationAdapter = self._runner.observation_adapter
         self.action_adapter: ActionAdapter = self._runner.action_adapter
         self.observation_space = self.observation_adapter.space

@@ -38,7 +38,7 @@ import numpy as np
 import torch
 
 from mentor_trainer.network import BatchedNetwork
-from mentor_trainer.spaces import ActionAdapter, ObservationAdapter
+from mentor_trainer.spaces import IOSettings
 
 
 @dataclass
@@ -127,13 +127,13 @@ class VectorEnvRunner:
     """
 
     def __init__(self, env_id: str | gym.envs.registration.EnvSpec, env_kwargs: dict[str, Any] | None = None,
-                 observation_scaling: str = "none", action_squashing: str = "tanh") -> None:
+                 io: IOSettings = IOSettings()) -> None:
         self.env_id = env_id
         self.env_kwargs = dict(env_kwargs or {})
         self._envs: dict[int, gym.vector.VectorEnv] = {}
         probe = self._env(1)
-        self.observation_adapter = ObservationAdapter(probe.single_observation_space, observation_scaling)
-        self.action_adapter = ActionAdapter(probe.single_action_space, action_squashing)
+        self.observation_adapter, self.action_adapter = io.adapters(probe.single_observation_space,
+                                                                    probe.single_action_space)
 
     def _env(self, num_envs: int) -> gym.vector.VectorEnv:
         env = self._envs.get(num_envs)
@@ -198,13 +198,11 @@ class VectorEnvRunner:
 class _EnvShard:
     """Single envs made on demand, each running one episode at a time (in a worker)."""
 
-    def __init__(self, make_env: Callable[[], gym.Env], observation_scaling: str = "none",
-                 action_squashing: str = "tanh") -> None:
+    def __init__(self, make_env: Callable[[], gym.Env], io: IOSettings = IOSettings()) -> None:
         self.make_env = make_env
         self.envs: list[gym.Env] = []
         probe = make_env()
-        self.observation_adapter = ObservationAdapter(probe.observation_space, observation_scaling)
-        self.action_adapter = ActionAdapter(probe.action_space, action_squashing)
+        self.observation_adapter, self.action_adapter = io.adapters(probe.observation_space, probe.action_space)
         self.envs.append(probe)
 
     def run(
@@ -267,10 +265,10 @@ def _make_from_spec(spec: gym.envs.registration.EnvSpec, kwargs: dict[str, Any])
 
 
 def _worker_main(conn: Any, spec: gym.envs.registration.EnvSpec, kwargs: dict[str, Any],
-                 observation_scaling: str, action_squashing: str) -> None:
+                 io: IOSettings) -> None:
     # One core per worker: torch's own thread pool would only fight the other workers.
     torch.set_num_threads(1)
-    shard = _EnvShard(_make_from_spec(spec, kwargs), observation_scaling, action_squashing)
+    shard = _EnvShard(_make_from_spec(spec, kwargs), io)
     try:
         while True:
             command, payload = conn.recv()
@@ -303,13 +301,11 @@ class ShardedRunner:
         spec: gym.envs.registration.EnvSpec | None = None,
         env_kwargs: dict[str, Any] | None = None,
         n_workers: int = 0,
-        observation_scaling: str = "none",
-        action_squashing: str = "tanh",
+        io: IOSettings = IOSettings(),
     ) -> None:
-        self._inline = _EnvShard(make_env, observation_scaling, action_squashing) if n_workers == 0 else None
+        self._inline = _EnvShard(make_env, io) if n_workers == 0 else None
         probe = self._inline.envs[0] if self._inline else make_env()
-        self.observation_adapter = ObservationAdapter(probe.observation_space, observation_scaling)
-        self.action_adapter = ActionAdapter(probe.action_space, action_squashing)
+        self.observation_adapter, self.action_adapter = io.adapters(probe.observation_space, probe.action_space)
         if self._inline is None:
             probe.close()
         self._workers: list[Any] = []
@@ -323,8 +319,7 @@ class ShardedRunner:
             context = mp.get_context("fork" if "fork" in methods else "spawn")
             for _ in range(n_workers):
                 parent, child = context.Pipe()
-                process = context.Process(target=_worker_main, args=(child, spec, dict(env_kwargs or {}), observation_scaling,
-                                                                       action_squashing),
+                process = context.Process(target=_worker_main, args=(child, spec, dict(env_kwargs or {}), io),
                                           daemon=True)
                 process.start()
                 child.close()
@@ -411,11 +406,10 @@ Runner = VectorEnvRunner | ShardedRunner
 
 
 def make_runner(env: str | gym.Env | gym.vector.VectorEnv, env_kwargs: dict[str, Any] | None, n_workers: int | None,
-                observation_scaling: str = "none", action_squashing: str = "tanh") -> Runner:
+                io: IOSettings = IOSettings()) -> Runner:
     """The fastest backend for ``env`` (an id, an Env or a VectorEnv's spec).
 
-    ``observation_scaling`` is passed to every :class:`ObservationAdapter` it makes,
-    ``action_squashing`` to every :class:`ActionAdapter`.
+    Every backend and worker builds its observation and action adapters from ``io``.
 
     :raises ValueError: for an unknown env id or an env this trainer cannot run.
     """
@@ -433,7 +427,7 @@ def make_runner(env: str | gym.Env | gym.vector.VectorEnv, env_kwargs: dict[str,
             spec = _spec_without_kwargs(spec)
     if spec is not None and spec.vector_entry_point is not None:
         try:
-            return VectorEnvRunner(spec.id, env_kwargs, observation_scaling, action_squashing)
+            return VectorEnvRunner(spec.id, env_kwargs, io)
         except TypeError:
             # A native vector env without AutoresetMode.DISABLED (e.g. Gymnasium's
             # CartPoleVectorEnv) cannot seed sub-envs one by one or leave finished ones
@@ -442,14 +436,13 @@ def make_runner(env: str | gym.Env | gym.vector.VectorEnv, env_kwargs: dict[str,
     workers = default_n_workers() if n_workers is None else n_workers
     if spec is not None:
         return ShardedRunner(_make_from_spec(spec, env_kwargs), spec=spec, env_kwargs=env_kwargs, n_workers=workers,
-                             observation_scaling=observation_scaling, action_squashing=action_squashing)
+                             io=io)
     if isinstance(env, gym.Env):
         # No spec: the only way to get more copies is to copy this instance (in process).
         import copy
 
         template = copy.deepcopy(env)
-        return ShardedRunner(lambda: copy.deepcopy(template), n_workers=0, observation_scaling=observation_scaling,
-                             action_squashing=action_squashing)
+        return ShardedRunner(lambda: copy.deepcopy(template), n_workers=0, io=io)
     raise ValueError(f"env must be a Gymnasium env id or a gymnasium.Env, got {type(env).__name__}")
 
 

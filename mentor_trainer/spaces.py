@@ -16,6 +16,8 @@
 
 from __future__ import annotations
 
+from dataclasses import dataclass
+
 import numpy as np
 import torch
 from gymnasium import spaces
@@ -109,8 +111,23 @@ class ActionAdapter:
             # torch.argmax picks the first maximum, so ties are deterministic.
             return (torch.argmax(outputs, dim=1) + self._start).numpy()
         if self.squashing == "clip":
-            squashed = torch.minimum(torch.maximum(outputs, self._low), self._high)
+            squashed = torch.clamp(outputs, self._low, self._high)
         else:
             squashed = self._low + (torch.tanh(outputs) + 1.0) * 0.5 * self._span
         actions = torch.where(self._bounded_t, squashed, outputs)
         return actions.numpy().astype(self._dtype, copy=False).reshape(-1, *self._shape)
+
+
+@dataclass(frozen=True)
+class IOSettings:
+    """How an env's observations become network inputs and outputs become actions: the
+    two adapter settings every evaluation backend (and its workers) builds adapters from."""
+
+    observation_scaling: str = "none"
+    action_squashing: str = "tanh"
+
+    def adapters(
+        self, observation_space: spaces.Space, action_space: spaces.Space
+    ) -> tuple[ObservationAdapter, ActionAdapter]:
+        return (ObservationAdapter(observation_space, self.observation_scaling),
+                ActionAdapter(action_space, self.action_squashing))
