@@ -59,6 +59,18 @@ def run_one(robot: str, schedule: str, seed: int, generations: int | None, out: 
     if run_dir is not None:
         model.save(run_dir / "model.zip")
     report = assess(model, env_id, None, 0, SUITES)
+    unpicked = {}
+    if model.validation is not None:
+        # The same run without the pick: its last generation's best (the archive's first
+        # genome of that generation), tested on the same suites.
+        generations = model.champions.generations
+        picked_genome = model.best_genome
+        model.best_genome = model.champions.genomes[generations.index(generations[-1])]
+        model._best_network = None
+        last = assess(model, env_id, None, 0, SUITES)
+        model.best_genome, model._best_network = picked_genome, None
+        unpicked = {"last_best_" + suite.replace("-", "_") + "_success": last[suite]["mean_is_success"]
+                    for suite in SUITES}
     split: dict[str, float] = {}
     for h in model.history:
         for key, value in h["time_split"].items():
@@ -73,6 +85,7 @@ def run_one(robot: str, schedule: str, seed: int, generations: int | None, out: 
         "generations": n_generations,
         "population": model.config.population_size,
         "env_steps": int(model.num_timesteps),
+        "validation_env_steps": int(model.validation_timesteps),
         "wall_seconds": wall,
         "train_success": report["train"]["mean_is_success"],
         "train_performance": report["train"]["mean_performance"],
@@ -80,6 +93,7 @@ def run_one(robot: str, schedule: str, seed: int, generations: int | None, out: 
         "unseen_performance": report["unseen"]["mean_performance"],
         "unseen_large_success": report["unseen-large"]["mean_is_success"],
         "unseen_large_performance": report["unseen-large"]["mean_performance"],
+        **unpicked,
         **{f"time_{k}": v for k, v in split.items()},
     }
 
@@ -125,7 +139,9 @@ def main() -> None:
                 f"{row['robot']:5} {row['schedule']:6} seed {row['seed']}: train success {row['train_success']:.2f} "
                 f"f {row['train_performance']:.3f} | unseen success {row['unseen_success']:.2f} "
                 f"f {row['unseen_performance']:.3f} | unseen-large success {row['unseen_large_success']:.2f} "
-                f"| {row['wall_seconds']:.0f} s",
+                f"| {row['wall_seconds']:.0f} s"
+                + (f" | without the pick: unseen-large {row['last_best_unseen_large_success']:.2f}"
+                   if "last_best_unseen_large_success" in row else ""),
                 flush=True,
             )
     if out is not None:
@@ -148,6 +164,21 @@ def main() -> None:
                 f"| {_mean_std(cell, 'unseen_success')} | {_mean_std(cell, 'unseen_performance')} "
                 f"| {_mean_std(cell, 'unseen_large_success')} | {_mean_std(cell, 'wall_seconds')} |"
             )
+
+    picked = [r for r in rows if "last_best_unseen_large_success" in r]
+    if picked:
+        print("\nthe validation pick (presets with validation_scenarios): the picked genome vs the last "
+              "generation's best of the same run")
+        print("| robot | schedule | train | unseen | unseen-large | last best: train | unseen | unseen-large |")
+        print("|---|---|---|---|---|---|---|---|")
+        for robot in args.robots:
+            for schedule in SCHEDULES:
+                cell = [r for r in picked if r["robot"] == robot and r["schedule"] == schedule]
+                if cell:
+                    print(f"| {robot} | {schedule} | {_mean_std(cell, 'train_success')} | {_mean_std(cell, 'unseen_success')} "
+                          f"| {_mean_std(cell, 'unseen_large_success')} | {_mean_std(cell, 'last_best_train_success')} "
+                          f"| {_mean_std(cell, 'last_best_unseen_success')} "
+                          f"| {_mean_std(cell, 'last_best_unseen_large_success')} |")
 
     print("\nshare of a generation's time (all runs)")
     keys = sorted({k for r in rows for k in r if k.startswith("time_")})

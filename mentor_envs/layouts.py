@@ -18,6 +18,9 @@ Built-in suites (fixed seeds, so the same name and robot always give the same su
   eight designs (``_TRAIN_DESIGNS``): one to three crowded cells of 6 or 8 obstacles,
   the other cells sparse (1-3), full-size or 0.6 x smaller obstacles; 80 scenarios for
   the UGV (8 layouts x 10 pairs), 20 for the Swarm-robot (10 layouts x 2 pairs).
+* ``"validation"``: new layouts of the same eight designs on the training arena, never
+  trained on, for model selection (MENTOR's ``validation_scenarios``): 80 scenarios for
+  the UGV (16 layouts x 5 pairs), 40 for the Swarm-robot (20 layouts x 2 pairs).
 * ``"unseen"``: one new layout on the unseen arena (12 m UGV, 4 m Swarm-robot) with
   smaller obstacles (0.6 x the training sizes), three crowded cells (8) and one sparse
   (3), and 10 start/goal pairs with distances in the training range.
@@ -50,7 +53,7 @@ __all__ = [
     "BUILTIN_SUITES",
 ]
 
-BUILTIN_SUITES = ("train", "unseen", "unseen-large")
+BUILTIN_SUITES = ("train", "validation", "unseen", "unseen-large")
 FORMAT_NAME = "mentor_envs.ScenarioSuite"
 FORMAT_VERSION = 1
 
@@ -75,6 +78,11 @@ _TRAIN_DESIGNS = (
     ((0, 1, 2), 8, 3, 0.6),
 )
 _TRAIN_LAYOUTS = {"ugv": (8, 10), "swarm_robot": (10, 2)}  # (layouts, start/goal pairs each)
+#: ``validation``: new layouts of the training designs (other draws, never trained on),
+#: more layouts with fewer pairs each than ``train``, so that a score on it measures how a
+#: controller copes with layouts it has not seen without touching the unseen design. For
+#: model selection (MENTOR's ``validation_scenarios``), not for reporting.
+_VALIDATION_LAYOUTS = {"ugv": (16, 5), "swarm_robot": (20, 2)}
 _UNSEEN_CROWDED_CELLS = ((0, 1, 3),)
 #: ``unseen-large``: 5 further new layouts of the unseen design, 10 pairs each, so that a
 #: success rate has a standard error of at most 0.07 instead of the 10-pair suite's 0.16.
@@ -443,7 +451,7 @@ class ScenarioSuite:
 
     @classmethod
     def builtin(cls, name: str, robot: RobotSpec | str) -> "ScenarioSuite":
-        """The built-in suite ``"train"`` or ``"unseen"`` for ``robot`` (fixed seeds)."""
+        """The built-in suite ``name`` (one of :data:`BUILTIN_SUITES`) for ``robot`` (fixed seeds)."""
         if name not in BUILTIN_SUITES:
             raise ValueError(f"scenarios must be one of {BUILTIN_SUITES} or a ScenarioSuite, got {name!r}")
         return _builtin(name, get_robot(robot))
@@ -452,11 +460,12 @@ class ScenarioSuite:
 @lru_cache(maxsize=16)
 def _builtin(name: str, robot: RobotSpec) -> ScenarioSuite:
     # Fixed seeds: one per suite name, mixed with a stable hash of the robot's name.
-    seed = {"train": 20_190_101, "unseen": 20_190_202, "unseen-large": 20_190_303}[name]
+    seed = {"train": 20_190_101, "validation": 20_190_404, "unseen": 20_190_202, "unseen-large": 20_190_303}[name]
     seed += zlib.crc32(robot.name.encode())
     lo, hi = robot.obstacle_size
-    if name == "train":
-        n_layouts, pairs = _TRAIN_LAYOUTS.get(robot.name, (8, 10))
+    if name in ("train", "validation"):
+        table = _TRAIN_LAYOUTS if name == "train" else _VALIDATION_LAYOUTS
+        n_layouts, pairs = table.get(robot.name, (8, 10))
         rng = np.random.default_rng(seed)
         scenarios: list[Scenario] = []
         for i in range(n_layouts):
@@ -464,7 +473,7 @@ def _builtin(name: str, robot: RobotSpec) -> ScenarioSuite:
             counts = [crowded_count if c in crowded else sparse_count for c in range(4)]
             layout = generate_layout(rng, robot.arena_size, counts, (scale * lo, scale * hi), robot.min_gap)
             scenarios += sample_start_goal(rng, layout, robot, robot.start_goal_distance, pairs)
-        suite = ScenarioSuite("train", scenarios, seed=seed, robot=robot.name)
+        suite = ScenarioSuite(name, scenarios, seed=seed, robot=robot.name)
         suite.validate(robot)
         return suite
     crowded_cells = _UNSEEN_CROWDED_CELLS if name == "unseen" else _UNSEEN_LARGE_CROWDED_CELLS

@@ -124,7 +124,8 @@ class NavigationEnv(gym.Env):
 
     * ``robot``: ``"ugv"``, ``"swarm_robot"`` or a :class:`RobotSpec` (set by the id).
     * ``scenarios``: ``"train"`` (80 UGV scenarios on 8 layouts / 20 Swarm-robot
-      scenarios on 10), ``"unseen"`` (10 on a new, denser layout, the thesis's test),
+      scenarios on 10), ``"validation"`` (new layouts of the training designs: 80 / 40,
+      for model selection), ``"unseen"`` (10 on a new, denser layout, the thesis's test),
       ``"unseen-large"`` (50 on 5 more new layouts of that design) or a
       :class:`ScenarioSuite`.
     * ``sensor_noise``: standard deviation (m) of Gaussian noise on each reading, 0 = off.

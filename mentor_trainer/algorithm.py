@@ -167,6 +167,7 @@ class MENTOR:
         self.action_space = self.action_adapter.space
         self.layout = GenomeLayout(self.observation_adapter.n_inputs, self.action_adapter.n_outputs)
         self._scenario_count, self.n_sensors = _probe_env(env, self.env_kwargs)
+        self._validation_env_kwargs = self._check_validation_scenarios(env_name)
         for objective in self.objectives:
             if hasattr(objective, "setup"):
                 objective.setup(self)
@@ -419,7 +420,9 @@ class MENTOR:
             for k, o in enumerate(self.objectives)
         }
         self.generation += 1
-        self.champions.add(self.generation, population[best])
+        # The archive keeps the best of the top group (best first; ``best`` is its first).
+        ranked = candidates[np.argsort(-fitness[candidates, 0], kind="stable")]
+        self.champions.add(self.generation, [population[i] for i in ranked[: cfg.validation_per_generation]])
         switching = self._stage_switch_due()
         if switching:
             self.population = self._seed_stage2(population, scores, fitness[:, 0], niche_of)
@@ -498,26 +501,29 @@ class MENTOR:
         }
 
     def _episode_plan(
-        self, n_episodes: int, exclude: np.ndarray | None = None, rng: np.random.Generator | None = None
+        self, n_episodes: int, exclude: np.ndarray | None = None, rng: np.random.Generator | None = None,
+        scenario_count: int | None = None,
     ) -> tuple[np.ndarray, np.ndarray | None]:
         """Fresh seeds (and scenarios, for envs with a suite), common to all genomes.
 
         Scenarios are drawn without replacement, first from those not in ``exclude``
         (the top genomes' extra episodes go to scenarios they have not run yet), and
         with replacement only once the suite is used up. ``rng``: the generator to draw
-        from (the run's by default).
+        from (the run's by default); ``scenario_count``: the size of the suite drawn from
+        (the training suite's by default).
         """
         rng = self.rng if rng is None else rng
+        count = self._scenario_count if scenario_count is None else scenario_count
         seeds = rng.integers(0, _SEED_LIMIT, size=n_episodes)
         scenarios = None
-        if self._scenario_count:
-            pool = np.arange(self._scenario_count)
+        if count:
+            pool = np.arange(count)
             if exclude is not None:
                 pool = np.setdiff1d(pool, exclude)
             if n_episodes <= len(pool):
                 scenarios = rng.choice(pool, size=n_episodes, replace=False)
             else:
-                extra = rng.choice(self._scenario_count, size=n_episodes - len(pool), replace=True)
+                extra = rng.choice(count, size=n_episodes - len(pool), replace=True)
                 scenarios = np.concatenate([rng.permutation(pool), extra])
         return seeds, scenarios
 
@@ -572,11 +578,13 @@ class MENTOR:
         scenarios: np.ndarray | None,
         info_keys: list[str],
         record_transitions: bool,
+        runner: Runner | None = None,
     ) -> tuple[np.ndarray, EpisodeResults]:
-        """Every network row of ``rows`` runs the same episodes (``seeds``, ``scenarios``);
-        returns the row of every episode and the runner's results."""
+        """Every network row of ``rows`` runs the same episodes (``seeds``, ``scenarios``)
+        on ``runner`` (the training one by default); returns the row of every episode and
+        the runner's results."""
         genome_index = np.repeat(rows, len(seeds))
-        result = self._runner.run(
+        result = (self._runner if runner is None else runner).run(
             network,
             genome_index,
             np.tile(seeds, len(rows)),
@@ -586,6 +594,35 @@ class MENTOR:
         )
         return genome_index, result
 
+    def _check_validation_scenarios(self, env_name: str | None) -> dict[str, Any] | None:
+        """The env kwargs of the validation pick's env (``None``: the training env), checked
+        before any work starts."""
+        name = self.config.validation_scenarios
+        if name is None:
+            return None
+        spec = getattr(self._env_source, "spec", None)
+        if env_name is None or not self._scenario_count or not (isinstance(self._env_source, str) or spec):
+            raise ValueError(
+                "validation_scenarios needs an env given by id (or made by gymnasium.make) whose envs take a "
+                f"scenario suite (the navigation envs), got env={self._env_source!r}"
+            )
+        # An instance is made again from its spec, with its own kwargs, on the other suite.
+        base = {} if isinstance(self._env_source, str) else dict(spec.kwargs)
+        kwargs = {**base, **self.env_kwargs, "scenarios": name}
+        try:
+            _probe_env(env_name, kwargs)
+        except ValueError as error:
+            raise ValueError(f"validation_scenarios: {error}") from error
+        return kwargs
+
+    def _validation_runner(self) -> tuple[Runner, int | None]:
+        """The runner the pick replays the champions on, and the size of its suite."""
+        if self._validation_env_kwargs is None:
+            return self._runner, None
+        io = IOSettings(self.config.observation_scaling, self.config.action_squashing)
+        runner = make_runner(self.env_id, self._validation_env_kwargs, self.config.n_workers, io)
+        return runner, _probe_env(self.env_id, self._validation_env_kwargs)[0]
+
     def _validation_pick(self) -> None:
         """Replay the archived champions on common episodes of their own and make the
         best of them ``best_genome`` (see :mod:`mentor_trainer.validation`)."""
@@ -593,13 +630,19 @@ class MENTOR:
         k = len(archive)
         rng = validation_generator(self.seed, self.generation)
         n_episodes = self.config.validation_episodes
-        seeds, scenarios = self._episode_plan(n_episodes, rng=rng)
+        runner, count = self._validation_runner()
+        seeds, scenarios = self._episode_plan(n_episodes, rng=rng, scenario_count=count)
         objective = self.objectives[0]
-        with _one_torch_thread():
-            network = compile_population(archive.genomes, self.layout, max_nodes=self.config.max_nodes)
-            genome_index, result = self._run_common_episodes(
-                network, np.arange(k), seeds, scenarios, sorted(objective.info_keys), objective.needs_transitions
-            )
+        try:
+            with _one_torch_thread():
+                network = compile_population(archive.genomes, self.layout, max_nodes=self.config.max_nodes)
+                genome_index, result = self._run_common_episodes(
+                    network, np.arange(k), seeds, scenarios, sorted(objective.info_keys), objective.needs_transitions,
+                    runner=runner,
+                )
+        finally:
+            if runner is not self._runner:
+                runner.close()
             record = GenerationRecord(
                 k, genome_index, result.returns, result.lengths, result.info,
                 transitions=result.transitions, phase=np.zeros(len(genome_index), dtype=np.int64), rng=rng,
@@ -617,11 +660,13 @@ class MENTOR:
             "champion_generations": list(archive.generations),
             "means": means.tolist(),
             "picked_generation": archive.generations[chosen],
+            "scenarios": self.config.validation_scenarios,
             "env_steps": steps,
         }
+        last_best = archive.generations.index(archive.generations[-1])  # the last generation's best
         logger = self.logger
         logger.record("validation/picked_mean", float(means[chosen]))
-        logger.record("validation/last_champion_mean", float(means[-1]))
+        logger.record("validation/last_champion_mean", float(means[last_best]))
         logger.record("validation/picked_generation", archive.generations[chosen])
         logger.record("validation/env_steps", self.validation_timesteps)
         logger.dump(step=self.num_timesteps)

@@ -95,6 +95,12 @@ class MENTORConfig:
         generation's best. Validation steps are counted in ``validation_timesteps``, not
         in ``num_timesteps``.
     :param validation_episodes: episodes per champion for the validation pick (>= 1).
+    :param validation_per_generation: how many of each generation's most-evaluated
+        genomes, best first, the archive keeps (1: the generation's best only).
+    :param validation_scenarios: for an env with a scenario suite (the navigation envs),
+        the suite the champions are replayed on, e.g. ``"validation"`` (new layouts of
+        the training designs); ``None`` replays them on the training suite. Needs the env
+        given by id.
 
     Dual-stage schedule (SPEC 8)
     :param stage1_fraction: share of the generation budget spent in stage 1.
@@ -154,6 +160,8 @@ class MENTORConfig:
 
     validation_champions: int = 0
     validation_episodes: int = 30
+    validation_per_generation: int = 1
+    validation_scenarios: str | None = None
 
     stage1_fraction: float = 0.5
     stage2_seed_fraction: float = 0.5
@@ -172,6 +180,14 @@ class MENTORConfig:
         _check_int("target_niches", self.target_niches, minimum=0)
         _check_int("validation_champions", self.validation_champions, minimum=0)
         _check_int("validation_episodes", self.validation_episodes, minimum=1)
+        _check_int("validation_per_generation", self.validation_per_generation, minimum=1)
+        if self.validation_scenarios is not None and (
+            not isinstance(self.validation_scenarios, str) or not self.validation_scenarios
+        ):
+            raise ValueError(
+                "validation_scenarios must be None or the name of a scenario suite of the env (e.g. "
+                f"'validation'), got {self.validation_scenarios!r}"
+            )
         _check_int("max_nodes", self.max_nodes, minimum=2)
         if self.n_workers is not None:
             _check_int("n_workers", self.n_workers, minimum=0)
@@ -357,9 +373,14 @@ PRESETS: dict[str, dict[str, Any]] = {
 }
 
 # The tuned navigation presets: the thesis's hyperparameters, on narrower moves
-# (PRESET_ENV_KWARGS below).
-PRESETS["tuned-ugv"] = dict(PRESETS["thesis-ugv"])
-PRESETS["tuned-swarm"] = dict(PRESETS["thesis-swarm"])
+# (PRESET_ENV_KWARGS below), ending with the pick on held-out layouts: the 10 best of the
+# top group of each of the last 5 generations, replayed once on every scenario of the
+# env's "validation" suite (new layouts of the training designs; the unseen suites stay
+# the test), the best mean f becomes the model's policy (mentor_trainer.validation).
+_NAVIGATION_PICK: dict[str, Any] = dict(validation_champions=5, validation_per_generation=10,
+                                        validation_scenarios="validation")
+PRESETS["tuned-ugv"] = dict(PRESETS["thesis-ugv"], validation_episodes=80, **_NAVIGATION_PICK)
+PRESETS["tuned-swarm"] = dict(PRESETS["thesis-swarm"], validation_episodes=40, **_NAVIGATION_PICK)
 
 #: Env keyword arguments a preset implies when the env is given by id (user
 #: ``env_kwargs`` win). The navigation presets feed the thesis's network inputs (11 for

@@ -415,6 +415,10 @@ def make_runner(env: str | gym.Env | gym.vector.VectorEnv, env_kwargs: dict[str,
     """
     env_kwargs = dict(env_kwargs or {})
     if isinstance(env, str):
+        if env.startswith("mentor/"):
+            # The project's own envs register on import: a saved navigation model loads in a
+            # script that never imported mentor_envs.
+            import mentor_envs  # noqa: F401
         try:
             spec = gym.spec(env)
         except gym.error.Error as error:

@@ -7,11 +7,22 @@ the next (Pendulum-v1, seed 0, 93 generations: the last generation's best scored
 on 100 fresh seeds, the best of the last 12 generations -200.7; docs/results.md).
 
 With ``validation_champions = K > 0`` the trainer keeps the best genomes of the last K
-generations (a :class:`ChampionArchive`, saved in checkpoints). When ``learn`` ends it
-replays every archived champion on ``validation_episodes`` episodes common to all of
-them, drawn by a generator of their own (:func:`validation_generator`, from the run's
-seed and the generation count, never from the run's generator), and the champion with
-the best mean first objective becomes ``best_genome`` (:func:`pick_champion`).
+generations (a :class:`ChampionArchive`, saved in checkpoints; the best
+``validation_per_generation`` of each generation's most-evaluated group, 1 by default).
+When ``learn`` ends it replays every archived champion on ``validation_episodes``
+episodes common to all of them, drawn by a generator of their own
+(:func:`validation_generator`, from the run's seed and the generation count, never from
+the run's generator), and the champion with the best mean first objective becomes
+``best_genome`` (:func:`pick_champion`).
+
+On an env with a scenario suite the episodes are scenarios of that suite, so replaying
+champions on the training suite only re-ranks them on what they were selected on. With
+``validation_scenarios`` (the navigation envs' ``"validation"``: new layouts of the
+training designs) the pick is model selection on held-out layouts, as a validation set
+is in supervised learning; the unseen suites stay untouched for the final test. Measured
+on 6 runs of the tuned navigation presets (docs/results.md), the genome picked this way
+from the final population scored higher on ``unseen-large`` than the training best on 4
+runs, lower on 1.
 
 Because the pick touches neither the run's generator nor the population, a run stopped
 and resumed evolves exactly as an unbroken one and, given the same archive at the same
@@ -33,19 +44,24 @@ _VALIDATION_STREAM = 0x56414C  # "VAL"
 
 @dataclass
 class ChampionArchive:
-    """The best genome of each of the last ``capacity`` generations, oldest first."""
+    """The champions of the last ``capacity`` generations, oldest generation first (within
+    a generation, best first); ``generations[i]`` is the generation of ``genomes[i]``."""
 
     capacity: int
     generations: list[int] = field(default_factory=list)
     genomes: list[Genome] = field(default_factory=list)
 
-    def add(self, generation: int, genome: Genome) -> None:
-        """Archive ``genome`` (a copy is kept) as the champion of ``generation``."""
+    def add(self, generation: int, genome: Genome | list[Genome]) -> None:
+        """Archive ``genome`` (or several, best first; copies are kept) as the champion(s)
+        of ``generation``, and forget generations older than the last ``capacity``."""
         if self.capacity <= 0:
             return
-        self.generations.append(int(generation))
-        self.genomes.append(genome.copy())
-        del self.generations[: -self.capacity], self.genomes[: -self.capacity]
+        for g in [genome] if isinstance(genome, Genome) else genome:
+            self.generations.append(int(generation))
+            self.genomes.append(g.copy())
+        keep = [i for i, gen in enumerate(self.generations) if gen > int(generation) - self.capacity]
+        self.generations = [self.generations[i] for i in keep]
+        self.genomes = [self.genomes[i] for i in keep]
 
     def __len__(self) -> int:
         return len(self.genomes)
@@ -57,7 +73,7 @@ def validation_generator(seed: int, generation: int) -> np.random.Generator:
 
 
 def pick_champion(means: np.ndarray) -> int:
-    """Index of the best validation mean; among equal means the newest champion."""
+    """Index of the best validation mean; among equal means the last archived champion."""
     means = np.asarray(means, dtype=np.float64)
     if means.ndim != 1 or len(means) == 0:
         raise ValueError("pick_champion needs one validation mean per champion")

@@ -388,7 +388,8 @@ def test_tuned_preset_alias_follows_the_env():
         MENTOR("CartPole-v1", preset="tuned", n_workers=0)
 
 
-def test_tuned_navigation_presets_are_the_thesis_hyperparameters_on_narrower_moves():
+def test_tuned_navigation_presets_are_the_thesis_hyperparameters_on_narrower_moves_and_the_held_out_pick():
+    import dataclasses
     import math
 
     import mentor_envs  # noqa: F401  (registers the navigation ids)
@@ -398,7 +399,10 @@ def test_tuned_navigation_presets_are_the_thesis_hyperparameters_on_narrower_mov
         tuned = MENTOR(env_id, preset="tuned", n_workers=0)
         reference = MENTOR(env_id, preset=thesis, n_workers=0)
         assert tuned.preset == resolve_preset("tuned", env_id) != thesis
-        assert tuned.config == reference.config
+        suite_size = 80 if "UGV" in env_id else 40
+        assert tuned.config == dataclasses.replace(
+            reference.config, validation_champions=5, validation_per_generation=10,
+            validation_scenarios="validation", validation_episodes=suite_size)
         assert tuned.action_space.high.tolist() == pytest.approx([math.pi / 2, longest])
         assert reference.action_space.high[0] == pytest.approx(math.pi)
         assert tuned.observation_space.shape == reference.observation_space.shape  # no pose either

@@ -78,6 +78,23 @@ def test_builtin_suites_match_the_thesis(robot, train_size):
     assert all(lo <= s.start_goal_distance <= hi for s in list(train) + list(unseen))
 
 
+@pytest.mark.parametrize("robot,size,n_layouts", [(UGV, 80, 16), (SWARM_ROBOT, 40, 20)], ids=["ugv", "swarm"])
+def test_validation_suite_is_new_layouts_of_the_training_designs(robot, size, n_layouts):
+    train = ScenarioSuite.builtin("train", robot)
+    validation = ScenarioSuite.builtin("validation", robot)
+    assert validation.name == "validation" and len(validation) == size and len(validation.layouts) == n_layouts
+    # The training arena, none of the training layouts, and the same designs: the
+    # obstacle counts of the training layouts, cycled.
+    assert all(lay.arena_size == (robot.arena_size,) * 2 for lay in validation.layouts)
+    assert not set(validation.layouts) & set(train.layouts)
+    unseen = set(ScenarioSuite.builtin("unseen", robot).layouts) | set(ScenarioSuite.builtin("unseen-large", robot).layouts)
+    assert not set(validation.layouts) & unseen
+    train_counts = [len(lay.obstacles) for lay in train.layouts[:8]]
+    assert [len(lay.obstacles) for lay in validation.layouts[:8]] == train_counts
+    lo, hi = robot.start_goal_distance
+    assert all(lo <= s.start_goal_distance <= hi for s in validation)
+
+
 def test_builtin_suites_are_deterministic():
     a = ScenarioSuite.builtin("train", UGV).to_dict()
     from mentor_envs.layouts import _builtin
@@ -102,7 +119,7 @@ def test_suite_save_load_round_trip(tmp_path):
 
 def test_bad_arguments_raise_value_errors_naming_them():
     with pytest.raises(ValueError, match="scenarios"):
-        gym.make("mentor/UGVNavigation-v0", scenarios="validation")
+        gym.make("mentor/UGVNavigation-v0", scenarios="test")
     with pytest.raises(ValueError, match="sensor_noise"):
         gym.make("mentor/UGVNavigation-v0", sensor_noise=-0.1)
     with pytest.raises(ValueError, match="robot"):

@@ -91,7 +91,45 @@ def test_pick_on_a_scenario_suite_uses_the_performance_objective():
     model.close()
 
 
+def test_pick_on_held_out_layouts_replays_the_top_genomes_of_each_generation_on_the_validation_suite():
+    model = MENTOR(
+        "mentor/SwarmNavigation-v0", preset="thesis-swarm", objectives=["performance"], seed=1, population_size=8,
+        episodes_per_genome=2, top_fraction=0.5, top_extra_episodes=2, validation_champions=2,
+        validation_per_generation=3, validation_scenarios="validation", validation_episodes=40, n_workers=0,
+    )
+    model.learn(n_generations=2)
+    report = model.validation
+    # The 3 best of each of the last 2 generations' top groups, best first within each.
+    assert report["champion_generations"] == [1, 1, 1, 2, 2, 2] and report["scenarios"] == "validation"
+    last = model.history[-1]
+    assert genome_arrays(model.champions.genomes[3]) != genome_arrays(model.champions.genomes[4])
+    picked_genome = model.best_genome
+    # Every one of the 40 validation scenarios once (deterministic envs: the seeds do not
+    # matter); each mean is the candidate's mean f there, and the best is the policy.
+    for genome, mean in zip(model.champions.genomes, report["means"], strict=True):
+        model.best_genome, model._best_network = genome, None
+        replay = evaluate_seeded(model, "mentor/SwarmNavigation-v0", np.arange(40),
+                                 env_kwargs={**model.env_kwargs, "scenarios": "validation"},
+                                 scenarios=list(range(40)), info_keys=("performance",))
+        assert replay.info["performance"].mean() == pytest.approx(mean, rel=1e-5)
+    picked = pick_champion(report["means"])  # ties (an elite archived twice) go to the last
+    assert genome_arrays(picked_genome) == genome_arrays(model.champions.genomes[picked])
+    assert model.best_fitness == pytest.approx(max(report["means"]))
+    assert last["generation"] == 2 and model.validation_timesteps == report["env_steps"] > 0
+    model.close()
+
+
+def test_validation_scenarios_is_checked_before_any_work():
+    with pytest.raises(ValueError, match="validation_scenarios.*scenarios"):
+        MENTOR("mentor/SwarmNavigation-v0", validation_champions=2, validation_scenarios="no-such-suite", n_workers=0)
+    with pytest.raises(ValueError, match="validation_scenarios needs an env given by id"):
+        MENTOR("CartPole-v1", validation_champions=2, validation_scenarios="validation", n_workers=0)
+    with pytest.raises(ValueError, match="validation_scenarios must be None or the name"):
+        MENTOR("mentor/SwarmNavigation-v0", validation_scenarios=3, n_workers=0)
+
+
 @pytest.mark.parametrize("kwargs, match", [
+    (dict(validation_per_generation=0), "validation_per_generation"),
     (dict(validation_champions=-1), "validation_champions"),
     (dict(validation_episodes=0), "validation_episodes"),
     (dict(validation_champions=2.5), "validation_champions"),
@@ -108,6 +146,11 @@ def test_archive_keeps_the_newest_and_ties_go_to_the_newest():
         archive.add(generation, genome)
     assert archive.generations == [2, 3] and len(archive) == 2
     assert archive.genomes[0] is not model.population[1]  # a copy
+    # Several per generation, best first: the archive still holds the last 2 generations.
+    archive.add(4, model.population[:2])
+    archive.add(5, model.population[2:4])
+    assert archive.generations == [4, 4, 5, 5]
+    assert [genome_arrays(g) for g in archive.genomes] == [genome_arrays(g) for g in model.population[:4]]
     assert pick_champion([1.0, 3.0, 3.0, 2.0]) == 2
     with pytest.raises(ValueError):
         pick_champion([])
