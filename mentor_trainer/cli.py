@@ -201,7 +201,7 @@ def build_parser() -> argparse.ArgumentParser:
     evaluate.add_argument("model")
     evaluate.add_argument("--env", default=None, help="env id (default: the one it was trained on)")
     evaluate.add_argument("--episodes", type=int, default=100)
-    evaluate.add_argument("--scenarios", default="unseen", help="suite for navigation envs: train, unseen or unseen-large")
+    evaluate.add_argument("--scenarios", default="unseen", help="suite for navigation envs: train, validation, unseen or unseen-large")
     evaluate.set_defaults(func=_evaluate)
 
     from mentor_trainer.plotting import add_plot_arguments

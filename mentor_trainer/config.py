@@ -376,7 +376,9 @@ PRESETS: dict[str, dict[str, Any]] = {
 # (PRESET_ENV_KWARGS below), ending with the pick on held-out layouts: the 10 best of the
 # top group of each of the last 5 generations, replayed once on every scenario of the
 # env's "validation" suite (new layouts of the training designs; the unseen suites stay
-# the test), the best mean f becomes the model's policy (mentor_trainer.validation).
+# the test), the best mean f becomes the model's policy (mentor_trainer.validation). Over
+# 5 seeds it lifted unseen-large success from 0.39 / 0.44 to 0.48 / 0.48 (UGV single /
+# dual) and from 0.57 / 0.62 to 0.66 / 0.64 (Swarm-robot), for 2-4% more env steps.
 _NAVIGATION_PICK: dict[str, Any] = dict(validation_champions=5, validation_per_generation=10,
                                         validation_scenarios="validation")
 PRESETS["tuned-ugv"] = dict(PRESETS["thesis-ugv"], validation_episodes=80, **_NAVIGATION_PICK)

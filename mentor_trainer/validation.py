@@ -19,10 +19,10 @@ On an env with a scenario suite the episodes are scenarios of that suite, so rep
 champions on the training suite only re-ranks them on what they were selected on. With
 ``validation_scenarios`` (the navigation envs' ``"validation"``: new layouts of the
 training designs) the pick is model selection on held-out layouts, as a validation set
-is in supervised learning; the unseen suites stay untouched for the final test. Measured
-on 6 runs of the tuned navigation presets (docs/results.md), the genome picked this way
-from the final population scored higher on ``unseen-large`` than the training best on 4
-runs, lower on 1.
+is in supervised learning; the unseen suites stay untouched for the final test. With the
+tuned navigation presets (5 seeds per robot and schedule, docs/results.md) the genome
+picked this way scored higher on ``unseen-large`` than the last generation's best of the
+same run by 0.02-0.09 on average in every cell (12 runs of 20 higher, 7 lower).
 
 Because the pick touches neither the run's generator nor the population, a run stopped
 and resumed evolves exactly as an unbroken one and, given the same archive at the same
