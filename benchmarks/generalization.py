@@ -15,9 +15,12 @@ and selection + variation.
     python benchmarks/generalization.py --preset tuned     # the tuned presets: narrower moves
 
 ``--preset tuned`` runs each robot's tuned preset instead of the thesis's: the same
-hyperparameters on narrower moves (``mentor_trainer.config.PRESET_ENV_KWARGS``).
-``--env-kwargs JSON`` passes more keyword arguments to both robots' envs (training and
-every suite: the model keeps them).
+hyperparameters on narrower moves (``mentor_trainer.config.PRESET_ENV_KWARGS``), ending
+with the pick on held-out layouts; a second table then compares the picked genome with
+the last generation's best of the same run. ``--env-kwargs JSON`` passes more keyword
+arguments to both robots' envs (training and every suite: the model keeps them);
+``--mentor-kwargs JSON`` keyword arguments of ``MENTOR`` over the preset's, e.g.
+``'{"action_squashing": "clip"}'``.
 
 With ``--jobs 2`` two runs share the machine: each run is one process on one core (the
 navigation envs are stepped in-process), so the wall time per run is about what it is
@@ -46,13 +49,13 @@ SUITES = ["train", "unseen", "unseen-large"]
 
 
 def run_one(robot: str, schedule: str, seed: int, generations: int | None, out: Path | None,
-            env_kwargs: dict | None = None, family: str = "thesis") -> dict:
+            env_kwargs: dict | None = None, family: str = "thesis", mentor_kwargs: dict | None = None) -> dict:
     env_id = ROBOTS[robot]
     preset = resolve_preset(family, env_id)
     n_generations = generations or PRESET_GENERATIONS[preset]
     run_dir = None if out is None else out / f"{robot}-{schedule}-seed{seed}"
     model = MENTOR(env_id, preset=preset, schedule=schedule, objectives=SCHEDULES[schedule], seed=seed, run_dir=run_dir,
-                   env_kwargs=env_kwargs)
+                   env_kwargs=env_kwargs, **(mentor_kwargs or {}))
     started = time.perf_counter()
     model.learn(n_generations=n_generations)
     wall = time.perf_counter() - started
@@ -82,6 +85,7 @@ def run_one(robot: str, schedule: str, seed: int, generations: int | None, out: 
         "seed": seed,
         "preset": preset,
         "env_kwargs": json.dumps(model.env_kwargs),
+        "mentor_kwargs": json.dumps(mentor_kwargs or {}),
         "generations": n_generations,
         "population": model.config.population_size,
         "env_steps": int(model.num_timesteps),
@@ -120,16 +124,25 @@ def main() -> None:
     parser.add_argument("--env-kwargs", default=None, help='JSON keyword arguments of the envs, e.g. \'{"sensor_noise": 0.01}\'')
     parser.add_argument("--preset", choices=("thesis", "tuned"), default="thesis",
                         help="each robot's thesis preset, or its tuned one (narrower moves)")
+    parser.add_argument("--mentor-kwargs", default=None,
+                        help='JSON keyword arguments of MENTOR over the preset, e.g. \'{"action_squashing": "clip"}\'')
     args = parser.parse_args()
     out = None if args.out is None else Path(args.out)
     try:
         env_kwargs = parse_env_kwargs(args.env_kwargs)
     except ValueError as error:
         parser.error(str(error))
+    try:
+        mentor_kwargs = parse_env_kwargs(args.mentor_kwargs, "--mentor-kwargs")
+    except ValueError as error:
+        parser.error(str(error))
+    reserved = {"env", "preset", "schedule", "objectives", "seed", "run_dir", "env_kwargs"} & set(mentor_kwargs)
+    if reserved:
+        parser.error(f"--mentor-kwargs must not set {sorted(reserved)}: the benchmark sets them")
     if "scenarios" in env_kwargs:
         parser.error("--env-kwargs must not set scenarios: runs train on the train suite and are tested on the others")
 
-    tasks = [(robot, schedule, seed, args.generations, out, env_kwargs, args.preset)
+    tasks = [(robot, schedule, seed, args.generations, out, env_kwargs, args.preset, mentor_kwargs)
              for robot in args.robots for schedule in SCHEDULES for seed in range(args.seeds)]
     rows = []
     with mp.get_context("fork").Pool(max(1, args.jobs), maxtasksperchild=1) as pool:
@@ -153,7 +166,8 @@ def main() -> None:
             writer.writerows(rows)
 
     print(f"\n{args.seeds} seeds per cell, mean +- std over seeds; presets and env kwargs: "
-          + "; ".join(f"{r['preset']} {r['env_kwargs']}" for r in rows if r["seed"] == 0 and r["schedule"] == "single"))
+          + "; ".join(f"{r['preset']} {r['env_kwargs']}" for r in rows if r["seed"] == 0 and r["schedule"] == "single")
+          + (f"; MENTOR kwargs over the presets: {json.dumps(mentor_kwargs)}" if mentor_kwargs else ""))
     print("| robot | schedule | train success | train f | unseen success | unseen f | unseen-large success | wall s |")
     print("|---|---|---|---|---|---|---|---|")
     for robot in args.robots:

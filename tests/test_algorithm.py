@@ -435,3 +435,25 @@ def test_navigation_action_ranges_travel_with_the_saved_model(tmp_path):
     loaded = MENTOR.load(model.save(tmp_path / "narrow.zip"))
     assert loaded.env_kwargs == {"include_pose": False, **ranges}
     np.testing.assert_allclose(loaded.get_env().action_space.high, [1.5708, 0.04], rtol=1e-6)
+
+
+def test_a_saved_navigation_model_loads_in_a_script_that_never_imported_mentor_envs(tmp_path):
+    import subprocess
+    import sys
+
+    import mentor_envs  # noqa: F401  (this process trains it)
+
+    path = tmp_path / "swarm.zip"
+    model = MENTOR("mentor/SwarmNavigation-v0", preset="thesis-swarm", population_size=4, n_workers=0)
+    model.save(path)
+    model.close()
+    code = (
+        "import sys\n"
+        "from mentor_trainer import MENTOR\n"
+        "assert 'mentor_envs' not in sys.modules\n"
+        f"model = MENTOR.load({str(path)!r})\n"
+        "print(model.env_id, model.predict(model.observation_space.sample())[0].shape)\n"
+    )
+    done = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, timeout=120)
+    assert done.returncode == 0, done.stderr
+    assert done.stdout.split() == ["mentor/SwarmNavigation-v0", "(2,)"]
