@@ -84,11 +84,15 @@ def suite_size(env_id: str, suite: str) -> int:
 
 def load_hyperparameters(algo: str, env_id: str, directory: str | Path | None = None) -> dict[str, Any]:
     """The entry for ``env_id`` in ``<directory>/<algo>.yml`` (RL-Zoo layout: one top-level
-    key per env id). ``policy_kwargs`` is a YAML mapping, not RL Zoo's Python string.
+    key per env id). ``policy_kwargs`` is a YAML mapping, not RL Zoo's Python string. A
+    folder that lacks ``<algo>.yml`` takes it from the default folder
+    (``baselines/hyperparams``), so a folder with one file changes one algorithm's settings.
 
-    :raises ValueError: if the file or the entry is missing.
+    :raises ValueError: if the file (in both folders) or the entry is missing.
     """
     path = Path(directory or HYPERPARAMS_DIR) / f"{algo}.yml"
+    if not path.is_file() and (HYPERPARAMS_DIR / f"{algo}.yml").is_file():
+        path = HYPERPARAMS_DIR / f"{algo}.yml"
     if not path.is_file():
         raise ValueError(f"no hyperparameter file {path} for algo {algo!r}")
     entries = yaml.safe_load(path.read_text()) or {}

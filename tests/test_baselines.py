@@ -252,6 +252,14 @@ def test_load_hyperparameters_names_what_is_missing(tmp_path):
         load_hyperparameters("dqn", UGV, tmp_path)
 
 
+def test_a_hyperparameter_folder_may_hold_one_algorithm_only(tmp_path):
+    (tmp_path / "mentor.yml").write_text(f"{UGV}:\n  preset: thesis-ugv\n  population_size: 12\n")
+    assert load_hyperparameters("mentor", UGV, tmp_path) == {"preset": "thesis-ugv", "population_size": 12}
+    assert load_hyperparameters("ppo", UGV, tmp_path) == load_hyperparameters("ppo", UGV)  # the default file
+    with pytest.raises(ValueError, match="no entry for env"):
+        load_hyperparameters("mentor", "Pendulum-v1", tmp_path)  # the folder's own file, not the default
+
+
 def test_policy_size_counts_the_actor_path_only():
     env = gym.make(UGV)
     ppo = PPO("MlpPolicy", env, device="cpu")
