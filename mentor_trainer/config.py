@@ -379,10 +379,15 @@ PRESETS: dict[str, dict[str, Any]] = {
 # the test), the best mean f becomes the model's policy (mentor_trainer.validation). Over
 # 5 seeds it lifted unseen-large success from 0.39 / 0.44 to 0.48 / 0.48 (UGV single /
 # dual) and from 0.57 / 0.62 to 0.66 / 0.64 (Swarm-robot), for 2-4% more env steps.
+# Actions clipped to the bounds instead of tanh-squashed (a saturated output is exactly
+# a quarter turn, the direction a side sensor measured, or the shortest move): with the
+# pick, 5 seeds, unseen-large 0.56 / 0.49 (UGV) and 0.72 / 0.66 (Swarm-robot).
 _NAVIGATION_PICK: dict[str, Any] = dict(validation_champions=5, validation_per_generation=10,
                                         validation_scenarios="validation")
-PRESETS["tuned-ugv"] = dict(PRESETS["thesis-ugv"], validation_episodes=80, **_NAVIGATION_PICK)
-PRESETS["tuned-swarm"] = dict(PRESETS["thesis-swarm"], validation_episodes=40, **_NAVIGATION_PICK)
+PRESETS["tuned-ugv"] = dict(PRESETS["thesis-ugv"], action_squashing="clip", validation_episodes=80,
+                            **_NAVIGATION_PICK)
+PRESETS["tuned-swarm"] = dict(PRESETS["thesis-swarm"], action_squashing="clip", validation_episodes=40,
+                              **_NAVIGATION_PICK)
 
 #: Env keyword arguments a preset implies when the env is given by id (user
 #: ``env_kwargs`` win). The navigation presets feed the thesis's network inputs (11 for

@@ -401,7 +401,7 @@ def test_tuned_navigation_presets_are_the_thesis_hyperparameters_on_narrower_mov
         assert tuned.preset == resolve_preset("tuned", env_id) != thesis
         suite_size = 80 if "UGV" in env_id else 40
         assert tuned.config == dataclasses.replace(
-            reference.config, validation_champions=5, validation_per_generation=10,
+            reference.config, action_squashing="clip", validation_champions=5, validation_per_generation=10,
             validation_scenarios="validation", validation_episodes=suite_size)
         assert tuned.action_space.high.tolist() == pytest.approx([math.pi / 2, longest])
         assert reference.action_space.high[0] == pytest.approx(math.pi)
