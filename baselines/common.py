@@ -90,7 +90,10 @@ def load_hyperparameters(algo: str, env_id: str, directory: str | Path | None = 
 
     :raises ValueError: if the file (in both folders) or the entry is missing.
     """
-    path = Path(directory or HYPERPARAMS_DIR) / f"{algo}.yml"
+    folder = Path(directory or HYPERPARAMS_DIR)
+    if not folder.is_dir():
+        raise ValueError(f"hyperparams: no folder {folder}")
+    path = folder / f"{algo}.yml"
     if not path.is_file() and (HYPERPARAMS_DIR / f"{algo}.yml").is_file():
         path = HYPERPARAMS_DIR / f"{algo}.yml"
     if not path.is_file():

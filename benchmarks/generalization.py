@@ -181,8 +181,7 @@ def main() -> None:
 
     picked = [r for r in rows if "last_best_unseen_large_success" in r]
     if picked:
-        print("\nthe validation pick (presets with validation_scenarios): the picked genome vs the last "
-              "generation's best of the same run")
+        print("\nthe validation pick: the picked genome vs the last generation's best of the same run")
         print("| robot | schedule | train | unseen | unseen-large | last best: train | unseen | unseen-large |")
         print("|---|---|---|---|---|---|---|---|")
         for robot in args.robots:

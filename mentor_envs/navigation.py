@@ -142,7 +142,8 @@ class NavigationEnv(gym.Env):
     * v0: initial version. Changed before any release (so the id was kept): the signal
       gradients became the goal bearing; the built-in ``train`` suite became 8 / 10
       varied layouts; ``unseen-large`` was added; both robots' sensors became beams
-      (UGV 5 rays, Swarm-robot 3 rays over 30 degrees). See ``docs/navigation.md``.
+      (UGV 5 rays, Swarm-robot 3 rays over 30 degrees); the ``validation`` suite was
+      added (no existing suite changed). See ``docs/navigation.md``.
     """
 
     metadata = {"render_modes": ["human", "rgb_array"], "render_fps": RENDER_FPS}

@@ -167,7 +167,12 @@ class MENTOR:
         self.action_space = self.action_adapter.space
         self.layout = GenomeLayout(self.observation_adapter.n_inputs, self.action_adapter.n_outputs)
         self._scenario_count, self.n_sensors = _probe_env(env, self.env_kwargs)
-        self._validation_env_kwargs = self._check_validation_scenarios(env_name)
+        try:
+            self._validation_env_kwargs, self._validation_count = self._check_validation_scenarios(
+                env_name, restoring=not _setup_population)
+        except ValueError:
+            self._runner.close()  # its worker processes may already run
+            raise
         for objective in self.objectives:
             if hasattr(objective, "setup"):
                 objective.setup(self)
@@ -594,34 +599,42 @@ class MENTOR:
         )
         return genome_index, result
 
-    def _check_validation_scenarios(self, env_name: str | None) -> dict[str, Any] | None:
-        """The env kwargs of the validation pick's env (``None``: the training env), checked
-        before any work starts."""
+    def _check_validation_scenarios(self, env_name: str | None, restoring: bool) -> tuple[dict[str, Any] | None, int | None]:
+        """The env kwargs of the validation pick's env and the size of its suite (``None,
+        None``: the training env), checked at construction, before training starts. A
+        model loaded with an env that cannot make the suite (only to ``predict``, say)
+        gets a warning instead, and a later pick replays on the training suite."""
         name = self.config.validation_scenarios
         if name is None:
-            return None
+            return None, None
         spec = getattr(self._env_source, "spec", None)
-        if env_name is None or not self._scenario_count or not (isinstance(self._env_source, str) or spec):
-            raise ValueError(
-                "validation_scenarios needs an env given by id (or made by gymnasium.make) whose envs take a "
-                f"scenario suite (the navigation envs), got env={self._env_source!r}"
-            )
-        # An instance is made again from its spec, with its own kwargs, on the other suite.
-        base = {} if isinstance(self._env_source, str) else dict(spec.kwargs)
-        kwargs = {**base, **self.env_kwargs, "scenarios": name}
         try:
-            _probe_env(env_name, kwargs)
+            if env_name is None or not self._scenario_count or not (isinstance(self._env_source, str) or spec):
+                raise ValueError(
+                    "validation_scenarios needs an env given by id (or made by gymnasium.make) whose envs take a "
+                    f"scenario suite (the navigation envs), got env={self._env_source!r}"
+                )
+            # An instance is made again from its spec's id and kwargs, on the other suite.
+            base = {} if isinstance(self._env_source, str) else dict(spec.kwargs)
+            kwargs = {**base, **self.env_kwargs, "scenarios": name}
+            try:
+                count = _probe_env(env_name, kwargs)[0]
+            except ValueError as error:
+                raise ValueError(f"validation_scenarios: {error}") from error
         except ValueError as error:
-            raise ValueError(f"validation_scenarios: {error}") from error
-        return kwargs
+            if not restoring:
+                raise
+            warnings.warn(f"{error}; a validation pick of this model replays on the training suite",
+                          UserWarning, stacklevel=3)
+            return None, None
+        return kwargs, count
 
-    def _validation_runner(self) -> tuple[Runner, int | None]:
-        """The runner the pick replays the champions on, and the size of its suite."""
+    def _validation_runner(self) -> Runner:
+        """The runner the pick replays the champions on."""
         if self._validation_env_kwargs is None:
-            return self._runner, None
+            return self._runner
         io = IOSettings(self.config.observation_scaling, self.config.action_squashing)
-        runner = make_runner(self.env_id, self._validation_env_kwargs, self.config.n_workers, io)
-        return runner, _probe_env(self.env_id, self._validation_env_kwargs)[0]
+        return make_runner(self.env_id, self._validation_env_kwargs, self.config.n_workers, io)
 
     def _validation_pick(self) -> None:
         """Replay the archived champions on common episodes of their own and make the
@@ -630,24 +643,25 @@ class MENTOR:
         k = len(archive)
         rng = validation_generator(self.seed, self.generation)
         n_episodes = self.config.validation_episodes
-        runner, count = self._validation_runner()
-        seeds, scenarios = self._episode_plan(n_episodes, rng=rng, scenario_count=count)
+        seeds, scenarios = self._episode_plan(n_episodes, rng=rng, scenario_count=self._validation_count)
         objective = self.objectives[0]
+        runner = None
         try:
+            runner = self._validation_runner()
             with _one_torch_thread():
                 network = compile_population(archive.genomes, self.layout, max_nodes=self.config.max_nodes)
                 genome_index, result = self._run_common_episodes(
                     network, np.arange(k), seeds, scenarios, sorted(objective.info_keys), objective.needs_transitions,
                     runner=runner,
                 )
+                record = GenerationRecord(
+                    k, genome_index, result.returns, result.lengths, result.info,
+                    transitions=result.transitions, phase=np.zeros(len(genome_index), dtype=np.int64), rng=rng,
+                )
+                means = np.asarray(objective(record), dtype=np.float64)
         finally:
-            if runner is not self._runner:
+            if runner is not None and runner is not self._runner:
                 runner.close()
-            record = GenerationRecord(
-                k, genome_index, result.returns, result.lengths, result.info,
-                transitions=result.transitions, phase=np.zeros(len(genome_index), dtype=np.int64), rng=rng,
-            )
-            means = np.asarray(objective(record), dtype=np.float64)
         chosen = pick_champion(means)
         steps = int(result.lengths.sum())
         self.best_genome = archive.genomes[chosen].copy()
@@ -660,7 +674,8 @@ class MENTOR:
             "champion_generations": list(archive.generations),
             "means": means.tolist(),
             "picked_generation": archive.generations[chosen],
-            "scenarios": self.config.validation_scenarios,
+            "picked_index": chosen,
+            "scenarios": self.config.validation_scenarios if self._validation_env_kwargs is not None else None,
             "env_steps": steps,
         }
         last_best = archive.generations.index(archive.generations[-1])  # the last generation's best

@@ -100,7 +100,8 @@ class MENTORConfig:
     :param validation_scenarios: for an env with a scenario suite (the navigation envs),
         the suite the champions are replayed on, e.g. ``"validation"`` (new layouts of
         the training designs); ``None`` replays them on the training suite. Needs the env
-        given by id.
+        given by id or made by ``gymnasium.make`` (it is made again with ``scenarios``
+        replaced).
 
     Dual-stage schedule (SPEC 8)
     :param stage1_fraction: share of the generation budget spent in stage 1.

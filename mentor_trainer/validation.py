@@ -22,7 +22,9 @@ training designs) the pick is model selection on held-out layouts, as a validati
 is in supervised learning; the unseen suites stay untouched for the final test. With the
 tuned navigation presets (5 seeds per robot and schedule, docs/results.md) the genome
 picked this way scored higher on ``unseen-large`` than the last generation's best of the
-same run by 0.02-0.09 on average in every cell (12 runs of 20 higher, 7 lower).
+same run on average in every cell: by 0.01-0.09 with tanh-squashed actions (12 runs of
+20 higher, 7 lower), by 0.02-0.09 with the clipped actions the presets now use (10
+higher, 6 lower).
 
 Because the pick touches neither the run's generator nor the population, a run stopped
 and resumed evolves exactly as an unbroken one and, given the same archive at the same

@@ -258,6 +258,8 @@ def test_a_hyperparameter_folder_may_hold_one_algorithm_only(tmp_path):
     assert load_hyperparameters("ppo", UGV, tmp_path) == load_hyperparameters("ppo", UGV)  # the default file
     with pytest.raises(ValueError, match="no entry for env"):
         load_hyperparameters("mentor", "Pendulum-v1", tmp_path)  # the folder's own file, not the default
+    with pytest.raises(ValueError, match="hyperparams: no folder"):
+        load_hyperparameters("ppo", UGV, tmp_path / "typo")  # a mistyped folder is no silent default
 
 
 def test_policy_size_counts_the_actor_path_only():

@@ -168,3 +168,72 @@ def test_pick_is_logged_to_tensorboard(tmp_path):
     assert events.Scalars("validation/picked_mean")[0].value == pytest.approx(max(model.validation["means"]), rel=1e-5)
     assert events.Scalars("validation/env_steps")[0].value == model.validation_timesteps
     model.close()
+
+
+def swarm_with_held_out_pick(seed=0, **kwargs):
+    return MENTOR(
+        "mentor/SwarmNavigation-v0", preset="thesis-swarm", objectives=["performance"], seed=seed,
+        population_size=6, episodes_per_genome=2, top_fraction=0.5, top_extra_episodes=2, n_workers=0,
+        validation_champions=2, validation_per_generation=2, validation_scenarios="validation",
+        validation_episodes=40, **kwargs,
+    )
+
+
+def test_resumed_run_with_several_champions_per_generation_picks_what_the_unbroken_run_picks(tmp_path):
+    unbroken = swarm_with_held_out_pick(seed=3)
+    unbroken.learn(n_generations=3)
+    first = swarm_with_held_out_pick(seed=3)
+    first.learn(n_generations=1)
+    first.save(tmp_path / "ckpt.zip")
+    resumed = MENTOR.load(tmp_path / "ckpt.zip")
+    assert resumed.config.validation_per_generation == 2 and resumed.config.validation_scenarios == "validation"
+    assert resumed.champions.generations == [1, 1]
+    resumed.learn(n_generations=2, reset_num_timesteps=False)
+    assert unbroken.validation["champion_generations"] == resumed.validation["champion_generations"] == [2, 2, 3, 3]
+    assert resumed.validation["means"] == unbroken.validation["means"]
+    assert resumed.validation["picked_index"] == unbroken.validation["picked_index"]
+    assert genome_arrays(resumed.best_genome) == genome_arrays(unbroken.best_genome)
+    for model in (unbroken, first, resumed):
+        model.close()
+
+
+def test_an_error_during_the_pick_surfaces_as_it_is_and_the_pick_env_is_closed(monkeypatch):
+    model = swarm_with_held_out_pick()
+
+    class BrokenRunner:
+        closed = False
+
+        def run(self, *args, **kwargs):
+            raise RuntimeError("the validation env broke")
+
+        def close(self):
+            BrokenRunner.closed = True
+
+    monkeypatch.setattr(model, "_validation_runner", lambda: BrokenRunner())
+    with pytest.raises(RuntimeError, match="the validation env broke"):
+        model.learn(n_generations=1)
+    assert BrokenRunner.closed
+    model.close()
+
+
+def test_a_held_out_pick_that_cannot_apply_is_refused_before_workers_linger():
+    import multiprocessing
+
+    with pytest.raises(ValueError, match="validation_scenarios needs an env"):
+        MENTOR("CartPole-v1", validation_champions=2, validation_scenarios="validation", n_workers=2)
+    assert multiprocessing.active_children() == []
+
+
+def test_a_model_with_the_held_out_pick_loads_with_an_env_that_has_no_suite_to_pick_on(tmp_path):
+    from mentor_envs.navigation import NavigationEnv
+
+    model = swarm_with_held_out_pick()
+    model.learn(n_generations=1)
+    model.save(tmp_path / "swarm.zip")
+    env = NavigationEnv(robot="swarm_robot", include_pose=False)  # no spec: it cannot be made again
+    with pytest.warns(UserWarning, match="replays on the training suite"):
+        loaded = MENTOR.load(tmp_path / "swarm.zip", env=env)
+    obs, _ = env.reset(options={"scenario": 0})
+    assert loaded.predict(obs)[0].tolist() == model.predict(obs)[0].tolist()
+    loaded.close()
+    model.close()
