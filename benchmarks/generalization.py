@@ -66,9 +66,8 @@ def run_one(robot: str, schedule: str, seed: int, generations: int | None, out: 
     if model.validation is not None:
         # The same run without the pick: its last generation's best (the archive's first
         # genome of that generation), tested on the same suites.
-        generations = model.champions.generations
         picked_genome = model.best_genome
-        model.best_genome = model.champions.genomes[generations.index(generations[-1])]
+        model.best_genome = model.champions.genomes[model.champions.last_best_index]
         model._best_network = None
         last = assess(model, env_id, None, 0, SUITES)
         model.best_genome, model._best_network = picked_genome, None

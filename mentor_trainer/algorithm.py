@@ -678,10 +678,9 @@ class MENTOR:
             "scenarios": self.config.validation_scenarios if self._validation_env_kwargs is not None else None,
             "env_steps": steps,
         }
-        last_best = archive.generations.index(archive.generations[-1])  # the last generation's best
         logger = self.logger
         logger.record("validation/picked_mean", float(means[chosen]))
-        logger.record("validation/last_champion_mean", float(means[last_best]))
+        logger.record("validation/last_champion_mean", float(means[archive.last_best_index]))
         logger.record("validation/picked_generation", archive.generations[chosen])
         logger.record("validation/env_steps", self.validation_timesteps)
         logger.dump(step=self.num_timesteps)

@@ -68,6 +68,11 @@ class ChampionArchive:
     def __len__(self) -> int:
         return len(self.genomes)
 
+    @property
+    def last_best_index(self) -> int:
+        """Index of the newest generation's best (its first archived genome)."""
+        return self.generations.index(self.generations[-1])
+
 
 def validation_generator(seed: int, generation: int) -> np.random.Generator:
     """The generator of the validation episodes after ``generation`` generations."""

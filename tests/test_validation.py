@@ -149,7 +149,7 @@ def test_archive_keeps_the_newest_and_ties_go_to_the_newest():
     # Several per generation, best first: the archive still holds the last 2 generations.
     archive.add(4, model.population[:2])
     archive.add(5, model.population[2:4])
-    assert archive.generations == [4, 4, 5, 5]
+    assert archive.generations == [4, 4, 5, 5] and archive.last_best_index == 2
     assert [genome_arrays(g) for g in archive.genomes] == [genome_arrays(g) for g in model.population[:4]]
     assert pick_champion([1.0, 3.0, 3.0, 2.0]) == 2
     with pytest.raises(ValueError):
