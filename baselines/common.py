@@ -366,8 +366,11 @@ def _mentor_size(model: Any) -> tuple[int, int]:
 
     genome = model.best_genome if model.best_genome is not None else model.population[0]
     squash = 0
-    if isinstance(model.action_space, gym.spaces.Box) and model.config.action_squashing == "tanh":
-        squash = ACTIVATION_FLOPS["tanh"] * int(np.prod(model.action_space.shape))
+    if isinstance(model.action_space, gym.spaces.Box):
+        # Comparisons (the clip) are not counted; tanh costs its activation cost, the
+        # linear map a multiply and an add per action dimension.
+        per_dimension = {"tanh": ACTIVATION_FLOPS["tanh"], "linear": 2}.get(model.config.action_squashing, 0)
+        squash = per_dimension * int(np.prod(model.action_space.shape))
     return int(genome.num_enabled_connections), int(forward_flops(genome)) + squash
 
 

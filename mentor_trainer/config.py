@@ -116,7 +116,8 @@ class MENTORConfig:
         ``"bounds"`` (Box entries with finite bounds mapped to ``[-1, 1]``; see
         :mod:`mentor_trainer.spaces`). The navigation presets use ``"bounds"``.
     :param action_squashing: how outputs become ``Box`` actions: ``"tanh"`` (squashed
-        into the bounds) or ``"clip"`` (clipped to them; the raw output inside). The
+        into the bounds), ``"clip"`` (clipped to them; the raw output inside) or
+        ``"linear"`` (``[-1, 1]`` mapped linearly onto the bounds, clipped outside). The
         continuous lander's tuned preset uses ``"clip"``.
     :param n_workers: processes stepping envs that have no native vector env
         (``None``: one per CPU core).

@@ -8,10 +8,13 @@
   for the same weight mutation power.
 * Actions: ``Discrete(n)``: n output neurons, the action is the argmax. ``Box``: one
   output per action dimension, squashed into the bounds by
-  ``low + (tanh(y) + 1) / 2 * (high - low)`` (``squashing="tanh"``, the default) or
+  ``low + (tanh(y) + 1) / 2 * (high - low)`` (``squashing="tanh"``, the default),
   clipped to them (``squashing="clip"``: the raw output inside the bounds, as SB3 does
-  for PPO's actions and EvoTorch for its linear policies); a dimension with an infinite
-  bound gets the raw output either way.
+  for PPO's actions and EvoTorch for its linear policies) or mapped linearly onto them
+  from ``[-1, 1]`` and clipped outside (``squashing="linear"``:
+  ``low + (clip(y, -1, 1) + 1) / 2 * (high - low)``, the map SB3 uses to rescale SAC's
+  actions; an output of 0 is the middle of the range, as with tanh, but the bounds are
+  reached exactly); a dimension with an infinite bound gets the raw output in every case.
 """
 
 from __future__ import annotations
@@ -26,7 +29,7 @@ from gymnasium import spaces
 #: Values of ``observation_scaling``.
 OBSERVATION_SCALINGS = ("none", "bounds")
 #: Values of ``action_squashing``.
-ACTION_SQUASHINGS = ("tanh", "clip")
+ACTION_SQUASHINGS = ("tanh", "clip", "linear")
 
 
 class ObservationAdapter:
@@ -78,7 +81,7 @@ class ObservationAdapter:
 class ActionAdapter:
     """Network outputs ``[B, n_outputs]`` -> a batch of env actions.
 
-    :param squashing: ``"tanh"`` or ``"clip"`` (see the module docstring; Box only).
+    :param squashing: ``"tanh"``, ``"clip"`` or ``"linear"`` (see the module docstring; Box only).
     """
 
     def __init__(self, space: spaces.Space, squashing: str = "tanh") -> None:
@@ -112,6 +115,8 @@ class ActionAdapter:
             return (torch.argmax(outputs, dim=1) + self._start).numpy()
         if self.squashing == "clip":
             squashed = torch.clamp(outputs, self._low, self._high)
+        elif self.squashing == "linear":
+            squashed = self._low + (torch.clamp(outputs, -1.0, 1.0) + 1.0) * 0.5 * self._span
         else:
             squashed = self._low + (torch.tanh(outputs) + 1.0) * 0.5 * self._span
         actions = torch.where(self._bounded_t, squashed, outputs)

@@ -110,7 +110,7 @@ def test_box_actions_are_squashed_into_bounds():
     assert np.all(actions >= -2.0) and np.all(actions <= 2.0)
 
 
-def test_action_squashing_tanh_or_clip():
+def test_action_squashing_tanh_clip_or_linear():
     import torch
     from gymnasium import spaces
 
@@ -124,6 +124,10 @@ def test_action_squashing_tanh_or_clip():
     squashed = ActionAdapter(space)(outputs)  # "tanh" by default
     assert np.allclose(squashed[:, 0], np.tanh([0.5, -2.0]))
     assert np.allclose(squashed[:, 1], (np.tanh([-3.0, 2.5]) + 1) / 2 * 4)
+    linear = ActionAdapter(space, "linear")(outputs)
+    # [-1, 1] onto the bounds, clipped outside: 0.5 -> 3/4 of [-1, 1]; 2.5 -> the top of [0, 4].
+    assert np.allclose(linear, [[0.5, 0.0, 7.0], [-1.0, 4.0, -9.0]])
+    assert np.allclose(ActionAdapter(space, "linear")(torch.tensor([[0.0, 0.0, 0.0]]))[0, :2], [0.0, 2.0])
     with pytest.raises(ValueError, match="action_squashing must be one of"):
         ActionAdapter(space, "sigmoid")
     with pytest.raises(ValueError, match="action_squashing"):

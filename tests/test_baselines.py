@@ -352,7 +352,8 @@ def test_mentor_policy_size_counts_the_squashing_it_uses():
     from mentor_trainer import MENTOR
     from mentor_trainer.network import forward_flops
 
-    for squashing, squash_flops in (("tanh", 12), ("clip", 0)):  # one tanh per action dimension
+    # Pendulum has one action dimension: one tanh, no cost for a clip, a multiply-add for the linear map.
+    for squashing, squash_flops in (("tanh", 12), ("clip", 0), ("linear", 2)):
         model = MENTOR("Pendulum-v1", population_size=2, n_workers=0, seed=0, action_squashing=squashing)
         genome = model.population[0]
         assert policy_size(model) == (genome.num_enabled_connections, forward_flops(genome) + squash_flops)
