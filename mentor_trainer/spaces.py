@@ -115,10 +115,10 @@ class ActionAdapter:
             return (torch.argmax(outputs, dim=1) + self._start).numpy()
         if self.squashing == "clip":
             squashed = torch.clamp(outputs, self._low, self._high)
-        elif self.squashing == "linear":
-            squashed = self._low + (torch.clamp(outputs, -1.0, 1.0) + 1.0) * 0.5 * self._span
         else:
-            squashed = self._low + (torch.tanh(outputs) + 1.0) * 0.5 * self._span
+            unit = torch.clamp(outputs, -1.0, 1.0) if self.squashing == "linear" else torch.tanh(outputs)
+            # low + span can round one float32 ulp past high: clamp to the bounds themselves.
+            squashed = torch.clamp(self._low + (unit + 1.0) * 0.5 * self._span, self._low, self._high)
         actions = torch.where(self._bounded_t, squashed, outputs)
         return actions.numpy().astype(self._dtype, copy=False).reshape(-1, *self._shape)
 

@@ -128,6 +128,12 @@ def test_action_squashing_tanh_clip_or_linear():
     # [-1, 1] onto the bounds, clipped outside: 0.5 -> 3/4 of [-1, 1]; 2.5 -> the top of [0, 4].
     assert np.allclose(linear, [[0.5, 0.0, 7.0], [-1.0, 4.0, -9.0]])
     assert np.allclose(ActionAdapter(space, "linear")(torch.tensor([[0.0, 0.0, 0.0]]))[0, :2], [0.0, 2.0])
+    # A saturated output is the bound itself, never a float32 ulp past it.
+    odd = spaces.Box(np.array([-4.005762100219727, 0.1, 0.3], dtype=np.float32),
+                     np.array([2.338179349899292, 1.0, 0.7], dtype=np.float32))  # low + span > high in float32
+    for squashing in ("linear", "tanh"):  # tanh(20) is 1.0 in float32
+        extremes = ActionAdapter(odd, squashing)(torch.tensor([[20.0, 20.0, 20.0], [-20.0, -20.0, -20.0]]))
+        assert np.array_equal(extremes[0], odd.high) and np.array_equal(extremes[1], odd.low), squashing
     with pytest.raises(ValueError, match="action_squashing must be one of"):
         ActionAdapter(space, "sigmoid")
     with pytest.raises(ValueError, match="action_squashing"):
