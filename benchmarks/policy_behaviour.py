@@ -27,6 +27,7 @@ import torch
 
 import mentor_envs  # noqa: F401
 from baselines.common import is_navigation, suite_env_kwargs, suite_size
+from mentor_envs.layouts import BUILTIN_SUITES
 from mentor_trainer.assessment import fresh_seeds
 from mentor_trainer.cli import parse_env_kwargs
 
@@ -108,7 +109,7 @@ def main(argv=None) -> int:
     parser = argparse.ArgumentParser(description=__doc__.split("\n")[0])
     parser.add_argument("models", nargs="+", help="ALGO:PATH, ALGO one of mentor, ppo, sac")
     parser.add_argument("--env", required=True, help="a navigation env id, e.g. mentor/UGVNavigation-v0")
-    parser.add_argument("--suite", default="unseen-large", help="train, validation, unseen or unseen-large")
+    parser.add_argument("--suite", default="unseen-large", choices=BUILTIN_SUITES, help="the suite replayed")
     parser.add_argument("--env-kwargs", default=None,
                         help="JSON keyword arguments of the env, as given to baselines.compare (the moves' ranges)")
     args = parser.parse_args(argv)
