@@ -369,7 +369,7 @@ def _mentor_size(model: Any) -> tuple[int, int]:
     if isinstance(model.action_space, gym.spaces.Box):
         # Comparisons (the clip) are not counted; tanh costs its activation cost, the
         # linear map a multiply and an add per action dimension.
-        per_dimension = {"tanh": ACTIVATION_FLOPS["tanh"], "linear": 2}.get(model.config.action_squashing, 0)
+        per_dimension = {"tanh": ACTIVATION_FLOPS["tanh"], "clip": 0, "linear": 2}[model.config.action_squashing]
         squash = per_dimension * int(np.prod(model.action_space.shape))
     return int(genome.num_enabled_connections), int(forward_flops(genome)) + squash
 

@@ -98,7 +98,7 @@ def replay(model, env_id: str, suite: str, env_kwargs: dict) -> dict:
 
 
 def _cell(key: str, value) -> str:
-    if isinstance(value, str) or isinstance(value, int):
+    if isinstance(value, (str, int)):
         return str(value)
     if "at the" in key:
         return f"{value:.0%}"
