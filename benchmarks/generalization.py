@@ -22,14 +22,19 @@ arguments to both robots' envs (training and every suite: the model keeps them);
 ``--mentor-kwargs JSON`` keyword arguments of ``MENTOR`` over the preset's, e.g.
 ``'{"action_squashing": "clip"}'``.
 
-With ``--jobs 2`` two runs share the machine: each run is one process on one core (the
-navigation envs are stepped in-process), so the wall time per run is about what it is
-alone on an idle 2-core machine, but not the same measurement.
+With ``--jobs 2`` two runs share the machine, one process on one core each
+(``n_workers=1``: the navigation envs stepped in the run's own process), so the wall time
+per run is about what it is alone on one core of an idle 2-core machine. With ``--jobs
+1`` (the default) the runs go one after the other and each steps its envs in one
+process per core (MENTOR's default ``n_workers``); ``--mentor-kwargs '{"n_workers": 1}'``
+keeps them on one core. The tables in docs/results.md were
+measured with ``--jobs 2``, one core per run, unless they say otherwise.
 """
 
 from __future__ import annotations
 
 import argparse
+import contextlib
 import csv
 import json
 import multiprocessing as mp
@@ -141,11 +146,22 @@ def main() -> None:
     if "scenarios" in env_kwargs:
         parser.error("--env-kwargs must not set scenarios: runs train on the train suite and are tested on the others")
 
+    if args.jobs > 1:
+        # Pool workers are daemons, which may not start MENTOR's worker processes; and the
+        # runs share the cores anyway.
+        if mentor_kwargs.get("n_workers", 1) not in (0, 1):
+            parser.error("--jobs > 1 runs each run on one core: --mentor-kwargs must not set n_workers above 1")
+        mentor_kwargs.setdefault("n_workers", 1)
     tasks = [(robot, schedule, seed, args.generations, out, env_kwargs, args.preset, mentor_kwargs)
              for robot in args.robots for schedule in SCHEDULES for seed in range(args.seeds)]
     rows = []
-    with mp.get_context("fork").Pool(max(1, args.jobs), maxtasksperchild=1) as pool:
-        for row in pool.imap(_run_task, tasks):
+    with contextlib.ExitStack() as stack:
+        if args.jobs > 1:
+            pool = stack.enter_context(mp.get_context("fork").Pool(args.jobs, maxtasksperchild=1))
+            results = pool.imap(_run_task, tasks)
+        else:
+            results = map(_run_task, tasks)
+        for row in results:
             rows.append(row)
             print(
                 f"{row['robot']:5} {row['schedule']:6} seed {row['seed']}: train success {row['train_success']:.2f} "

@@ -119,8 +119,10 @@ class MENTORConfig:
         into the bounds), ``"clip"`` (clipped to them; the raw output inside) or
         ``"linear"`` (``[-1, 1]`` mapped linearly onto the bounds, clipped outside). The
         continuous lander's tuned preset uses ``"clip"``.
-    :param n_workers: processes stepping envs that have no native vector env
-        (``None``: one per CPU core).
+    :param n_workers: processes stepping the envs (``None``: one per CPU core). Envs
+        without a native vector env run single envs in each process (0: in this
+        process); the navigation envs run one native batched env per process (0 or 1:
+        one, in this process). See :mod:`mentor_trainer.evaluation`.
     :param max_nodes: capacity of a compiled network; a genome with more nodes is an
         error, reported, never truncated.
     """

@@ -8,9 +8,12 @@ forward pass; finished episodes are masked, never stepped again.
 Two backends, picked by :func:`make_runner`:
 
 * :class:`VectorEnvRunner` -- envs registered with a ``vector_entry_point`` that
-  accepts ``autoreset_mode`` (the navigation tasks): built with ``gymnasium.make_vec``
-  in this process; all E episodes are sub-envs of one native batched env in
-  ``AutoresetMode.DISABLED``, which stops simulating finished sub-envs.
+  accepts ``autoreset_mode`` (the navigation tasks): built with ``gymnasium.make_vec``;
+  all E episodes are sub-envs of one native batched env in ``AutoresetMode.DISABLED``,
+  which stops simulating finished sub-envs. With more than one worker the episodes are
+  dealt round-robin to W processes, each running its share as one native batched env
+  (:class:`ShardedRunner` with ``native_vector=True``): the array simulator runs on one
+  core per process, so W processes step W times as many robots per second.
 * :class:`ShardedRunner` -- every other env (LunarLander, Pendulum, ...): the episodes
   are dealt round-robin to W worker processes; each worker receives the compiled
   weights of its genomes once per call and runs its episodes to the end, with one
@@ -22,7 +25,12 @@ Two backends, picked by :func:`make_runner`:
   cores) and steps finished sub-envs too; ``benchmarks/throughput.py`` measures it.
 
 Both produce identical results for the same requests: every episode is seeded, and
-nothing depends on which process ran it.
+nothing depends on which process ran it. One exception: a native vector env takes one
+seed per batch (Gymnasium's convention), so where its episodes draw random numbers (the
+navigation envs' ``sensor_noise``) the draws depend on how the episodes were split
+between processes: the same seed and the same ``n_workers`` give the same run.
+Noise-free navigation episodes are deterministic given their scenario and do not depend
+on the split at all.
 """
 
 from __future__ import annotations
@@ -265,16 +273,21 @@ def _make_from_spec(spec: gym.envs.registration.EnvSpec, kwargs: dict[str, Any])
 
 
 def _worker_main(conn: Any, spec: gym.envs.registration.EnvSpec, kwargs: dict[str, Any],
-                 io: IOSettings) -> None:
+                 io: IOSettings, native_vector: bool = False) -> None:
     # One core per worker: torch's own thread pool would only fight the other workers.
     torch.set_num_threads(1)
-    shard = _EnvShard(_make_from_spec(spec, kwargs), io)
+    shard: _EnvShard | VectorEnvRunner
+    # The spec itself, not its id: make_vec imports the entry point's module, so a worker
+    # started by "spawn" finds the mentor/ envs without importing mentor_envs first.
+    shard = VectorEnvRunner(spec, kwargs, io) if native_vector else _EnvShard(_make_from_spec(spec, kwargs), io)
     try:
         while True:
             command, payload = conn.recv()
             if command == "run":
+                network, genome_index, seeds, scenarios, info_keys, record_transitions = payload
                 try:
-                    conn.send(("ok", shard.run(*payload)))
+                    conn.send(("ok", shard.run(network, genome_index, seeds, scenarios, info_keys=info_keys,
+                                               record_transitions=record_transitions)))
                 except Exception as error:  # report env errors to the trainer, keep serving
                     conn.send(("error", f"{type(error).__name__}: {error}"))
             elif command == "close":
@@ -287,11 +300,13 @@ def _worker_main(conn: Any, spec: gym.envs.registration.EnvSpec, kwargs: dict[st
 
 
 class ShardedRunner:
-    """Episodes of single envs spread over ``n_workers`` processes (0: this process).
+    """Episodes spread over ``n_workers`` processes (0: single envs in this process).
 
     :param make_env: makes one env; used in this process when ``n_workers == 0``.
     :param spec: the env's spec; workers make their envs from it (so it needs an
         importable entry point). Required when ``n_workers > 0``.
+    :param native_vector: each worker runs its episodes as sub-envs of one native vector
+        env (:class:`VectorEnvRunner`) instead of single envs; needs ``n_workers > 0``.
     """
 
     def __init__(
@@ -302,7 +317,10 @@ class ShardedRunner:
         env_kwargs: dict[str, Any] | None = None,
         n_workers: int = 0,
         io: IOSettings = IOSettings(),
+        native_vector: bool = False,
     ) -> None:
+        if native_vector and n_workers < 1:
+            raise ValueError(f"native_vector needs n_workers >= 1 (0 is VectorEnvRunner in this process), got {n_workers}")
         self._inline = _EnvShard(make_env, io) if n_workers == 0 else None
         probe = self._inline.envs[0] if self._inline else make_env()
         self.observation_adapter, self.action_adapter = io.adapters(probe.observation_space, probe.action_space)
@@ -319,8 +337,8 @@ class ShardedRunner:
             context = mp.get_context("fork" if "fork" in methods else "spawn")
             for _ in range(n_workers):
                 parent, child = context.Pipe()
-                process = context.Process(target=_worker_main, args=(child, spec, dict(env_kwargs or {}), io),
-                                          daemon=True)
+                process = context.Process(target=_worker_main,
+                                          args=(child, spec, dict(env_kwargs or {}), io, native_vector), daemon=True)
                 process.start()
                 child.close()
                 self._workers.append(parent)
@@ -429,15 +447,21 @@ def make_runner(env: str | gym.Env | gym.vector.VectorEnv, env_kwargs: dict[str,
             # An instance made by gymnasium.make: rebuild copies from its spec, with its kwargs.
             env_kwargs = dict(spec.kwargs)
             spec = _spec_without_kwargs(spec)
+    workers = default_n_workers() if n_workers is None else n_workers
     if spec is not None and spec.vector_entry_point is not None:
         try:
-            return VectorEnvRunner(spec.id, env_kwargs, io)
+            runner = VectorEnvRunner(spec.id, env_kwargs, io)
         except TypeError:
             # A native vector env without AutoresetMode.DISABLED (e.g. Gymnasium's
             # CartPoleVectorEnv) cannot seed sub-envs one by one or leave finished ones
             # unstepped: run its single envs instead.
             pass
-    workers = default_n_workers() if n_workers is None else n_workers
+        else:
+            if workers <= 1:
+                return runner
+            runner.close()
+            return ShardedRunner(_make_from_spec(spec, env_kwargs), spec=spec, env_kwargs=env_kwargs, n_workers=workers,
+                                 io=io, native_vector=True)
     if spec is not None:
         return ShardedRunner(_make_from_spec(spec, env_kwargs), spec=spec, env_kwargs=env_kwargs, n_workers=workers,
                              io=io)

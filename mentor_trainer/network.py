@@ -22,8 +22,25 @@ import torch
 
 from mentor_trainer.genome import ACTIVATION_FLOPS, ACTIVATION_IDS, ACTIVATIONS, Genome, GenomeLayout, NodeKind
 
+def _sigmoid(z: torch.Tensor) -> torch.Tensor:
+    # The same function as torch.sigmoid, written through tanh: torch.sigmoid's SIMD and
+    # scalar kernels round differently (1 float32 ulp for about 3% of inputs in the tail
+    # of a tensor), so a network's output depended on where its row fell in the batch,
+    # and an episode on which other episodes ran beside it. tanh rounds alike on both paths.
+    return 0.5 * torch.tanh(0.5 * z) + 0.5
+
+
+#: Compiled networks have a multiple of this many slots (the spare ones stay 0). Why: with
+#: rows of any other length, torch.bmm's kernel sums in an order that depends on where a
+#: row lies in memory (3-4 different float32 results for copies of one network at 21
+#: slots), so a network's output depended on its row in the batch, and a run on how its
+#: episodes were split between worker processes. With 64-byte rows every row is summed
+#: alike (tests/test_network.py). Padding 21 slots to 32 costs 232 instead of 132 us per
+#: layer for 1,000 networks, less than a product-and-sum (447 us) that would also be exact.
+SLOT_ALIGNMENT = 16
+
 _TORCH_ACTIVATIONS = {
-    ACTIVATION_IDS["sigmoid"]: torch.sigmoid,
+    ACTIVATION_IDS["sigmoid"]: _sigmoid,
     ACTIVATION_IDS["tanh"]: torch.tanh,
     ACTIVATION_IDS["relu"]: torch.relu,
     ACTIVATION_IDS["sin"]: torch.sin,
@@ -113,6 +130,7 @@ def compile_population(
             f"genome {genomes[worst].key} has {sizes[worst]} nodes, more than max_nodes={max_nodes}; "
             "raise max_nodes or lower the node-addition probability"
         )
+    n_slots = -(-n_slots // SLOT_ALIGNMENT) * SLOT_ALIGNMENT
     rows, dst, src, values = [], [], [], []
     activations = np.zeros((len(genomes), n_slots), dtype=np.int64)
     depth = 0

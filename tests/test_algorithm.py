@@ -67,6 +67,24 @@ def test_worker_processes_give_the_same_run_as_in_process():
     sharded.close()
 
 
+def test_navigation_episodes_split_over_worker_processes_give_the_same_run():
+    from mentor_trainer.evaluation import ShardedRunner, VectorEnvRunner
+
+    kwargs = dict(population_size=12, episodes_per_genome=4, top_extra_episodes=4, add_node_prob=0.5,
+                  activation_mutation_prob=0.3, objectives=["performance", "experience"], schedule="dual")
+    runs = []
+    for workers in (1, 2):
+        model = MENTOR("mentor/SwarmNavigation-v0", seed=3, n_workers=workers, **kwargs)
+        model.learn(n_generations=4)
+        runs.append(model)
+    one, two = runs
+    assert isinstance(one._runner, VectorEnvRunner)  # 0 or 1 worker: the native batched env in process
+    assert isinstance(two._runner, ShardedRunner) and two._runner.n_workers == 2
+    assert history_without_times(one) == history_without_times(two)
+    assert genome_arrays(one.best_genome) == genome_arrays(two.best_genome)
+    two.close()
+
+
 def test_resume_from_checkpoint_ends_where_unbroken_run_ends(tmp_path):
     unbroken = small_model(seed=11)
     unbroken.learn(n_generations=4)

@@ -88,3 +88,35 @@ def test_complexity_ratio():
     prescribed, _, _ = make_population(1)
     # 82 edges (9*6 + 6*4 + 4 bias->output) * 2 flops + 6 tanh * 12 flops, over 36 edges * 2 flops
     assert complexity(prescribed[0], LAYOUT, linear) == pytest.approx((82 * 2 + 6 * 12) / 72)
+
+
+def test_a_network_gives_the_same_float32_output_at_every_row_of_a_batch():
+    # Why it matters: a run must not depend on how its episodes are split between worker
+    # processes (tests/test_nav_vector.py runs the same training on 1 and 2 workers).
+    genomes = evolved_population(2)
+    net = compile_population(genomes, LAYOUT)  # float32, as in training
+    assert max(len(g.nodes) for g in genomes) > 20  # beyond the slots where bmm was exact anyway
+    assert any(ACTIVATIONS[n.activation] == "sigmoid" for g in genomes for n in g.nodes.values())
+    obs = np.random.default_rng(2).normal(size=(len(genomes), LAYOUT.n_inputs)).astype(np.float32)
+    together = net.forward(obs).numpy()
+    for p in range(len(genomes)):
+        alone = net.select([p]).forward(obs[p : p + 1]).numpy()[0]
+        copies = net.select(np.full(37, p)).forward(np.repeat(obs[p : p + 1], 37, axis=0)).numpy()
+        np.testing.assert_array_equal(together[p], alone)
+        np.testing.assert_array_equal(copies, np.broadcast_to(alone, copies.shape))
+
+
+def test_activations_round_alike_whatever_the_tensor_length():
+    # torch.sigmoid's SIMD and scalar paths differ by an ulp on about 3% of inputs: the
+    # compiled networks use a sigmoid through tanh, which does not.
+    from mentor_trainer.network import _TORCH_ACTIVATIONS
+
+    x = torch.randn(2000, generator=torch.Generator().manual_seed(0)) * 4
+    for activation, function in _TORCH_ACTIVATIONS.items():
+        whole = function(x)
+        for width in (1, 3, 7, 13):
+            parts = torch.cat([function(x[i : i + width]) for i in range(0, len(x), width)])
+            assert torch.equal(parts, whole), ACTIVATIONS[activation]
+    reference = torch.sigmoid(x.double())
+    sigmoid = _TORCH_ACTIVATIONS[ACTIVATIONS.index("sigmoid")]
+    assert torch.allclose(sigmoid(x).double(), reference, atol=1e-6)
