@@ -13,7 +13,8 @@ Two backends, picked by :func:`make_runner`:
   which stops simulating finished sub-envs. With more than one worker the episodes are
   dealt round-robin to W processes, each running its share as one native batched env
   (:class:`ShardedRunner` with ``native_vector=True``): the array simulator runs on one
-  core per process, so W processes step W times as many robots per second.
+  core per process, so W processes step up to W times as many robots per second (on 2
+  cores 1.3-1.4x: each process waits for its longest episode, see docs/trainer.md).
 * :class:`ShardedRunner` -- every other env (LunarLander, Pendulum, ...): the episodes
   are dealt round-robin to W worker processes; each worker receives the compiled
   weights of its genomes once per call and runs its episodes to the end, with one
@@ -450,7 +451,7 @@ def make_runner(env: str | gym.Env | gym.vector.VectorEnv, env_kwargs: dict[str,
     workers = default_n_workers() if n_workers is None else n_workers
     if spec is not None and spec.vector_entry_point is not None:
         try:
-            runner = VectorEnvRunner(spec.id, env_kwargs, io)
+            runner = VectorEnvRunner(spec.id, env_kwargs, io)  # also the probe: does it take autoreset_mode?
         except TypeError:
             # A native vector env without AutoresetMode.DISABLED (e.g. Gymnasium's
             # CartPoleVectorEnv) cannot seed sub-envs one by one or leave finished ones

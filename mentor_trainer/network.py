@@ -22,6 +22,7 @@ import torch
 
 from mentor_trainer.genome import ACTIVATION_FLOPS, ACTIVATION_IDS, ACTIVATIONS, Genome, GenomeLayout, NodeKind
 
+
 def _sigmoid(z: torch.Tensor) -> torch.Tensor:
     # The same function as torch.sigmoid, written through tanh: torch.sigmoid's SIMD and
     # scalar kernels round differently (1 float32 ulp for about 3% of inputs in the tail
