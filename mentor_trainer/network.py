@@ -40,6 +40,8 @@ def _sigmoid(z: torch.Tensor) -> torch.Tensor:
 #: layer for 1,000 networks, less than a product-and-sum (447 us) that would also be exact.
 SLOT_ALIGNMENT = 16
 
+_NUMPY_DTYPES = {torch.float32: np.float32, torch.float64: np.float64}
+
 _TORCH_ACTIVATIONS = {
     ACTIVATION_IDS["sigmoid"]: _sigmoid,
     ACTIVATION_IDS["tanh"]: torch.tanh,
@@ -83,19 +85,24 @@ class BatchedNetwork:
     @torch.no_grad()
     def forward(self, observations: torch.Tensor | np.ndarray) -> torch.Tensor:
         """Outputs ``[B, n_outputs]`` for observations ``[B, n_inputs]`` (row b -> net b)."""
-        obs = torch.as_tensor(observations, dtype=self.weights.dtype)
-        if obs.ndim != 2 or obs.shape != (self.batch_size, self.layout.n_inputs):
-            raise ValueError(
-                f"observations must have shape ({self.batch_size}, {self.layout.n_inputs}), got {tuple(obs.shape)}"
-            )
+        if isinstance(observations, torch.Tensor):
+            observations = observations.detach().cpu().numpy()
+        obs = np.asarray(observations)
+        b, m = self.weights.shape[0], self.weights.shape[1]
         n_in = self.layout.n_inputs
-        clamp = torch.zeros(self.batch_size, self.weights.shape[1], dtype=self.weights.dtype)
-        clamp[:, :n_in] = obs
-        clamp[:, n_in] = 1.0
+        if obs.ndim != 2 or obs.shape != (b, n_in):
+            raise ValueError(f"observations must have shape ({b}, {n_in}), got {tuple(obs.shape)}")
+        # The clamped values (observations, bias 1, zeros elsewhere) are written in numpy:
+        # two indexed writes into a torch tensor cost about 30 us, a quarter of a small
+        # batch's forward pass, and the tail of a generation runs small batches.
+        clamp_np = np.zeros((b, m), dtype=_NUMPY_DTYPES[self.weights.dtype])
+        clamp_np[:, :n_in] = obs
+        clamp_np[:, n_in] = 1.0
+        clamp = torch.from_numpy(clamp_np).to(self.weights.device)
         h = clamp
         weights_t = self.weights.transpose(1, 2)  # h @ W^T as a batched row-vector product
         for _ in range(self.depth):
-            z = torch.bmm(h.unsqueeze(1), weights_t).squeeze(1)
+            z = torch.bmm(h.view(b, 1, m), weights_t).view(b, m)
             activated = z
             for activation, mask in self.activation_masks:
                 activated = torch.where(mask, _TORCH_ACTIVATIONS[activation](z), activated)

@@ -120,3 +120,15 @@ def test_activations_round_alike_whatever_the_tensor_length():
     reference = torch.sigmoid(x.double())
     sigmoid = _TORCH_ACTIVATIONS[ACTIVATIONS.index("sigmoid")]
     assert torch.allclose(sigmoid(x).double(), reference, atol=1e-6)
+
+
+def test_forward_takes_numpy_or_torch_observations_alike():
+    genomes = evolved_population(3)
+    net = compile_population(genomes, LAYOUT)
+    obs = np.random.default_rng(3).normal(size=(len(genomes), LAYOUT.n_inputs))
+    from_numpy = net.forward(obs).numpy()
+    from_torch = net.forward(torch.as_tensor(obs)).numpy()
+    from_float32 = net.forward(obs.astype(np.float32)).numpy()
+    np.testing.assert_array_equal(from_numpy, from_torch)
+    np.testing.assert_array_equal(from_numpy, from_float32)  # cast to the weights' dtype first
+    assert from_numpy.dtype == np.float32
