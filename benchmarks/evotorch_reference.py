@@ -12,8 +12,10 @@ MENTOR's figure (``benchmarks/gym_quality.py --tasks lunarlander-continuous --se
 Settings: a linear policy ``Linear(obs_length, act_length)`` with EvoTorch's online
 observation normalisation, PGPE with ClipUp (EvoTorch's defaults) and the step sizes of
 the ClipUp paper's rule (Toklu et al., 2020): centre learning rate = max speed / 2,
-initial radius = 15 x max speed; max speed 0.15, population 200, one episode per
-solution, 2 Ray actors (one per core). The policy kept is the search distribution's
+initial radius = 15 x max speed; max speed 0.15, population 50, one episode per
+solution, 2 Ray actors (one per core). Population 200 (the ClipUp paper's) ran 23
+generations in 90 s here and scored -106 (max speed 0.15) / -126 (0.3); 50 ran 61 and
+scored 62 (seed 0, docs/results.md). The policy kept is the search distribution's
 centre after the last generation that fitted in the budget, actions clipped to the
 bounds. Every generation is timed as a whole: the budget bounds training, not the
 fresh-seed replay.
@@ -91,7 +93,7 @@ def main() -> None:
     parser.add_argument("--seconds", type=float, default=90.0, help="wall-time budget of training")
     parser.add_argument("--seed", type=int, default=0)
     parser.add_argument("--actors", type=int, default=2, help="Ray actors (processes)")
-    parser.add_argument("--popsize", type=int, default=200)
+    parser.add_argument("--popsize", type=int, default=50)
     parser.add_argument("--max-speed", type=float, default=0.15, help="ClipUp's max speed")
     parser.add_argument("--episodes", type=int, default=100, help="fresh evaluation episodes")
     args = parser.parse_args()
