@@ -121,6 +121,8 @@ def _mean_std(rows: list[dict], key: str, scale: float = 1.0) -> str:
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--seeds", type=int, default=5)
+    parser.add_argument("--first-seed", type=int, default=0,
+                        help="seeds run are first-seed .. first-seed + seeds - 1 (to extend a table)")
     parser.add_argument("--generations", type=int, default=None, help="default: the preset's (50)")
     parser.add_argument("--robots", nargs="+", default=list(ROBOTS), choices=list(ROBOTS))
     parser.add_argument("--out", default=None, help="keep run directories and write results.csv here")
@@ -153,7 +155,7 @@ def main() -> None:
             parser.error("--jobs > 1 runs each run on one core: --mentor-kwargs must not set n_workers above 1")
         mentor_kwargs.setdefault("n_workers", 1)
     tasks = [(robot, schedule, seed, args.generations, out, env_kwargs, args.preset, mentor_kwargs)
-             for robot in args.robots for schedule in SCHEDULES for seed in range(args.seeds)]
+             for robot in args.robots for schedule in SCHEDULES for seed in range(args.first_seed, args.first_seed + args.seeds)]
     rows = []
     with contextlib.ExitStack() as stack:
         if args.jobs > 1:
