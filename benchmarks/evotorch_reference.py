@@ -11,14 +11,13 @@ MENTOR's figure (``benchmarks/gym_quality.py --tasks lunarlander-continuous --se
 
 Settings: a linear policy ``Linear(obs_length, act_length)`` with EvoTorch's online
 observation normalisation, PGPE with ClipUp (EvoTorch's defaults) and the step sizes of
-the ClipUp paper's rule (Toklu et al., 2020): centre learning rate = max speed / 2,
-initial radius = 15 x max speed; max speed 0.15, population 50, one episode per
-solution, 2 Ray actors (one per core). Population 200 (the ClipUp paper's) ran 23
-generations in 90 s here and scored -106 (max speed 0.15) / -126 (0.3); 50 ran 61 and
-scored 62 (seed 0, docs/results.md). The policy kept is the search distribution's
-centre after the last generation that fitted in the budget, actions clipped to the
-bounds. Every generation is timed as a whole: the budget bounds training, not the
-fresh-seed replay.
+the ClipUp paper's rule of thumb (Toklu et al., 2020), as read here: centre learning
+rate = max speed / 2, initial radius = 15 x max speed; max speed 0.15, population 50,
+one episode per solution, 2 Ray actors (one per core). Population 200 ran 23 generations
+in 90 s here and scored -106 (max speed 0.15) / -126 (0.3); 50 ran 61 and scored 62
+(seed 0, docs/results.md). The policy kept is the search distribution's centre after the
+last generation that fitted in the budget, actions clipped to the bounds. Every
+generation is timed as a whole: the budget bounds training, not the fresh-seed replay.
 """
 
 from __future__ import annotations
