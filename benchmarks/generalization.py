@@ -183,7 +183,7 @@ def main() -> None:
             writer.writerows(rows)
 
     print(f"\n{args.seeds} seeds per cell, mean +- std over seeds; presets and env kwargs: "
-          + "; ".join(f"{r['preset']} {r['env_kwargs']}" for r in rows if r["seed"] == 0 and r["schedule"] == "single")
+          + "; ".join(f"{r['preset']} {r['env_kwargs']}" for r in rows if r["seed"] == args.first_seed and r["schedule"] == "single")
           + (f"; MENTOR kwargs over the presets: {json.dumps(mentor_kwargs)}" if mentor_kwargs else ""))
     print("| robot | schedule | train success | train f | unseen success | unseen f | unseen-large success | wall s |")
     print("|---|---|---|---|---|---|---|---|")
