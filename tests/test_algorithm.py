@@ -82,6 +82,7 @@ def test_navigation_episodes_split_over_worker_processes_give_the_same_run():
     assert isinstance(two._runner, ShardedRunner) and two._runner.n_workers == 2
     assert history_without_times(one) == history_without_times(two)
     assert genome_arrays(one.best_genome) == genome_arrays(two.best_genome)
+    one.close()
     two.close()
 
 

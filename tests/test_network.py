@@ -92,7 +92,8 @@ def test_complexity_ratio():
 
 def test_a_network_gives_the_same_float32_output_at_every_row_of_a_batch():
     # Why it matters: a run must not depend on how its episodes are split between worker
-    # processes (tests/test_nav_vector.py runs the same training on 1 and 2 workers).
+    # processes (test_algorithm.py::test_navigation_episodes_split_over_worker_processes_give_the_same_run
+    # runs the same training on 1 and 2 workers).
     genomes = evolved_population(2)
     net = compile_population(genomes, LAYOUT)  # float32, as in training
     assert max(len(g.nodes) for g in genomes) > 20  # beyond the slots where bmm was exact anyway
