@@ -159,14 +159,13 @@ class MENTOR:
         self.env_id: str | None = env_name
         self._env_source = env
 
-        io = IOSettings(self.config.observation_scaling, self.config.action_squashing)
-        self._runner: Runner = make_runner(env, self.env_kwargs, self.config.n_workers, io)
+        self._scenario_count, self.n_sensors = _probe_env(env, self.env_kwargs)
+        self._runner: Runner = make_runner(env, self.env_kwargs, self.config.n_workers, self._io_settings())
         self.observation_adapter: ObservationAdapter = self._runner.observation_adapter
         self.action_adapter: ActionAdapter = self._runner.action_adapter
         self.observation_space = self.observation_adapter.space
         self.action_space = self.action_adapter.space
         self.layout = GenomeLayout(self.observation_adapter.n_inputs, self.action_adapter.n_outputs)
-        self._scenario_count, self.n_sensors = _probe_env(env, self.env_kwargs)
         try:
             self._validation_env_kwargs, self._validation_count = self._check_validation_scenarios(
                 env_name, restoring=not _setup_population)
@@ -633,8 +632,17 @@ class MENTOR:
         """The runner the pick replays the champions on."""
         if self._validation_env_kwargs is None:
             return self._runner
-        io = IOSettings(self.config.observation_scaling, self.config.action_squashing)
-        return make_runner(self.env_id, self._validation_env_kwargs, self.config.n_workers, io)
+        return make_runner(self.env_id, self._validation_env_kwargs, self.config.n_workers, self._io_settings())
+
+    def _io_settings(self) -> IOSettings:
+        """How every runner of this model maps observations and actions."""
+        cfg = self.config
+        if cfg.sensor_encoding == "proximity" and not self.n_sensors:
+            raise ValueError(
+                "sensor_encoding='proximity' needs an env whose robot has distance sensors (the navigation envs), "
+                f"got env={self._env_source!r}; use sensor_encoding='distance'"
+            )
+        return IOSettings(cfg.observation_scaling, cfg.action_squashing, cfg.sensor_encoding, self.n_sensors or 0)
 
     def _validation_pick(self) -> None:
         """Replay the archived champions on common episodes of their own and make the
@@ -875,7 +883,12 @@ def _one_torch_thread() -> Iterator[None]:
 def _probe_env(env: Any, env_kwargs: dict[str, Any]) -> tuple[int, int | None]:
     """(number of scenarios of the env's suite or 0, its robot's sensor count or None)."""
     if isinstance(env, str):
-        probe = gym.make(env, disable_env_checker=True, **env_kwargs)
+        if env.startswith("mentor/"):
+            import mentor_envs  # noqa: F401  (registers the project's envs)
+        try:
+            probe = gym.make(env, disable_env_checker=True, **env_kwargs)
+        except gym.error.Error as error:
+            raise ValueError(f"env: unknown Gymnasium env id {env!r} ({error})") from error
         unwrapped = probe.unwrapped
         probe.close()
     else:

@@ -14,7 +14,7 @@ from dataclasses import dataclass, field
 from typing import Any
 
 from mentor_trainer.genome import ACTIVATIONS
-from mentor_trainer.spaces import ACTION_SQUASHINGS, OBSERVATION_SCALINGS
+from mentor_trainer.spaces import ACTION_SQUASHINGS, OBSERVATION_SCALINGS, SENSOR_ENCODINGS
 
 _PROBABILITIES = (
     "elite_fraction",
@@ -115,6 +115,11 @@ class MENTORConfig:
     :param observation_scaling: ``"none"`` (network inputs are the observations) or
         ``"bounds"`` (Box entries with finite bounds mapped to ``[-1, 1]``; see
         :mod:`mentor_trainer.spaces`). The navigation presets use ``"bounds"``.
+    :param sensor_encoding: ``"distance"`` (a navigation robot's sensor readings enter
+        the network as the other inputs do) or ``"proximity"`` (they enter as
+        ``2 exp(-d / c) - 1``, ``c`` an eighth of the sensor range, which spreads the near
+        field over the input range; only for envs whose robot has sensors). The tuned
+        navigation presets use ``"proximity"``.
     :param action_squashing: how outputs become ``Box`` actions: ``"tanh"`` (squashed
         into the bounds), ``"clip"`` (clipped to them; the raw output inside) or
         ``"linear"`` (``[-1, 1]`` mapped linearly onto the bounds, clipped outside). The
@@ -173,6 +178,7 @@ class MENTORConfig:
 
     observation_scaling: str = "none"
     action_squashing: str = "tanh"
+    sensor_encoding: str = "distance"
     n_workers: int | None = None
     max_nodes: int = 512
 
@@ -225,6 +231,8 @@ class MENTORConfig:
             raise ValueError(f"observation_scaling must be one of {OBSERVATION_SCALINGS}, got {self.observation_scaling!r}")
         if self.action_squashing not in ACTION_SQUASHINGS:
             raise ValueError(f"action_squashing must be one of {ACTION_SQUASHINGS}, got {self.action_squashing!r}")
+        if self.sensor_encoding not in SENSOR_ENCODINGS:
+            raise ValueError(f"sensor_encoding must be one of {SENSOR_ENCODINGS}, got {self.sensor_encoding!r}")
         if self.initial_topology not in ("prescribed", "minimal"):
             raise ValueError(f"initial_topology must be 'prescribed' or 'minimal', got {self.initial_topology!r}")
         if self.structural_mutation not in ("per_genome", "per_gene"):

@@ -15,6 +15,13 @@
   ``low + (clip(y, -1, 1) + 1) / 2 * (high - low)``, the map SB3 uses to rescale SAC's
   actions; an output of 0 is the middle of the range, as with tanh, but the bounds are
   reached exactly); a dimension with an infinite bound gets the raw output in every case.
+* Sensor readings: with ``sensor_encoding="proximity"`` the first ``n_sensors`` entries
+  (a navigation robot's distance readings, ``0 .. range`` metres) become proximities
+  ``2 exp(-d / c) - 1`` with ``c = range / 8`` (UGV 0.5 m, Swarm-robot 6.25 cm), in
+  ``(-1, 1]``: 1 at contact, 0 at ``c ln 2``, -1 at the range. A linear map gives the
+  near field, where a collision is decided, a small share of the input range (0.2 and
+  0.4 m differ by 0.1 of 2 on the UGV's 4 m sensors, 0.9 under the proximity map); the
+  other entries keep ``scaling``. Measured on both robots: ``docs/results.md``.
 """
 
 from __future__ import annotations
@@ -30,19 +37,31 @@ from gymnasium import spaces
 OBSERVATION_SCALINGS = ("none", "bounds")
 #: Values of ``action_squashing``.
 ACTION_SQUASHINGS = ("tanh", "clip", "linear")
+#: Values of ``sensor_encoding``.
+SENSOR_ENCODINGS = ("distance", "proximity")
+#: The proximity map's length ``c``, as a share of a sensor's range.
+PROXIMITY_LENGTH = 1.0 / 8.0
 
 
 class ObservationAdapter:
     """Batched env observations -> network inputs ``[B, n_inputs]`` (float32).
 
     :param scaling: ``"none"`` or ``"bounds"`` (see the module docstring).
+    :param sensor_encoding: ``"distance"`` or ``"proximity"`` (see the module docstring).
+    :param n_sensors: how many leading observation entries are sensor distances (used
+        by ``"proximity"``, which needs at least one, each with a finite positive upper bound).
     """
 
-    def __init__(self, space: spaces.Space, scaling: str = "none") -> None:
+    def __init__(self, space: spaces.Space, scaling: str = "none", sensor_encoding: str = "distance",
+                 n_sensors: int = 0) -> None:
         if scaling not in OBSERVATION_SCALINGS:
             raise ValueError(f"observation_scaling must be one of {OBSERVATION_SCALINGS}, got {scaling!r}")
+        if sensor_encoding not in SENSOR_ENCODINGS:
+            raise ValueError(f"sensor_encoding must be one of {SENSOR_ENCODINGS}, got {sensor_encoding!r}")
         self.scaling = scaling
+        self.sensor_encoding = sensor_encoding
         self._offset = self._scale = None
+        self._proximity: tuple[int, np.ndarray] | None = None
         if isinstance(space, spaces.Box):
             self.n_inputs = int(np.prod(space.shape))
             self.raw_shape = tuple(space.shape)
@@ -64,7 +83,22 @@ class ObservationAdapter:
             raise ValueError(
                 f"observation space {space} is not supported: MENTOR needs a Box or a Discrete observation space"
             )
+        if sensor_encoding == "proximity":
+            self._proximity = self._proximity_lengths(space, n_sensors)
         self.space = space
+
+    @staticmethod
+    def _proximity_lengths(space: spaces.Space, n_sensors: int) -> tuple[int, np.ndarray]:
+        if not isinstance(space, spaces.Box) or not isinstance(n_sensors, (int, np.integer)) or n_sensors < 1:
+            raise ValueError(
+                "sensor_encoding='proximity' needs an env whose robot has distance sensors (the navigation envs: "
+                f"a Box observation starting with the readings), got observation space {space} and "
+                f"{n_sensors!r} sensors; use sensor_encoding='distance'"
+            )
+        high = space.high.reshape(-1)[:n_sensors].astype(np.float64)
+        if not np.all(np.isfinite(high) & (high > 0)):
+            raise ValueError(f"sensor_encoding='proximity' needs finite positive sensor ranges, got upper bounds {high}")
+        return int(n_sensors), (high * PROXIMITY_LENGTH).astype(np.float32)
 
     def __call__(self, observations: np.ndarray) -> np.ndarray:
         obs = np.asarray(observations)
@@ -73,9 +107,13 @@ class ObservationAdapter:
             one_hot[np.arange(obs.shape[0]), obs.astype(np.int64).reshape(-1) - self._start] = 1.0
             return one_hot
         flat = obs.reshape(obs.shape[0], self.n_inputs).astype(np.float32, copy=False)
-        if self._scale is not None:
-            return flat * self._scale + self._offset
-        return flat
+        inputs = flat * self._scale + self._offset if self._scale is not None else flat
+        if self._proximity is not None:
+            n, length = self._proximity
+            if inputs is flat:
+                inputs = flat.copy()  # never write into the caller's observations
+            inputs[:, :n] = 2.0 * np.exp(-np.maximum(flat[:, :n], 0.0) / length) - 1.0
+        return inputs
 
 
 class ActionAdapter:
@@ -130,9 +168,11 @@ class IOSettings:
 
     observation_scaling: str = "none"
     action_squashing: str = "tanh"
+    sensor_encoding: str = "distance"
+    n_sensors: int = 0
 
     def adapters(
         self, observation_space: spaces.Space, action_space: spaces.Space
     ) -> tuple[ObservationAdapter, ActionAdapter]:
-        return (ObservationAdapter(observation_space, self.observation_scaling),
+        return (ObservationAdapter(observation_space, self.observation_scaling, self.sensor_encoding, self.n_sensors),
                 ActionAdapter(action_space, self.action_squashing))

@@ -186,6 +186,50 @@ def test_observation_scaling_maps_finite_bounds_to_unit_interval():
     assert np.array_equal(ObservationAdapter(space)(obs), obs)  # "none" is the identity
 
 
+def test_proximity_encoding_spreads_the_near_field_and_leaves_other_inputs_to_the_scaling():
+    from gymnasium import spaces
+
+    from mentor_trainer.spaces import PROXIMITY_LENGTH, ObservationAdapter
+
+    # Two 4 m sensors, then a signal in [0, 10]: the layout of a navigation observation.
+    space = spaces.Box(np.zeros(3, np.float32), np.array([4.0, 4.0, 10.0], np.float32), dtype=np.float32)
+    c = 4.0 * PROXIMITY_LENGTH
+    obs = np.array([[0.0, 4.0, 5.0], [c * np.log(2.0), 0.2, 0.0], [0.4, 2.0, 10.0]], dtype=np.float32)
+    before = obs.copy()
+    inputs = ObservationAdapter(space, "bounds", "proximity", n_sensors=2)(obs)
+    assert np.array_equal(obs, before)  # the caller's observations are not written into
+    assert inputs[0, 0] == pytest.approx(1.0) and inputs[0, 1] == pytest.approx(-1.0, abs=1e-3)
+    assert inputs[1, 0] == pytest.approx(0.0, abs=1e-6)
+    # 0.2 m and 0.4 m from an obstacle: 0.1 apart on the linear map, 0.44 apart here.
+    assert inputs[1, 1] - inputs[2, 0] == pytest.approx(2 * (np.exp(-0.4) - np.exp(-0.8)), abs=1e-6)
+    assert np.allclose(inputs[:, 2], [0.0, -1.0, 1.0])  # the signal keeps the bounds scaling
+    unscaled = ObservationAdapter(space, "none", "proximity", n_sensors=2)(obs)
+    assert np.allclose(unscaled[:, :2], inputs[:, :2]) and np.array_equal(unscaled[:, 2], obs[:, 2])
+    with pytest.raises(ValueError, match="sensor_encoding"):
+        ObservationAdapter(space, "bounds", "proximity", n_sensors=0)
+    with pytest.raises(ValueError, match="sensor_encoding"):
+        ObservationAdapter(space, "bounds", "sonar", n_sensors=2)
+
+
+def test_proximity_encoding_reaches_the_workers_and_is_kept_by_save(tmp_path):
+    nav = dict(env="mentor/SwarmNavigation-v0", episodes_per_genome=2, top_extra_episodes=0, population_size=12,
+               env_kwargs={"include_pose": False})
+    workers = small_model(**{**nav, "n_workers": 2}, sensor_encoding="proximity", observation_scaling="bounds")
+    workers.learn(n_generations=2)
+    inline = small_model(**nav, sensor_encoding="proximity", observation_scaling="bounds")
+    inline.learn(n_generations=2)
+    distance = small_model(**nav, observation_scaling="bounds")
+    distance.learn(n_generations=2)
+    assert history_without_times(workers) == history_without_times(inline)
+    assert history_without_times(workers) != history_without_times(distance)
+    env = gym.make("mentor/SwarmNavigation-v0", include_pose=False)
+    obs = np.stack([env.reset(seed=k)[0] for k in range(16)])
+    loaded = MENTOR.load(inline.save(tmp_path / "proximity"))
+    assert loaded.config.sensor_encoding == "proximity"
+    assert np.array_equal(loaded.predict(obs)[0], inline.predict(obs)[0])
+    workers.close(), inline.close(), distance.close()
+
+
 def test_observation_scaling_is_used_in_workers_and_kept_by_save(tmp_path):
     # CartPole's bounds are finite for 2 of its 4 entries: scaling changes the inputs.
     scaled = small_model(observation_scaling="bounds", n_workers=2)
@@ -296,6 +340,8 @@ def test_env_instance_and_progress_bar():
         (dict(tournament_size=0), "tournament_size"),
         (dict(observation_scaling="zscore"), "observation_scaling"),
         (dict(stage2_selection="roulette"), "stage2_selection"),
+        (dict(sensor_encoding="sonar"), "sensor_encoding"),
+        (dict(sensor_encoding="proximity"), "sensor_encoding"),  # CartPole has no sensors
         (dict(unknown_option=3), "unknown"),
     ],
 )
