@@ -13,6 +13,7 @@ and selection + variation.
     python benchmarks/generalization.py --seeds 2 --generations 20 --robots swarm
     python benchmarks/generalization.py --jobs 2           # two runs at a time (2 cores)
     python benchmarks/generalization.py --preset tuned     # the tuned presets: narrower moves
+    python benchmarks/generalization.py --schedules dual   # one schedule only
 
 ``--preset tuned`` runs each robot's tuned preset instead of the thesis's: the same
 hyperparameters on narrower moves (``mentor_trainer.config.PRESET_ENV_KWARGS``), ending
@@ -125,6 +126,7 @@ def main() -> None:
                         help="seeds run are first-seed .. first-seed + seeds - 1 (to extend a table)")
     parser.add_argument("--generations", type=int, default=None, help="default: the preset's (50)")
     parser.add_argument("--robots", nargs="+", default=list(ROBOTS), choices=list(ROBOTS))
+    parser.add_argument("--schedules", nargs="+", default=list(SCHEDULES), choices=list(SCHEDULES))
     parser.add_argument("--out", default=None, help="keep run directories and write results.csv here")
     parser.add_argument("--jobs", type=int, default=1, help="runs at a time (one core each)")
     parser.add_argument("--env-kwargs", default=None, help='JSON keyword arguments of the envs, e.g. \'{"sensor_noise": 0.01}\'')
@@ -155,7 +157,7 @@ def main() -> None:
             parser.error("--jobs > 1 runs each run on one core: --mentor-kwargs must not set n_workers above 1")
         mentor_kwargs.setdefault("n_workers", 1)
     tasks = [(robot, schedule, seed, args.generations, out, env_kwargs, args.preset, mentor_kwargs)
-             for robot in args.robots for schedule in SCHEDULES for seed in range(args.first_seed, args.first_seed + args.seeds)]
+             for robot in args.robots for schedule in args.schedules for seed in range(args.first_seed, args.first_seed + args.seeds)]
     rows = []
     with contextlib.ExitStack() as stack:
         if args.jobs > 1:
@@ -183,12 +185,12 @@ def main() -> None:
             writer.writerows(rows)
 
     print(f"\n{args.seeds} seeds per cell, mean +- std over seeds; presets and env kwargs: "
-          + "; ".join(f"{r['preset']} {r['env_kwargs']}" for r in rows if r["seed"] == args.first_seed and r["schedule"] == "single")
+          + "; ".join(f"{r['preset']} {r['env_kwargs']}" for r in rows if r["seed"] == args.first_seed and r["schedule"] == args.schedules[0])
           + (f"; MENTOR kwargs over the presets: {json.dumps(mentor_kwargs)}" if mentor_kwargs else ""))
     print("| robot | schedule | train success | train f | unseen success | unseen f | unseen-large success | wall s |")
     print("|---|---|---|---|---|---|---|---|")
     for robot in args.robots:
-        for schedule in SCHEDULES:
+        for schedule in args.schedules:
             cell = [r for r in rows if r["robot"] == robot and r["schedule"] == schedule]
             print(
                 f"| {robot} | {schedule} | {_mean_std(cell, 'train_success')} | {_mean_std(cell, 'train_performance')} "
