@@ -22,7 +22,7 @@ An objective may also define ``setup(model)``; MENTOR calls it once at construct
 from __future__ import annotations
 
 from dataclasses import dataclass, field
-from typing import Protocol, runtime_checkable
+from typing import Any, Protocol, runtime_checkable
 
 import numpy as np
 
@@ -113,7 +113,10 @@ class ExperienceGain:
     * ``U`` are the sensor readings: the first ``robot.n_sensors`` observation entries
       for the navigation envs (``setup`` reads the robot), the whole observation for
       other envs. Each coordinate is divided by the width of its space bounds (where
-      finite), so that metres, radians and translation ranges weigh alike.
+      finite), so that metres, radians and translation ranges weigh alike. With the
+      model's ``sensor_encoding="proximity"`` the readings enter as the network sees
+      them, proximities (width 2): situations near obstacles, where the network's
+      inputs differ most, count as far apart as they are for the network.
     * Only the episodes every genome ran (phase 0) count: the top genomes' extra
       episodes would give them more points, and an MST over more points is longer.
     * The union is de-duplicated, then capped at ``max_points`` by uniform sub-sampling
@@ -132,6 +135,8 @@ class ExperienceGain:
         self.max_points = max_points
         self._columns: np.ndarray | None = None
         self._scale: np.ndarray | None = None
+        self._proximity: Any = None
+        self._n_sensors = 0
 
     def setup(self, model: object) -> None:
         obs_space = model.observation_space  # type: ignore[attr-defined]
@@ -144,6 +149,12 @@ class ExperienceGain:
         self._scale = np.concatenate(
             [_bound_widths(obs_space)[:n_sensors], _bound_widths(act_space), _bound_widths(obs_space)[:n_sensors]]
         )
+        adapter = getattr(model, "observation_adapter", None)
+        self._proximity = adapter if adapter is not None and adapter.proximity_sensors == n_sensors else None
+        if self._proximity is not None:
+            # The readings as the network sees them: proximities in (-1, 1], width 2.
+            self._scale[:n_sensors] = self._scale[-n_sensors:] = 2.0
+            self._n_sensors = n_sensors
 
     def points(self, record: GenerationRecord, genome: int) -> np.ndarray:
         """The genome's experience points (before de-duplication and capping)."""
@@ -155,8 +166,12 @@ class ExperienceGain:
         parts = [record.transitions[e] for e in episodes if len(record.transitions[e])]
         if not parts:
             return np.zeros((0, len(self._columns)))
-        rows = np.concatenate(parts)
-        return rows[:, self._columns] / self._scale
+        points = np.concatenate(parts)[:, self._columns]
+        if self._proximity is not None:
+            n = self._n_sensors
+            points[:, :n] = self._proximity.encode_proximity(points[:, :n])
+            points[:, -n:] = self._proximity.encode_proximity(points[:, -n:])
+        return points / self._scale
 
     def __call__(self, record: GenerationRecord) -> np.ndarray:
         from mentor_trainer.experience import batched_mst_lengths, subsample_points

@@ -100,6 +100,18 @@ class ObservationAdapter:
             raise ValueError(f"sensor_encoding='proximity' needs finite positive sensor ranges, got upper bounds {high}")
         return int(n_sensors), (high * PROXIMITY_LENGTH).astype(np.float32)
 
+    @property
+    def proximity_sensors(self) -> int:
+        """How many leading entries the proximity map encodes (0 without it)."""
+        return 0 if self._proximity is None else self._proximity[0]
+
+    def encode_proximity(self, readings: np.ndarray) -> np.ndarray:
+        """The proximity map of ``readings`` ``[n, proximity_sensors]`` (distances, m)."""
+        if self._proximity is None:
+            raise ValueError("this adapter has no proximity encoding (sensor_encoding='distance')")
+        n, length = self._proximity
+        return 2.0 * np.exp(-np.maximum(readings, 0.0) / length) - 1.0
+
     def __call__(self, observations: np.ndarray) -> np.ndarray:
         obs = np.asarray(observations)
         if self._discrete:
@@ -109,10 +121,10 @@ class ObservationAdapter:
         flat = obs.reshape(obs.shape[0], self.n_inputs).astype(np.float32, copy=False)
         inputs = flat * self._scale + self._offset if self._scale is not None else flat
         if self._proximity is not None:
-            n, length = self._proximity
+            n = self._proximity[0]
             if inputs is flat:
                 inputs = flat.copy()  # never write into the caller's observations
-            inputs[:, :n] = 2.0 * np.exp(-np.maximum(flat[:, :n], 0.0) / length) - 1.0
+            inputs[:, :n] = self.encode_proximity(flat[:, :n])
         return inputs
 
 
