@@ -64,6 +64,36 @@ def test_experience_gain_is_the_mst_of_the_union_of_scaled_points():
     assert gains[1] == pytest.approx(expected1, rel=1e-9)
 
 
+def test_experience_gain_sees_the_readings_as_proximities_when_the_network_does():
+    import gymnasium as gym
+
+    from mentor_trainer.spaces import ObservationAdapter
+
+    space = gym.spaces.Box(np.zeros(3, np.float32), np.array([4.0, 4.0, 10.0], np.float32))
+
+    class FakeModel:
+        observation_space = space
+        action_space = gym.spaces.Box(-1.0, 1.0, (1,))
+        n_sensors = 2
+
+        def __init__(self, encoding):
+            self.observation_adapter = ObservationAdapter(space, "bounds", encoding, n_sensors=2)
+
+    rng = np.random.default_rng(0)
+    rows = rng.uniform(0, 4, size=(12, 7))  # obs(3) action(1) next_obs(3)
+    rows[:, 3] = rng.uniform(-1, 1, size=12)
+    record = GenerationRecord(1, np.array([0]), np.zeros(1), np.array([12]), transitions=[rows],
+                              phase=np.zeros(1, dtype=np.int64), rng=np.random.default_rng(0))
+    proximity, distance = ExperienceGain(), ExperienceGain()
+    proximity.setup(FakeModel("proximity"))
+    distance.setup(FakeModel("distance"))
+    prox = lambda d: 2.0 * np.exp(-d / 0.5) - 1.0  # noqa: E731  (the map for a 4 m range)
+    expected = np.column_stack([prox(rows[:, :2]) / 2, rows[:, 3] / 2, prox(rows[:, 4:6]) / 2])
+    assert np.allclose(proximity.points(record, 0), expected, atol=1e-6)
+    assert np.allclose(distance.points(record, 0), rows[:, [0, 1, 3, 4, 5]] / np.array([4, 4, 2, 4, 4]))
+    assert proximity(record)[0] == pytest.approx(mst_length(expected), rel=1e-5)
+
+
 def test_experience_gain_cap_bounds_points():
     import gymnasium as gym
 
