@@ -394,12 +394,16 @@ PRESETS: dict[str, dict[str, Any]] = {
 # Actions clipped to the bounds instead of tanh-squashed (a saturated output is exactly
 # a quarter turn, the direction a side sensor measured, or the shortest move): with the
 # pick, 5 seeds, unseen-large 0.56 / 0.49 (UGV) and 0.72 / 0.66 (Swarm-robot).
+# Sensor readings fed as proximities 2 exp(-d / (range/8)) - 1 instead of linearly
+# scaled distances (mentor_trainer.spaces), so that the near field where collisions are
+# decided spans the input range: 5 seeds, unseen / unseen-large success 0.80 / 0.74
+# (UGV single, from 0.56 / 0.56) and 0.66 / 0.62 (dual, from 0.52 / 0.49).
 _NAVIGATION_PICK: dict[str, Any] = dict(validation_champions=5, validation_per_generation=10,
                                         validation_scenarios="validation")
-PRESETS["tuned-ugv"] = dict(PRESETS["thesis-ugv"], action_squashing="clip", validation_episodes=80,
-                            **_NAVIGATION_PICK)
-PRESETS["tuned-swarm"] = dict(PRESETS["thesis-swarm"], action_squashing="clip", validation_episodes=40,
-                              **_NAVIGATION_PICK)
+PRESETS["tuned-ugv"] = dict(PRESETS["thesis-ugv"], action_squashing="clip", sensor_encoding="proximity",
+                            validation_episodes=80, **_NAVIGATION_PICK)
+PRESETS["tuned-swarm"] = dict(PRESETS["thesis-swarm"], action_squashing="clip", sensor_encoding="proximity",
+                              validation_episodes=40, **_NAVIGATION_PICK)
 
 #: Env keyword arguments a preset implies when the env is given by id (user
 #: ``env_kwargs`` win). The navigation presets feed the thesis's network inputs (11 for
