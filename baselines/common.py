@@ -31,8 +31,10 @@ from stable_baselines3.common.callbacks import BaseCallback
 from stable_baselines3.common.logger import TensorBoardOutputFormat
 
 import mentor_envs  # noqa: F401  (registers mentor/... ids)
+from baselines.features import ProximityExtractor
 from mentor_trainer.assessment import Assessment, evaluate_seeded, fresh_seeds
 from mentor_trainer.genome import ACTIVATION_FLOPS
+from mentor_trainer.spaces import PROXIMITY_FLOPS
 
 NAVIGATION_IDS = ("mentor/UGVNavigation-v0", "mentor/SwarmNavigation-v0")
 HYPERPARAMS_DIR = Path(__file__).parent / "hyperparams"
@@ -371,7 +373,9 @@ def _mentor_size(model: Any) -> tuple[int, int]:
         # linear map a multiply and an add per action dimension.
         per_dimension = {"tanh": ACTIVATION_FLOPS["tanh"], "clip": 0, "linear": 2}[model.config.action_squashing]
         squash = per_dimension * int(np.prod(model.action_space.shape))
-    return int(genome.num_enabled_connections), int(forward_flops(genome)) + squash
+    # The proximity map of the sensor readings cannot be folded into the weights: counted.
+    encode = PROXIMITY_FLOPS * model.observation_adapter.proximity_sensors
+    return int(genome.num_enabled_connections), int(forward_flops(genome)) + squash + encode
 
 
 def _sb3_size(policy: torch.nn.Module) -> tuple[int, int]:
@@ -393,6 +397,8 @@ def _sb3_size(policy: torch.nn.Module) -> tuple[int, int]:
             params[id(p)] = p
         if isinstance(module, torch.nn.Linear):
             flops += 2 * sum(p.numel() for p in module.parameters(recurse=False))
+        elif isinstance(module, ProximityExtractor):
+            flops += PROXIMITY_FLOPS * module.n_sensors
         else:
             name = _TORCH_ACTIVATION_NAMES.get(type(module))
             if name is not None:

@@ -32,6 +32,7 @@ from baselines.common import (
     train_env_kwargs,
     training_callbacks,
 )
+from baselines.features import apply_sensor_encoding
 from baselines.vec_env import has_native_vector_env, make_native_vec_env
 from mentor_trainer.cli import parse_env_kwargs
 
@@ -100,6 +101,9 @@ def train_sb3(algo: str, args: Args) -> RunResult:
     policy = hyperparameters.pop("policy", "MlpPolicy")
     default_budget = int(hyperparameters.pop("n_timesteps"))
     budget = args.total_timesteps or default_budget
+    # Not an SB3 argument: MENTOR's input encoding of the sensor readings, inside the policy.
+    sensor_encoding = hyperparameters.pop("sensor_encoding", "distance")
+    apply_sensor_encoding(sensor_encoding, args.env_id, train_env_kwargs(args.env_id, env_kwargs), hyperparameters)
 
     # 2. Envs: n_envs copies of the training env (navigation: the train suite). Envs with
     # a native vector env (navigation) run as one batch: PPO trained 1.5x faster that way.
@@ -121,7 +125,8 @@ def train_sb3(algo: str, args: Args) -> RunResult:
 
     # 4. Learn until the step budget or, when set, the time budget, whichever comes
     # first, with a learning curve on fixed fresh seeds.
-    table = HyperparameterTextCallback({**asdict(args), "n_envs": n_envs, "policy": policy, **hyperparameters})
+    table = HyperparameterTextCallback({**asdict(args), "n_envs": n_envs, "policy": policy,
+                                        "sensor_encoding": sensor_encoding, **hyperparameters})
     curve, callbacks = training_callbacks(
         args.env_id, budget, args.time_budget_seconds, args.curve_points, args.curve_episodes, env_kwargs
     )

@@ -41,6 +41,16 @@ ACTION_SQUASHINGS = ("tanh", "clip", "linear")
 SENSOR_ENCODINGS = ("distance", "proximity")
 #: The proximity map's length ``c``, as a share of a sensor's range.
 PROXIMITY_LENGTH = 1.0 / 8.0
+#: Floating-point operations of the proximity map per sensor, for policy-size counts: an
+#: exponential (counted as a sigmoid is, 12) and a multiply-add.
+PROXIMITY_FLOPS = 14
+
+
+def proximity(readings, lengths):
+    """``2 exp(-d / c) - 1`` of distance readings ``d`` (negatives count as 0), numpy or torch."""
+    if isinstance(readings, torch.Tensor):
+        return 2.0 * torch.exp(-readings.clamp_min(0.0) / lengths) - 1.0
+    return 2.0 * np.exp(-np.maximum(readings, 0.0) / lengths) - 1.0
 
 
 class ObservationAdapter:
@@ -109,8 +119,7 @@ class ObservationAdapter:
         """The proximity map of ``readings`` ``[n, proximity_sensors]`` (distances, m)."""
         if self._proximity is None:
             raise ValueError("this adapter has no proximity encoding (sensor_encoding='distance')")
-        n, length = self._proximity
-        return 2.0 * np.exp(-np.maximum(readings, 0.0) / length) - 1.0
+        return proximity(readings, self._proximity[1])
 
     def __call__(self, observations: np.ndarray) -> np.ndarray:
         obs = np.asarray(observations)

@@ -360,6 +360,46 @@ def test_mentor_policy_size_counts_the_squashing_it_uses():
         model.close()
 
 
+def test_mentor_policy_size_counts_the_proximity_map():
+    from mentor_trainer import MENTOR
+    from mentor_trainer.network import forward_flops
+    from mentor_trainer.spaces import PROXIMITY_FLOPS
+
+    model = MENTOR("mentor/SwarmNavigation-v0", preset="tuned", population_size=2, n_workers=0, seed=0)
+    assert model.config.sensor_encoding == "proximity" and model.config.action_squashing == "clip"
+    genome = model.population[0]
+    assert policy_size(model) == (genome.num_enabled_connections, forward_flops(genome) + 3 * PROXIMITY_FLOPS)
+    model.close()
+
+
+def test_sensor_encoding_puts_mentors_proximity_map_inside_an_sb3_policy(tmp_path):
+    import torch
+
+    from baselines.features import apply_sensor_encoding
+    from mentor_trainer.spaces import PROXIMITY_FLOPS, ObservationAdapter
+
+    env_kwargs = {"include_pose": False}
+    hp = {"policy_kwargs": {"net_arch": [8, 8]}}
+    apply_sensor_encoding("proximity", UGV, env_kwargs, hp)
+    env = gym.make(UGV, **env_kwargs)
+    model = SAC("MlpPolicy", env, device="cpu", seed=0, **hp)
+    obs = np.stack([env.reset(seed=k)[0] for k in range(8)])
+    # The actor's inputs are MENTOR's: sensors as proximities, the rest as observed.
+    features = model.policy.actor.features_extractor(torch.as_tensor(obs)).numpy()
+    assert np.allclose(features, ObservationAdapter(env.observation_space, "none", "proximity", n_sensors=8)(obs),
+                       atol=1e-6)
+    plain = SAC("MlpPolicy", env, device="cpu", seed=0, policy_kwargs={"net_arch": [8, 8]})
+    params, flops = policy_size(plain)
+    assert policy_size(model) == (params, flops + 8 * PROXIMITY_FLOPS)
+    model.save(tmp_path / "sac")
+    loaded = SAC.load(tmp_path / "sac.zip", device="cpu")
+    assert np.array_equal(loaded.predict(obs, deterministic=True)[0], model.predict(obs, deterministic=True)[0])
+    with pytest.raises(ValueError, match="sensor_encoding"):
+        apply_sensor_encoding("proximity", "Pendulum-v1", {}, {})
+    with pytest.raises(ValueError, match="sensor_encoding"):
+        apply_sensor_encoding("sonar", UGV, env_kwargs, {})
+
+
 def test_env_kwargs_reach_the_curve_and_the_final_evaluation_of_every_algorithm(tmp_path, tiny_hyperparams,
                                                                                  monkeypatch):
     import baselines.common as common
