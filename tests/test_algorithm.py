@@ -463,7 +463,7 @@ def test_tuned_preset_alias_follows_the_env():
         MENTOR("CartPole-v1", preset="tuned", n_workers=0)
 
 
-def test_tuned_navigation_presets_are_the_thesis_hyperparameters_on_narrower_moves_and_the_held_out_pick():
+def test_tuned_navigation_presets_are_the_thesis_hyperparameters_on_narrower_moves_proximities_and_the_held_out_pick():
     import dataclasses
     import math
 
@@ -476,8 +476,10 @@ def test_tuned_navigation_presets_are_the_thesis_hyperparameters_on_narrower_mov
         assert tuned.preset == resolve_preset("tuned", env_id) != thesis
         suite_size = 80 if "UGV" in env_id else 40
         assert tuned.config == dataclasses.replace(
-            reference.config, action_squashing="clip", validation_champions=5, validation_per_generation=10,
-            validation_scenarios="validation", validation_episodes=suite_size)
+            reference.config, action_squashing="clip", sensor_encoding="proximity", validation_champions=5,
+            validation_per_generation=10, validation_scenarios="validation", validation_episodes=suite_size)
+        assert tuned.observation_adapter.proximity_sensors == tuned.n_sensors == (8 if "UGV" in env_id else 3)
+        assert reference.observation_adapter.proximity_sensors == 0
         assert tuned.action_space.high.tolist() == pytest.approx([math.pi / 2, longest])
         assert reference.action_space.high[0] == pytest.approx(math.pi)
         assert tuned.observation_space.shape == reference.observation_space.shape  # no pose either
