@@ -15,9 +15,7 @@ import numpy as np
 import torch
 from stable_baselines3.common.torch_layers import BaseFeaturesExtractor
 
-from mentor_trainer.spaces import PROXIMITY_LENGTH, proximity
-
-SENSOR_ENCODINGS = ("distance", "proximity")
+from mentor_trainer.spaces import PROXIMITY_LENGTH, SENSOR_ENCODINGS, proximity
 
 
 class ProximityExtractor(BaseFeaturesExtractor):
