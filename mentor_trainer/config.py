@@ -400,8 +400,12 @@ PRESETS: dict[str, dict[str, Any]] = {
 # (UGV single, from 0.56 / 0.56) and 0.66 / 0.62 (dual, from 0.52 / 0.49).
 _NAVIGATION_PICK: dict[str, Any] = dict(validation_champions=5, validation_per_generation=10,
                                         validation_scenarios="validation")
+# The UGV's stage 2 selects parents by tournament (as the single stage does) instead of the
+# thesis's rank-proportionate selection: with proximities, 5 seeds, dual-stage unseen /
+# unseen-large success 0.76 / 0.74 against 0.66 / 0.62 (not measured on the Swarm-robot,
+# whose dual stage reached 0.88 / 0.94 with the thesis's rule).
 PRESETS["tuned-ugv"] = dict(PRESETS["thesis-ugv"], action_squashing="clip", sensor_encoding="proximity",
-                            validation_episodes=80, **_NAVIGATION_PICK)
+                            stage2_selection="tournament", validation_episodes=80, **_NAVIGATION_PICK)
 PRESETS["tuned-swarm"] = dict(PRESETS["thesis-swarm"], action_squashing="clip", sensor_encoding="proximity",
                               validation_episodes=40, **_NAVIGATION_PICK)
 

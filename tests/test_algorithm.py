@@ -475,9 +475,12 @@ def test_tuned_navigation_presets_are_the_thesis_hyperparameters_on_narrower_mov
         reference = MENTOR(env_id, preset=thesis, n_workers=0)
         assert tuned.preset == resolve_preset("tuned", env_id) != thesis
         suite_size = 80 if "UGV" in env_id else 40
+        # The UGV's stage 2 selects by tournament (measured there only), the Swarm-robot's as the thesis does.
+        stage2 = "tournament" if "UGV" in env_id else "rank_proportionate"
         assert tuned.config == dataclasses.replace(
             reference.config, action_squashing="clip", sensor_encoding="proximity", validation_champions=5,
-            validation_per_generation=10, validation_scenarios="validation", validation_episodes=suite_size)
+            validation_per_generation=10, validation_scenarios="validation", validation_episodes=suite_size,
+            stage2_selection=stage2)
         assert tuned.observation_adapter.proximity_sensors == tuned.n_sensors == (8 if "UGV" in env_id else 3)
         assert reference.observation_adapter.proximity_sensors == 0
         assert tuned.action_space.high.tolist() == pytest.approx([math.pi / 2, longest])
