@@ -10,6 +10,9 @@ mentor/UGVNavigation-v0:
   preset: thesis-ugv
   action_squashing: clip
   sensor_encoding: proximity
+  # As tuned-ugv since the eleventh session; the 150 s tables in docs/results.md ran
+  # with the thesis's rank-proportionate stage 2 (their folders hold the file they used).
+  stage2_selection: tournament
   validation_champions: 5
   validation_per_generation: 10
   validation_scenarios: validation
