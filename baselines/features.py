@@ -15,7 +15,7 @@ import numpy as np
 import torch
 from stable_baselines3.common.torch_layers import BaseFeaturesExtractor
 
-from mentor_trainer.spaces import PROXIMITY_LENGTH, SENSOR_ENCODINGS, proximity
+from mentor_trainer.spaces import SENSOR_ENCODINGS, proximity, proximity_lengths
 
 
 class ProximityExtractor(BaseFeaturesExtractor):
@@ -28,11 +28,8 @@ class ProximityExtractor(BaseFeaturesExtractor):
 
     def __init__(self, observation_space: gym.spaces.Box, n_sensors: int) -> None:
         super().__init__(observation_space, features_dim=int(np.prod(observation_space.shape)))
-        high = np.asarray(observation_space.high, dtype=np.float64).reshape(-1)[:n_sensors]
-        if n_sensors < 1 or not np.all(np.isfinite(high) & (high > 0)):
-            raise ValueError(f"sensor_encoding='proximity' needs sensors with finite positive ranges, got {high}")
         self.n_sensors = int(n_sensors)
-        self.register_buffer("lengths", torch.as_tensor(high * PROXIMITY_LENGTH, dtype=torch.float32))
+        self.register_buffer("lengths", torch.as_tensor(proximity_lengths(observation_space, n_sensors)))
 
     def forward(self, observations: torch.Tensor) -> torch.Tensor:
         flat = observations.flatten(1)

@@ -135,8 +135,7 @@ class ExperienceGain:
         self.max_points = max_points
         self._columns: np.ndarray | None = None
         self._scale: np.ndarray | None = None
-        self._proximity: Any = None
-        self._n_sensors = 0
+        self._proximity: Any = None  # the model's ObservationAdapter when it encodes proximities
 
     def setup(self, model: object) -> None:
         obs_space = model.observation_space  # type: ignore[attr-defined]
@@ -154,7 +153,6 @@ class ExperienceGain:
         if self._proximity is not None:
             # The readings as the network sees them: proximities in (-1, 1], width 2.
             self._scale[:n_sensors] = self._scale[-n_sensors:] = 2.0
-            self._n_sensors = n_sensors
 
     def points(self, record: GenerationRecord, genome: int) -> np.ndarray:
         """The genome's experience points (before de-duplication and capping)."""
@@ -168,7 +166,7 @@ class ExperienceGain:
             return np.zeros((0, len(self._columns)))
         points = np.concatenate(parts)[:, self._columns]
         if self._proximity is not None:
-            n = self._n_sensors
+            n = self._proximity.proximity_sensors
             points[:, :n] = self._proximity.encode_proximity(points[:, :n])
             points[:, -n:] = self._proximity.encode_proximity(points[:, -n:])
         return points / self._scale

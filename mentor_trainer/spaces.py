@@ -53,6 +53,21 @@ def proximity(readings, lengths):
     return 2.0 * np.exp(-np.maximum(readings, 0.0) / lengths) - 1.0
 
 
+def proximity_lengths(space: spaces.Space, n_sensors: int) -> np.ndarray:
+    """The proximity map's length ``c`` of each of the first ``n_sensors`` entries of
+    ``space`` (float32), or a ``ValueError`` naming ``sensor_encoding``."""
+    if not isinstance(space, spaces.Box) or not isinstance(n_sensors, (int, np.integer)) or n_sensors < 1:
+        raise ValueError(
+            "sensor_encoding='proximity' needs an env whose robot has distance sensors (the navigation envs: "
+            f"a Box observation starting with the readings), got observation space {space} and "
+            f"{n_sensors!r} sensors; use sensor_encoding='distance'"
+        )
+    high = space.high.reshape(-1)[:n_sensors].astype(np.float64)
+    if not np.all(np.isfinite(high) & (high > 0)):
+        raise ValueError(f"sensor_encoding='proximity' needs finite positive sensor ranges, got upper bounds {high}")
+    return (high * PROXIMITY_LENGTH).astype(np.float32)
+
+
 class ObservationAdapter:
     """Batched env observations -> network inputs ``[B, n_inputs]`` (float32).
 
@@ -94,21 +109,8 @@ class ObservationAdapter:
                 f"observation space {space} is not supported: MENTOR needs a Box or a Discrete observation space"
             )
         if sensor_encoding == "proximity":
-            self._proximity = self._proximity_lengths(space, n_sensors)
+            self._proximity = (int(n_sensors), proximity_lengths(space, n_sensors))
         self.space = space
-
-    @staticmethod
-    def _proximity_lengths(space: spaces.Space, n_sensors: int) -> tuple[int, np.ndarray]:
-        if not isinstance(space, spaces.Box) or not isinstance(n_sensors, (int, np.integer)) or n_sensors < 1:
-            raise ValueError(
-                "sensor_encoding='proximity' needs an env whose robot has distance sensors (the navigation envs: "
-                f"a Box observation starting with the readings), got observation space {space} and "
-                f"{n_sensors!r} sensors; use sensor_encoding='distance'"
-            )
-        high = space.high.reshape(-1)[:n_sensors].astype(np.float64)
-        if not np.all(np.isfinite(high) & (high > 0)):
-            raise ValueError(f"sensor_encoding='proximity' needs finite positive sensor ranges, got upper bounds {high}")
-        return int(n_sensors), (high * PROXIMITY_LENGTH).astype(np.float32)
 
     @property
     def proximity_sensors(self) -> int:
