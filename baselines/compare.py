@@ -139,7 +139,11 @@ def train_mentor(
     )
     try:
         started = time.perf_counter()
-        model.learn(total_timesteps=budget, callback=[table, *callbacks], tb_log_name=f"{algo}_s{seed}")
+        # max_seconds puts the dual stage's switch at stage1_fraction of the time budget (the
+        # step cap is then rarely reached); the WallTimeBudget callback stops it as it stops RL.
+        model.learn(
+            total_timesteps=budget, callback=[table, *callbacks], tb_log_name=f"{algo}_s{seed}", max_seconds=budget_seconds
+        )
         wall_seconds = time.perf_counter() - started - curve.eval_seconds
         model.save(model_path)
         return finish_run(

@@ -193,7 +193,10 @@ class MENTOR:
         self._logger: Logger | None = None
         self._vec_env: Any = None
         self.stage = 1
-        self._switch: dict[str, int | None] | None = None
+        self._switch: dict[str, float | None] | None = None
+        # Training seconds (the generations' own time) over every learn call; see learn.
+        self._train_seconds = 0.0
+        self._generation_started = time.perf_counter()
         self._last_generation: dict[str, np.ndarray] = {}
         self.run_dir = None if run_dir is None else Path(run_dir)
         if _setup_population:
@@ -304,18 +307,31 @@ class MENTOR:
         progress_bar: bool = False,
         *,
         n_generations: int | None = None,
+        max_seconds: float | None = None,
     ) -> MENTOR:
-        """Evolve until ``total_timesteps`` env steps or ``n_generations`` generations.
+        """Evolve until ``total_timesteps`` env steps, ``n_generations`` generations or
+        ``max_seconds`` seconds of training, whichever comes first (at least one is needed).
+
+        Training seconds are the generations' own time (evaluation, objectives, niching,
+        selection, variation; callbacks and logging excluded), checked after each
+        generation, so a run stops at the end of its first generation past the limit. The
+        dual stage's switch comes at ``stage1_fraction`` of the first budget to run out:
+        with a time budget, after ``stage1_fraction * max_seconds`` training seconds.
 
         With ``reset_num_timesteps=False`` (resuming a loaded checkpoint) the step budget
         counts from the model's current ``num_timesteps``, as in SB3; ``n_generations``
-        always counts generations run by this call. A callback's ``on_step`` fires once
+        and ``max_seconds`` always count this call's generations and seconds. A callback's ``on_step`` fires once
         per generation; returning ``False`` stops training. With ``validation_champions``
         > 0 training ends with the validation pick (:mod:`mentor_trainer.validation`),
         before the callbacks' ``on_training_end``.
         """
-        if total_timesteps is None and n_generations is None:
-            raise ValueError("learn needs total_timesteps or n_generations")
+        if total_timesteps is None and n_generations is None and max_seconds is None:
+            raise ValueError("learn needs total_timesteps, n_generations or max_seconds")
+        if max_seconds is not None and (
+            isinstance(max_seconds, bool) or not isinstance(max_seconds, (int, float, np.integer, np.floating))
+            or not (np.isfinite(max_seconds) and max_seconds > 0)
+        ):
+            raise ValueError(f"max_seconds must be a positive number of seconds, got {max_seconds!r}")
         if total_timesteps is not None and (not isinstance(total_timesteps, (int, np.integer)) or total_timesteps < 1):
             raise ValueError(f"total_timesteps must be a positive integer, got {total_timesteps!r}")
         if n_generations is not None and (not isinstance(n_generations, (int, np.integer)) or n_generations < 1):
@@ -327,19 +343,22 @@ class MENTOR:
         target = None if total_timesteps is None else self.num_timesteps + int(total_timesteps)
         if self._logger is None or self.tensorboard_log is not None:
             self._logger = configure_logger(self.verbose, self.tensorboard_log, tb_log_name, reset_num_timesteps)
-        self._plan_schedule(total_timesteps, n_generations, reset_num_timesteps)
+        self._plan_schedule(total_timesteps, n_generations, max_seconds, reset_num_timesteps)
         callback = self._init_callback(callback)
         callback.on_training_start(
             {"total_timesteps": total_timesteps, "n_generations": n_generations}, {}
         )
         bar = _progress_bar(progress_bar, target, n_generations, self.num_timesteps)
         start_steps = self.num_timesteps
+        start_seconds = self._train_seconds
         generations_done = 0
         try:
             while True:
                 if target is not None and self.num_timesteps >= target:
                     break
                 if n_generations is not None and generations_done >= n_generations:
+                    break
+                if max_seconds is not None and self._train_seconds - start_seconds >= max_seconds:
                     break
                 callback.on_rollout_start()
                 stats = self._run_generation()
@@ -378,6 +397,7 @@ class MENTOR:
 
     def _run_generation_single_threaded(self) -> GenerationStats:
         started = time.perf_counter()
+        self._generation_started = started
         cfg = self.config
         population = self.population
         n = len(population)
@@ -437,6 +457,7 @@ class MENTOR:
         self.niche_state = update_niche_state(self.niche_state, population, niche_of, scores, cfg.target_niches)
         variation_seconds = time.perf_counter() - t0
         elapsed = time.perf_counter() - started
+        self._train_seconds += elapsed
         stats = GenerationStats(
             generation=self.generation,
             num_timesteps=int(self.num_timesteps),
@@ -741,8 +762,11 @@ class MENTOR:
         return child
 
     # --- dual-stage schedule (SPEC 8) -----------------------------------------------------
-    def _plan_schedule(self, total_timesteps: int | None, n_generations: int | None, reset: bool) -> None:
-        """Fix when dual stage 1 ends: after ``stage1_fraction`` of this call's budget.
+    def _plan_schedule(
+        self, total_timesteps: int | None, n_generations: int | None, max_seconds: float | None, reset: bool
+    ) -> None:
+        """Fix when dual stage 1 ends: after ``stage1_fraction`` of this call's budget
+        (of each of its generations, env steps and seconds; the first reached switches).
 
         The switch point is kept across ``learn(..., reset_num_timesteps=False)`` calls
         (resuming a checkpoint), so a resumed run switches where the unbroken run does.
@@ -755,14 +779,19 @@ class MENTOR:
         self._switch = {
             "generation": None if n_generations is None else self.generation + max(1, round(fraction * n_generations)),
             "timesteps": None if total_timesteps is None else self.num_timesteps + int(fraction * total_timesteps),
+            "seconds": None if max_seconds is None else self._train_seconds + fraction * float(max_seconds),
         }
 
     def _stage_switch_due(self) -> bool:
         if self.schedule != "dual" or self.stage != 1 or self._switch is None:
             return False
-        generation, timesteps = self._switch["generation"], self._switch["timesteps"]
-        return (generation is not None and self.generation >= generation) or (
-            timesteps is not None and self.num_timesteps >= timesteps
+        generation, timesteps, seconds = self._switch["generation"], self._switch["timesteps"], self._switch.get("seconds")
+        # Seconds so far include this generation's, up to the moment of the check.
+        trained = self._train_seconds + (time.perf_counter() - self._generation_started)
+        return (
+            (generation is not None and self.generation >= generation)
+            or (timesteps is not None and self.num_timesteps >= timesteps)
+            or (seconds is not None and trained >= seconds)
         )
 
     def _seed_stage2(

@@ -135,10 +135,8 @@ def _train(args: argparse.Namespace) -> int:
     )
     started = time.perf_counter()
     try:
-        if args.total_timesteps:
-            model.learn(total_timesteps=args.total_timesteps, progress_bar=not args.no_progress)
-        else:
-            model.learn(n_generations=generations, progress_bar=not args.no_progress)
+        budget = {"total_timesteps": args.total_timesteps} if args.total_timesteps else {"n_generations": generations}
+        model.learn(**budget, max_seconds=args.max_seconds, progress_bar=not args.no_progress)
         train_seconds = time.perf_counter() - started
         path = model.save(out / "model.zip")
         (out / "history.json").write_text(json.dumps(model.history, indent=1))
@@ -190,6 +188,9 @@ def build_parser() -> argparse.ArgumentParser:
     train.add_argument("--generations", type=int, default=None,
                        help=f"generations (default: the preset's, else {DEFAULT_GENERATIONS})")
     train.add_argument("--total-timesteps", type=int, default=None, help="env-step budget (overrides --generations)")
+    train.add_argument("--max-seconds", type=float, default=None,
+                       help="also stop after this many seconds of training (the dual stage then switches at "
+                       "stage1_fraction of them, or of the generations or steps, whichever comes first)")
     train.add_argument("--out", default="runs/mentor", help="run directory")
     train.add_argument("--eval-episodes", type=int, default=100)
     train.add_argument("--set", nargs="*", metavar="NAME=VALUE", help="hyperparameters, e.g. population_size=200")

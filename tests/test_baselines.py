@@ -183,6 +183,28 @@ def test_compare_at_equal_wall_time_stops_every_algorithm_by_the_clock(algo, tmp
     assert len(curve) >= 3 and curve[-1][0] == rows[0]["env_steps_mean"]
 
 
+def test_compare_at_equal_wall_time_gives_mentor_the_time_budget(monkeypatch, tmp_path, tiny_hyperparams):
+    from mentor_trainer import MENTOR
+
+    # The dual stage's switch must follow the time budget, not half of an unreached step cap.
+    seen = []
+    learn = MENTOR.learn
+
+    def spy(self, *args, **kwargs):
+        seen.append(kwargs.get("max_seconds"))
+        return learn(self, *args, **kwargs)
+
+    monkeypatch.setattr(MENTOR, "learn", spy)
+    compare.compare_algorithms(
+        compare.build_parser().parse_args([
+            "--env", UGV, "--algos", "mentor-dual", "--seeds", "1", "--budget-timesteps", "10000000",
+            "--budget-seconds", "1", "--out", str(tmp_path / "dual"), "--eval-episodes", "2", "--curve-points", "2",
+            "--curve-episodes", "1", "--hyperparams", str(tiny_hyperparams),
+        ])
+    )
+    assert seen == [1.0]
+
+
 def test_compare_rejects_bad_arguments(tmp_path, capsys):
     base = ["--env", UGV, "--budget-timesteps", "10", "--out", str(tmp_path)]
     assert compare.main(base + ["--algos", "ppo,dqn"]) == 2

@@ -180,6 +180,39 @@ def test_dual_schedule_resume_matches_unbroken(tmp_path):
     assert strip_times(resumed.history) == strip_times(unbroken.history)
 
 
+def test_time_budget_stops_training_and_puts_the_dual_switch_at_its_fraction(monkeypatch):
+    import time
+    import types
+
+    import mentor_trainer.algorithm as algorithm
+
+    # A clock that moves only while a generation is evaluated: one second a generation.
+    clock = {"now": 0.0}
+    monkeypatch.setattr(algorithm, "time", types.SimpleNamespace(perf_counter=lambda: clock["now"], time=time.time))
+    model = MENTOR(SWARM, schedule="dual", objectives=["performance", "experience"], seed=3, **TINY)
+    evaluate = model._evaluate
+
+    def one_second_evaluation(*args, **kwargs):
+        clock["now"] += 1.0
+        return evaluate(*args, **kwargs)
+
+    model._evaluate = one_second_evaluation
+    model.learn(total_timesteps=10**9, n_generations=100, max_seconds=4.0)
+    # 4 generations of 1 s each; stage 1 for half the seconds, not half the (unreached) step cap
+    assert [h["stage"] for h in model.history] == [1, 1, 2, 2]
+    assert sum(h["generation_seconds"] for h in model.history) == pytest.approx(4.0)
+    # a resumed call counts its own seconds
+    model.learn(n_generations=100, max_seconds=2.0, reset_num_timesteps=False)
+    assert len(model.history) == 6
+
+
+@pytest.mark.parametrize("bad", [0, -1.0, float("nan"), float("inf"), "60", True])
+def test_max_seconds_must_be_a_positive_number(bad):
+    model = MENTOR(SWARM, objectives=["performance"], seed=0, **TINY)
+    with pytest.raises(ValueError, match="max_seconds"):
+        model.learn(max_seconds=bad)
+
+
 def test_dual_needs_two_objectives():
     with pytest.raises(ValueError, match="dual"):
         MENTOR(SWARM, schedule="dual", objectives=["performance"], **TINY)
