@@ -852,11 +852,14 @@ class MENTOR:
 
     def _schedule_state(self) -> dict[str, Any]:
         """Schedule bookkeeping that a checkpoint must carry."""
-        return {"stage": self.stage, "switch": self._switch}
+        # The training seconds go with the switch planned on them, so that a resumed run
+        # with a time budget switches after the same total seconds of training.
+        return {"stage": self.stage, "switch": self._switch, "train_seconds": self._train_seconds}
 
     def _restore_schedule_state(self, state: dict[str, Any]) -> None:
         self.stage = int(state.get("stage", 1))
         self._switch = state.get("switch")
+        self._train_seconds = float(state.get("train_seconds", 0.0))
 
     # --- files -----------------------------------------------------------------------
     def save(self, path: str | Path) -> Path:

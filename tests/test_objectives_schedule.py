@@ -206,6 +206,15 @@ def test_time_budget_stops_training_and_puts_the_dual_switch_at_its_fraction(mon
     assert len(model.history) == 6
 
 
+def test_a_checkpoint_carries_the_training_seconds_of_a_time_planned_switch(tmp_path):
+    model = MENTOR(SWARM, schedule="dual", objectives=["performance", "experience"], seed=3, **TINY)
+    model.learn(n_generations=1, max_seconds=1e6)  # plans the switch at 5e5 training seconds
+    model.save(tmp_path / "ckpt.zip")
+    loaded = MENTOR.load(tmp_path / "ckpt.zip")
+    assert loaded._switch == model._switch and loaded._switch["seconds"] == pytest.approx(5e5)
+    assert loaded._train_seconds == pytest.approx(model._train_seconds) and loaded._train_seconds > 0
+
+
 @pytest.mark.parametrize("bad", [0, -1.0, float("nan"), float("inf"), "60", True])
 def test_max_seconds_must_be_a_positive_number(bad):
     model = MENTOR(SWARM, objectives=["performance"], seed=0, **TINY)
