@@ -320,8 +320,9 @@ class MENTOR:
 
         With ``reset_num_timesteps=False`` (resuming a loaded checkpoint) the step budget
         counts from the model's current ``num_timesteps``, as in SB3; ``n_generations``
-        and ``max_seconds`` always count this call's generations and seconds. A callback's ``on_step`` fires once
-        per generation; returning ``False`` stops training. With ``validation_champions``
+        and ``max_seconds`` always count this call's generations and seconds. A
+        callback's ``on_step`` fires once per generation; returning ``False`` stops
+        training. With ``validation_champions``
         > 0 training ends with the validation pick (:mod:`mentor_trainer.validation`),
         before the callbacks' ``on_training_end``.
         """
