@@ -322,9 +322,8 @@ class MENTOR:
         counts from the model's current ``num_timesteps``, as in SB3; ``n_generations``
         and ``max_seconds`` always count this call's generations and seconds. A
         callback's ``on_step`` fires once per generation; returning ``False`` stops
-        training. With ``validation_champions``
-        > 0 training ends with the validation pick (:mod:`mentor_trainer.validation`),
-        before the callbacks' ``on_training_end``.
+        training. With ``validation_champions`` > 0 training ends with the validation
+        pick (:mod:`mentor_trainer.validation`), before the callbacks' ``on_training_end``.
         """
         if total_timesteps is None and n_generations is None and max_seconds is None:
             raise ValueError("learn needs total_timesteps, n_generations or max_seconds")
