@@ -61,7 +61,8 @@ class MENTORConfig:
     :param activation_mutation_prob: per hidden node, probability of a new activation.
     :param activation_options: activations a mutation may choose (names of
         :data:`mentor_trainer.genome.ACTIVATIONS`).
-    :param hidden_activation: activation of new hidden nodes.
+    :param hidden_activation: activation of the prescribed hidden layer's neurons and of
+        hidden nodes added by mutation.
     :param add_node_prob, add_edge_prob, remove_node_prob, remove_edge_prob: probabilities
         of the structural mutations; what they apply to depends on ``structural_mutation``.
     :param structural_mutation: ``"per_genome"``: each structural mutation happens at most
