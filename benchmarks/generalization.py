@@ -43,8 +43,11 @@ import time
 from pathlib import Path
 
 import numpy as np
+import scipy
+import torch
 
 import mentor_envs  # noqa: F401
+import mentor_trainer
 from mentor_trainer import MENTOR
 from mentor_trainer.cli import assess, parse_env_kwargs
 from mentor_trainer.config import PRESET_GENERATIONS, resolve_preset
@@ -187,6 +190,11 @@ def main() -> None:
     print(f"\n{args.seeds} seeds per cell, mean +- std over seeds; presets and env kwargs: "
           + "; ".join(f"{r['preset']} {r['env_kwargs']}" for r in rows if r["seed"] == args.first_seed and r["schedule"] == args.schedules[0])
           + (f"; MENTOR kwargs over the presets: {json.dumps(mentor_kwargs)}" if mentor_kwargs else ""))
+    # A seed's run depends on the code and the float kernels under it (docs/results.md):
+    # name both, since a benchmark run from a second checkout imports the installed
+    # package's code unless PYTHONPATH points at that checkout.
+    print(f"code: {Path(mentor_trainer.__file__).parent}; numpy {np.__version__}, scipy {scipy.__version__}, "
+          f"torch {torch.__version__}")
     print("| robot | schedule | train success | train f | unseen success | unseen f | unseen-large success | wall s |")
     print("|---|---|---|---|---|---|---|---|")
     for robot in args.robots:
