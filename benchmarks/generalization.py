@@ -111,8 +111,6 @@ def run_one(robot: str, schedule: str, seed: int, generations: int | None, out: 
 
 
 def _run_task(task: tuple) -> dict:
-    import torch
-
     torch.set_num_threads(1)  # one core per run: --jobs runs share the machine
     return run_one(*task)
 
