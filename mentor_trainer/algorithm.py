@@ -12,6 +12,7 @@ The loop lives in :meth:`MENTOR.learn`; the pieces are pure functions in their m
 from __future__ import annotations
 
 import json
+import os
 import time
 import warnings
 from collections.abc import Callable, Iterator
@@ -39,6 +40,7 @@ from mentor_trainer.niching import (
     update_niche_state,
 )
 from mentor_trainer.objectives import GenerationRecord, Objective, resolve_objectives
+from mentor_trainer.refinement import WeightSearch
 from mentor_trainer.selection import (
     elite_indices,
     multi_objective_scores,
@@ -188,6 +190,8 @@ class MENTOR:
         self.champions = ChampionArchive(self.config.validation_champions)
         self.validation_timesteps = 0
         self.validation: dict[str, Any] | None = None
+        #: What the last weight refinement did (``refinement_fraction`` > 0), or None.
+        self.refinement: dict[str, Any] | None = None
         self._next_key = 0
         self._best_network: BatchedNetwork | None = None
         self._logger: Logger | None = None
@@ -343,7 +347,14 @@ class MENTOR:
         target = None if total_timesteps is None else self.num_timesteps + int(total_timesteps)
         if self._logger is None or self.tensorboard_log is not None:
             self._logger = configure_logger(self.verbose, self.tensorboard_log, tb_log_name, reset_num_timesteps)
-        self._plan_schedule(total_timesteps, n_generations, max_seconds, reset_num_timesteps)
+        # With weight refinement the generations get the other (1 - refinement_fraction)
+        # of every budget, and the dual stage's switch is planned on their share.
+        share = 1.0 - self.config.refinement_fraction
+        ga_generations = None if n_generations is None else (
+            n_generations if share == 1.0 else max(1, round(share * n_generations)))
+        ga_steps = None if total_timesteps is None else int(share * total_timesteps)
+        ga_seconds = None if max_seconds is None else share * float(max_seconds)
+        self._plan_schedule(ga_steps, ga_generations, ga_seconds, reset_num_timesteps)
         callback = self._init_callback(callback)
         callback.on_training_start(
             {"total_timesteps": total_timesteps, "n_generations": n_generations}, {}
@@ -352,13 +363,14 @@ class MENTOR:
         start_steps = self.num_timesteps
         start_seconds = self._train_seconds
         generations_done = 0
+        stopped = False
         try:
             while True:
-                if target is not None and self.num_timesteps >= target:
+                if ga_steps is not None and self.num_timesteps - start_steps >= ga_steps:
                     break
-                if n_generations is not None and generations_done >= n_generations:
+                if ga_generations is not None and generations_done >= ga_generations:
                     break
-                if max_seconds is not None and self._train_seconds - start_seconds >= max_seconds:
+                if ga_seconds is not None and self._train_seconds - start_seconds >= ga_seconds:
                     break
                 callback.on_rollout_start()
                 stats = self._run_generation()
@@ -371,12 +383,23 @@ class MENTOR:
                     bar.update(1 if target is None else min(self.num_timesteps - start_steps, bar.total) - bar.n)
                     bar.set_postfix(best=f"{stats.objectives[self.objectives[0].name]['best']:.1f}")
                 if not callback.on_step():
+                    stopped = True
                     break
         finally:
             if bar is not None:
                 bar.close()
         if len(self.champions) > 0:  # empty unless validation_champions > 0
             self._validation_pick()
+        if self.config.refinement_fraction > 0 and not stopped and generations_done > 0:
+            steps_per_generation = (self.num_timesteps - start_steps) / generations_done
+            step_budget = [] if n_generations is None else [
+                int(round((n_generations - ga_generations) * steps_per_generation))]
+            if total_timesteps is not None:
+                step_budget.append(int(total_timesteps) - (self.num_timesteps - start_steps))
+            self._refine(
+                min(step_budget) if step_budget else None,
+                None if max_seconds is None else start_seconds + float(max_seconds),
+            )
         callback.on_training_end()
         return self
 
@@ -669,30 +692,9 @@ class MENTOR:
         """Replay the archived champions on common episodes of their own and make the
         best of them ``best_genome`` (see :mod:`mentor_trainer.validation`)."""
         archive = self.champions
-        k = len(archive)
-        rng = validation_generator(self.seed, self.generation)
         n_episodes = self.config.validation_episodes
-        seeds, scenarios = self._episode_plan(n_episodes, rng=rng, scenario_count=self._validation_count)
-        objective = self.objectives[0]
-        runner = None
-        try:
-            runner = self._validation_runner()
-            with _one_torch_thread():
-                network = compile_population(archive.genomes, self.layout, max_nodes=self.config.max_nodes)
-                genome_index, result = self._run_common_episodes(
-                    network, np.arange(k), seeds, scenarios, sorted(objective.info_keys), objective.needs_transitions,
-                    runner=runner,
-                )
-                record = GenerationRecord(
-                    k, genome_index, result.returns, result.lengths, result.info,
-                    transitions=result.transitions, phase=np.zeros(len(genome_index), dtype=np.int64), rng=rng,
-                )
-                means = np.asarray(objective(record), dtype=np.float64)
-        finally:
-            if runner is not None and runner is not self._runner:
-                runner.close()
+        means, steps = self._validation_means(archive.genomes)
         chosen = pick_champion(means)
-        steps = int(result.lengths.sum())
         self.best_genome = archive.genomes[chosen].copy()
         self.best_fitness = float(means[chosen])
         self._best_network = None
@@ -713,6 +715,127 @@ class MENTOR:
         logger.record("validation/picked_generation", archive.generations[chosen])
         logger.record("validation/env_steps", self.validation_timesteps)
         logger.dump(step=self.num_timesteps)
+
+    def _validation_means(self, genomes: list[Genome]) -> tuple[np.ndarray, int]:
+        """The performance objective of every genome over the same validation episodes
+        (those of the current generation: a second pick after the refinement replays the
+        episodes of the first), and the env steps that took."""
+        k = len(genomes)
+        rng = validation_generator(self.seed, self.generation)
+        seeds, scenarios = self._episode_plan(self.config.validation_episodes, rng=rng,
+                                              scenario_count=self._validation_count)
+        objective = self.objectives[0]
+        runner = None
+        try:
+            runner = self._validation_runner()
+            with _one_torch_thread():
+                network = compile_population(genomes, self.layout, max_nodes=self.config.max_nodes)
+                genome_index, result = self._run_common_episodes(
+                    network, np.arange(k), seeds, scenarios, sorted(objective.info_keys), objective.needs_transitions,
+                    runner=runner,
+                )
+                record = GenerationRecord(
+                    k, genome_index, result.returns, result.lengths, result.info,
+                    transitions=result.transitions, phase=np.zeros(len(genome_index), dtype=np.int64), rng=rng,
+                )
+                means = np.asarray(objective(record), dtype=np.float64)
+        finally:
+            if runner is not None and runner is not self._runner:
+                runner.close()
+        return means, int(result.lengths.sum())
+
+    # --- weight refinement (not in the thesis; mentor_trainer.refinement) -----------------
+    def _refine(self, step_budget: int | None, seconds_until: float | None) -> None:
+        """CMA-ES on the weights of ``best_genome`` until ``step_budget`` env steps or
+        the training seconds reach ``seconds_until`` (the first; at least one iteration),
+        then the validation pick among its candidates, or without a pick the best
+        candidate evaluated (the start included)."""
+        cfg = self.config
+        start = self.best_genome.copy()
+        search = WeightSearch(start, cfg.refinement_sigma, cfg.refinement_popsize, self.rng, cfg.weight_limit)
+        objective = self.objectives[0]
+        info_keys = sorted(objective.info_keys)
+        # Every candidate runs the whole training suite once (a deterministic ranking), or,
+        # without a suite, as many common fresh episodes as the best genomes got.
+        n_episodes = self._scenario_count or cfg.episodes_per_genome + cfg.top_extra_episodes
+        used_steps = 0
+        started = time.perf_counter()
+        start_fitness = None
+        history = []
+        while True:
+            t0 = time.perf_counter()
+            seeds, scenarios = self._episode_plan(n_episodes)
+            if self._scenario_count:
+                scenarios = np.arange(self._scenario_count)
+            candidates = search.ask()
+            genomes = [search.genome(x, key=i) for i, x in enumerate(candidates)]
+            if start_fitness is None:
+                genomes.append(start.copy(len(genomes)))
+            with _one_torch_thread():
+                network = compile_population(genomes, self.layout, max_nodes=cfg.max_nodes)
+                genome_index, result = self._run_common_episodes(
+                    network, np.arange(len(genomes)), seeds, scenarios, info_keys, objective.needs_transitions)
+            record = GenerationRecord(
+                len(genomes), genome_index, result.returns, result.lengths, result.info,
+                transitions=result.transitions, phase=np.zeros(len(genome_index), dtype=np.int64), rng=self.rng,
+            )
+            fitness = np.asarray(objective(record), dtype=np.float64)
+            if start_fitness is None:
+                start_fitness, fitness = float(fitness[-1]), fitness[:-1]
+            search.tell(fitness)
+            steps = int(result.lengths.sum())
+            used_steps += steps
+            self.num_timesteps += steps
+            elapsed = time.perf_counter() - t0
+            self._train_seconds += elapsed
+            history.append({"iteration": search.iterations, "best": float(fitness.max()),
+                            "mean": float(fitness.mean()), "step_size": search.step_size, "env_steps": steps})
+            logger = self.logger
+            logger.record("refinement/best", float(fitness.max()))
+            logger.record("refinement/mean", float(fitness.mean()))
+            logger.record("refinement/step_size", search.step_size)
+            logger.record("refinement/iteration", search.iterations)
+            logger.record("time/total_timesteps", self.num_timesteps)
+            logger.dump(step=self.num_timesteps)
+            # Stop before an iteration that would overrun the budget by more than half.
+            if step_budget is not None and used_steps + 0.5 * steps >= step_budget:
+                break
+            if seconds_until is not None and self._train_seconds + 0.5 * elapsed >= seconds_until:
+                break
+
+        labelled = search.candidates()
+        picked_means = None
+        if len(self.champions) > 0:
+            picked_means, steps = self._validation_means([search.genome(x, key=start.key) for _, x in labelled])
+            self.validation_timesteps += steps
+            chosen = pick_champion(picked_means)
+            self.best_fitness = float(picked_means[chosen])
+        else:
+            chosen = 0 if start_fitness >= search.best_fitness else len(labelled) - 1
+            self.best_fitness = max(start_fitness, search.best_fitness)
+        self.best_genome = search.genome(labelled[chosen][1], key=start.key if chosen == 0 else self._new_key())
+        self._best_network = None
+        self.refinement = {
+            "after_generation": self.generation,
+            "iterations": search.iterations,
+            "popsize": cfg.refinement_popsize,
+            "n_weights": search.n_weights,
+            "episodes_per_candidate": int(n_episodes),
+            "env_steps": used_steps,
+            "seconds": time.perf_counter() - started,
+            "start_fitness": start_fitness,
+            "best_fitness": search.best_fitness,
+            "candidates": [label for label, _ in labelled],
+            "validation_means": None if picked_means is None else picked_means.tolist(),
+            "picked": labelled[chosen][0],
+            "history": history,
+        }
+        if self.run_dir is not None:
+            # Written whole, then renamed: a reader never sees half a file.
+            self.run_dir.mkdir(parents=True, exist_ok=True)
+            partial = self.run_dir / ".refinement.json.tmp"
+            partial.write_text(json.dumps(self.refinement, indent=1), encoding="utf-8")
+            os.replace(partial, self.run_dir / "refinement.json")
 
     def _reproduce(
         self, population: list[Genome], scores: np.ndarray, niche_of: np.ndarray, selection: str = "tournament"

@@ -112,6 +112,21 @@ class MENTORConfig:
         thesis's, linear ranking: the best has twice the average chance) or
         ``"tournament"`` (``tournament_size``, as in the single stage).
 
+    Weight refinement (not in the thesis; :mod:`mentor_trainer.refinement`)
+    :param refinement_fraction: share of ``learn``'s budget (of its generations, env
+        steps and seconds) spent after the generations on CMA-ES over the weights of the
+        best genome (after the validation pick, when there is one); 0 (the default)
+        turns it off. The generations get the rest, and the dual stage's switch is
+        planned on their share. With ``n_generations=G`` the generations are
+        ``round((1 - fraction) * G)`` and the refinement runs as many env steps as the
+        other generations would have (their mean so far). Every candidate runs each
+        scenario of the training suite once (or, without a suite, ``episodes_per_genome
+        + top_extra_episodes`` common fresh episodes); with ``validation_champions`` > 0
+        the run ends with the pick among the refinement's start, its search mean every 10
+        iterations and at the end, and its best candidate, on the validation episodes.
+    :param refinement_popsize: CMA-ES candidates per iteration (>= 2).
+    :param refinement_sigma: CMA-ES's initial step size on the weights.
+
     Evaluation
     :param observation_scaling: ``"none"`` (network inputs are the observations) or
         ``"bounds"`` (Box entries with finite bounds mapped to ``[-1, 1]``; see
@@ -177,6 +192,10 @@ class MENTORConfig:
     stage2_seed_fraction: float = 0.5
     stage2_selection: str = "rank_proportionate"
 
+    refinement_fraction: float = 0.0
+    refinement_popsize: int = 12
+    refinement_sigma: float = 0.1
+
     observation_scaling: str = "none"
     action_squashing: str = "tanh"
     sensor_encoding: str = "distance"
@@ -199,6 +218,13 @@ class MENTORConfig:
                 "validation_scenarios must be None or the name of a scenario suite of the env (e.g. "
                 f"'validation'), got {self.validation_scenarios!r}"
             )
+        _check_int("refinement_popsize", self.refinement_popsize, minimum=2)
+        if (isinstance(self.refinement_fraction, bool) or not isinstance(self.refinement_fraction, (int, float))
+                or not 0.0 <= float(self.refinement_fraction) < 1.0):
+            raise ValueError(f"refinement_fraction must be in [0, 1) (0: no refinement), got {self.refinement_fraction!r}")
+        if (isinstance(self.refinement_sigma, bool) or not isinstance(self.refinement_sigma, (int, float))
+                or not (math.isfinite(self.refinement_sigma) and self.refinement_sigma > 0)):
+            raise ValueError(f"refinement_sigma must be a positive number, got {self.refinement_sigma!r}")
         _check_int("max_nodes", self.max_nodes, minimum=2)
         if self.n_workers is not None:
             _check_int("n_workers", self.n_workers, minimum=0)

@@ -167,6 +167,7 @@ def save_model(model: MENTOR, path: str | Path) -> Path:
         "champion_generations": model.champions.generations,
         "validation": model.validation,
         "validation_timesteps": int(model.validation_timesteps),
+        "refinement": model.refinement,
         "history": model.history,
     }
     buffer = io.BytesIO()
@@ -306,6 +307,7 @@ def _restore(cls: type[MENTOR], payload: dict[str, Any], arrays: dict[str, np.nd
             raise ValueError("corrupt MENTOR file: champion generations and genomes differ in number")
     model.validation = payload.get("validation")
     model.validation_timesteps = int(payload.get("validation_timesteps", 0))
+    model.refinement = payload.get("refinement")
     for genome in [*model.population, *model.champions.genomes, *([model.best_genome] if model.best_genome else [])]:
         genome.topological_order()  # raises ValueError on a cyclic (corrupt) genome
     return model

@@ -1,0 +1,154 @@
+"""Weight refinement: CMA-ES on the best genome's weights after the generations."""
+
+import json
+
+import numpy as np
+import pytest
+
+import mentor_envs  # noqa: F401  (registers the navigation ids)
+
+from mentor_trainer import MENTOR
+from mentor_trainer.genome import ACTIVATION_IDS, GenomeLayout, InnovationRegistry, initial_genome
+from mentor_trainer.refinement import SNAPSHOT_EVERY, WeightSearch
+from tests.test_algorithm import SMALL, genome_arrays, small_model
+
+
+def a_genome(seed=0):
+    layout = GenomeLayout(3, 2)
+    registry = InnovationRegistry(layout.first_hidden_id)
+    hidden = [registry.reserve_node(), registry.reserve_node()]
+    return initial_genome(0, layout, registry, hidden, np.random.default_rng(seed), hidden_activation=ACTIVATION_IDS["tanh"],
+                          output_activation=ACTIVATION_IDS["tanh"], weight_init_std=1.0)
+
+
+def test_the_search_moves_the_weights_toward_the_optimum_and_keeps_the_topology():
+    start = a_genome()
+    keys = sorted(k for k, c in start.connections.items() if c.enabled)
+    target = np.linspace(-1.0, 1.0, len(keys))
+    search = WeightSearch(start, sigma=0.3, popsize=10, rng=np.random.default_rng(1), weight_limit=8.0)
+    x0 = np.array([start.connections[k].weight for k in keys])
+    for _ in range(60):
+        xs = search.ask()
+        search.tell(np.array([-np.sum((x - target) ** 2) for x in xs]))
+    assert np.sum((search.mean - target) ** 2) < 0.01 * np.sum((x0 - target) ** 2)
+    assert search.best_fitness == pytest.approx(-np.sum((search.best_weights - target) ** 2))
+    refined = search.genome(search.mean, key=5)
+    assert refined.key == 5
+    assert set(refined.connections) == set(start.connections)
+    assert {n: (g.kind, g.activation) for n, g in refined.nodes.items()} == {
+        n: (g.kind, g.activation) for n, g in start.nodes.items()}
+    assert [refined.connections[k].weight for k in keys] == pytest.approx(search.mean.tolist())
+    # The start genome itself is never changed.
+    assert [start.connections[k].weight for k in keys] == x0.tolist()
+    labels = [label for label, _ in search.candidates()]
+    assert labels == ["start"] + [f"mean@{i}" for i in range(SNAPSHOT_EVERY, 60, SNAPSHOT_EVERY)] + ["mean@60", "best"]
+
+
+def test_the_search_draws_only_from_its_own_generator():
+    np.random.seed(123)
+    before = np.random.get_state()[1].copy()
+    runs = []
+    for _ in range(2):
+        search = WeightSearch(a_genome(), sigma=0.2, popsize=6, rng=np.random.default_rng(9), weight_limit=8.0)
+        for _ in range(5):
+            xs = search.ask()
+            search.tell(np.array([-np.abs(x).sum() for x in xs]))
+        runs.append(search.mean.copy())
+    np.testing.assert_array_equal(runs[0], runs[1])
+    np.testing.assert_array_equal(np.random.get_state()[1], before)
+
+
+def test_weights_are_clipped_to_the_limit_and_bad_tells_are_refused():
+    search = WeightSearch(a_genome(), sigma=0.2, popsize=4, rng=np.random.default_rng(0), weight_limit=1.5)
+    far = np.full(search.n_weights, 10.0)
+    assert max(abs(c.weight) for c in search.genome(far, key=1).connections.values() if c.enabled) == 1.5
+    search.ask()
+    with pytest.raises(ValueError, match="one fitness per asked candidate"):
+        search.tell(np.zeros(3))
+
+
+def test_learn_gives_the_generations_their_share_and_the_refinement_the_rest(tmp_path):
+    model = small_model(seed=3, refinement_fraction=0.25, refinement_popsize=6, run_dir=tmp_path / "run")
+    model.learn(n_generations=8)
+    assert model.generation == 6
+    report = model.refinement
+    assert report["after_generation"] == 6 and report["iterations"] >= 1
+    assert report["popsize"] == 6 and report["episodes_per_candidate"] == SMALL["episodes_per_genome"] + 2
+    generation_steps = sum(h["env_steps"] for h in model.history)
+    assert model.num_timesteps == generation_steps + report["env_steps"]
+    # About two generations' worth of steps (an iteration stops once more than half of
+    # the next would overrun).
+    per_generation = generation_steps / 6
+    assert 1.0 * per_generation < report["env_steps"] < 3.5 * per_generation
+    assert [h["iteration"] for h in report["history"]] == list(range(1, report["iterations"] + 1))
+    # Without a pick the final genome is the best candidate evaluated, the start included.
+    assert report["validation_means"] is None
+    assert report["picked"] in ("start", "best")
+    assert model.best_fitness == max(report["start_fitness"], report["best_fitness"])
+    assert json.loads((tmp_path / "run" / "refinement.json").read_text()) == json.loads(json.dumps(report))
+    model.close()
+
+
+def test_a_seed_reproduces_a_refined_run():
+    runs = []
+    for _ in range(2):
+        model = small_model(seed=5, refinement_fraction=0.5, refinement_popsize=4)
+        model.learn(n_generations=4)
+        runs.append((genome_arrays(model.best_genome), model.num_timesteps, model.refinement["history"]))
+        model.close()
+    assert runs[0] == runs[1]
+
+
+def test_the_refined_policy_starts_from_the_picked_genome_and_the_pick_sees_its_candidates():
+    model = small_model("Pendulum-v1", seed=2, population_size=10, validation_champions=3, validation_episodes=4,
+                        refinement_fraction=0.5, refinement_popsize=4)
+    model.learn(n_generations=6)
+    assert model.validation["after_generation"] == 3
+    picked = model.champions.genomes[model.validation["picked_index"]]
+    report = model.refinement
+    assert len(report["validation_means"]) == len(report["candidates"])
+    assert report["candidates"][0] == "start" and report["candidates"][-1] == "best"
+    chosen = report["candidates"].index(report["picked"])
+    assert report["validation_means"][chosen] == max(report["validation_means"])
+    assert model.best_fitness == pytest.approx(max(report["validation_means"]))
+    # Same topology as the picked champion; the start's validation mean is the first pick's.
+    assert set(model.best_genome.connections) == set(picked.connections)
+    assert report["validation_means"][0] == pytest.approx(max(model.validation["means"]))
+    model.close()
+
+
+def test_the_dual_stage_switch_is_planned_on_the_generations_share():
+    model = MENTOR("mentor/SwarmNavigation-v0", preset="tuned-swarm", schedule="dual",
+                   objectives=["performance", "experience"], seed=0, population_size=8, episodes_per_genome=2,
+                   top_extra_episodes=2, validation_champions=0, n_workers=0, refinement_fraction=0.25,
+                   refinement_popsize=3)
+    model.learn(n_generations=8)
+    assert [h["stage"] for h in model.history] == [1, 1, 1, 2, 2, 2]
+    # On a scenario suite every candidate runs every training scenario once.
+    assert model.refinement["episodes_per_candidate"] == model._scenario_count
+    model.close()
+
+
+def test_the_refinement_report_is_saved_and_loaded(tmp_path):
+    model = small_model(seed=1, refinement_fraction=0.5, refinement_popsize=4)
+    model.learn(n_generations=2)
+    model.save(tmp_path / "m.zip")
+    loaded = MENTOR.load(tmp_path / "m.zip")
+    assert loaded.refinement == json.loads(json.dumps(model.refinement))
+    assert genome_arrays(loaded.best_genome) == genome_arrays(model.best_genome)
+    loaded.close()
+    model.close()
+
+
+@pytest.mark.parametrize(
+    "kwargs, match",
+    [
+        ({"refinement_fraction": 1.0}, "refinement_fraction must be in"),
+        ({"refinement_fraction": -0.1}, "refinement_fraction must be in"),
+        ({"refinement_popsize": 1}, "refinement_popsize must be an integer >= 2"),
+        ({"refinement_sigma": 0.0}, "refinement_sigma must be a positive number"),
+    ],
+)
+def test_bad_refinement_settings_are_refused(kwargs, match):
+    with pytest.raises(ValueError, match=match):
+        MENTOR("CartPole-v1", **kwargs)
