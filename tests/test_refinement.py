@@ -152,3 +152,19 @@ def test_the_refinement_report_is_saved_and_loaded(tmp_path):
 def test_bad_refinement_settings_are_refused(kwargs, match):
     with pytest.raises(ValueError, match=match):
         MENTOR("CartPole-v1", **kwargs)
+
+
+def test_every_iteration_is_logged_to_tensorboard(tmp_path):
+    from tensorboard.backend.event_processing.event_accumulator import EventAccumulator
+
+    model = small_model(seed=4, refinement_fraction=0.5, refinement_popsize=4, tensorboard_log=str(tmp_path))
+    model.learn(n_generations=4, tb_log_name="run")
+    events = EventAccumulator(str(next(tmp_path.glob("run_*"))))
+    events.Reload()
+    history = model.refinement["history"]
+    assert [e.value for e in events.Scalars("refinement/best")] == pytest.approx([h["best"] for h in history])
+    assert [e.value for e in events.Scalars("refinement/step_size")] == pytest.approx([h["step_size"] for h in history])
+    # Logged at the env-step count after each iteration, after the generations' steps.
+    steps = [e.step for e in events.Scalars("refinement/mean")]
+    assert steps == sorted(steps) and steps[-1] == model.num_timesteps
+    model.close()
