@@ -805,11 +805,15 @@ class MENTOR:
 
         labelled = search.candidates()
         picked_means = None
+        final_mean = len(labelled) - 1 - (search.best_weights is not None)
         if len(self.champions) > 0:
             picked_means, steps = self._validation_means([search.genome(x, key=start.key) for _, x in labelled])
             self.validation_timesteps += steps
-            chosen = pick_champion(picked_means)
+            chosen = final_mean if cfg.refinement_result == "mean" else pick_champion(picked_means)
             self.best_fitness = float(picked_means[chosen])
+        elif cfg.refinement_result == "mean":
+            chosen = final_mean
+            self.best_fitness = float("nan")  # the mean itself is never evaluated without a pick
         else:
             chosen = 0 if start_fitness >= search.best_fitness else len(labelled) - 1
             self.best_fitness = max(start_fitness, search.best_fitness)

@@ -124,6 +124,9 @@ class MENTORConfig:
         + top_extra_episodes`` common fresh episodes); with ``validation_champions`` > 0
         the run ends with the pick among the refinement's start, its search mean every 10
         iterations and at the end, and its best candidate, on the validation episodes.
+    :param refinement_result: what the refinement leaves as the policy: ``"pick"`` (the
+        above) or ``"mean"`` (the search distribution's final mean, whatever validates;
+        ``best_fitness`` is then its validation mean, or NaN without a pick).
     :param refinement_popsize: CMA-ES candidates per iteration (>= 2).
     :param refinement_sigma: CMA-ES's initial step size on the weights.
 
@@ -194,6 +197,7 @@ class MENTORConfig:
 
     refinement_fraction: float = 0.0
     refinement_popsize: int = 12
+    refinement_result: str = "pick"
     refinement_sigma: float = 0.1
 
     observation_scaling: str = "none"
@@ -219,6 +223,8 @@ class MENTORConfig:
                 f"'validation'), got {self.validation_scenarios!r}"
             )
         _check_int("refinement_popsize", self.refinement_popsize, minimum=2)
+        if self.refinement_result not in ("pick", "mean"):
+            raise ValueError(f"refinement_result must be 'pick' or 'mean', got {self.refinement_result!r}")
         if (isinstance(self.refinement_fraction, bool) or not isinstance(self.refinement_fraction, (int, float))
                 or not 0.0 <= float(self.refinement_fraction) < 1.0):
             raise ValueError(f"refinement_fraction must be in [0, 1) (0: no refinement), got {self.refinement_fraction!r}")

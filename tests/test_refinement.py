@@ -147,6 +147,7 @@ def test_the_refinement_report_is_saved_and_loaded(tmp_path):
         ({"refinement_fraction": -0.1}, "refinement_fraction must be in"),
         ({"refinement_popsize": 1}, "refinement_popsize must be an integer >= 2"),
         ({"refinement_sigma": 0.0}, "refinement_sigma must be a positive number"),
+        ({"refinement_result": "best"}, "refinement_result must be .pick. or .mean."),
     ],
 )
 def test_bad_refinement_settings_are_refused(kwargs, match):
@@ -168,3 +169,19 @@ def test_every_iteration_is_logged_to_tensorboard(tmp_path):
     steps = [e.step for e in events.Scalars("refinement/mean")]
     assert steps == sorted(steps) and steps[-1] == model.num_timesteps
     model.close()
+
+
+def test_the_final_mean_can_be_the_policy_whatever_validates():
+    kwargs = dict(population_size=10, validation_champions=2, validation_episodes=3, refinement_fraction=0.5,
+                  refinement_popsize=4)
+    picking = small_model("Pendulum-v1", seed=6, **kwargs)
+    meaning = small_model("Pendulum-v1", seed=6, refinement_result="mean", **kwargs)
+    for model in (picking, meaning):
+        model.learn(n_generations=4)
+    a, b = picking.refinement, meaning.refinement
+    # The same search; only the final choice differs.
+    assert a["history"] == b["history"] and a["validation_means"] == b["validation_means"]
+    assert b["picked"] == f"mean@{b['iterations']}"
+    assert meaning.best_fitness == pytest.approx(b["validation_means"][b["candidates"].index(b["picked"])])
+    picking.close()
+    meaning.close()
