@@ -350,8 +350,7 @@ class MENTOR:
         # With weight refinement the generations get the other (1 - refinement_fraction)
         # of every budget, and the dual stage's switch is planned on their share.
         share = 1.0 - self.config.refinement_fraction
-        ga_generations = None if n_generations is None else (
-            n_generations if share == 1.0 else max(1, round(share * n_generations)))
+        ga_generations = None if n_generations is None else max(1, round(share * n_generations))
         ga_steps = None if total_timesteps is None else int(share * total_timesteps)
         ga_seconds = None if max_seconds is None else share * float(max_seconds)
         self._plan_schedule(ga_steps, ga_generations, ga_seconds, reset_num_timesteps)
@@ -804,8 +803,9 @@ class MENTOR:
                 break
 
         labelled = search.candidates()
+        labels = [label for label, _ in labelled]
         picked_means = None
-        final_mean = len(labelled) - 1 - (search.best_weights is not None)
+        final_mean = labels.index(f"mean@{search.iterations}")
         if len(self.champions) > 0:
             picked_means, steps = self._validation_means([search.genome(x, key=start.key) for _, x in labelled])
             self.validation_timesteps += steps
@@ -815,7 +815,7 @@ class MENTOR:
             chosen = final_mean
             self.best_fitness = float("nan")  # the mean itself is never evaluated without a pick
         else:
-            chosen = 0 if start_fitness >= search.best_fitness else len(labelled) - 1
+            chosen = 0 if start_fitness >= search.best_fitness else labels.index("best")
             self.best_fitness = max(start_fitness, search.best_fitness)
         self.best_genome = search.genome(labelled[chosen][1], key=start.key if chosen == 0 else self._new_key())
         self._best_network = None
@@ -829,7 +829,7 @@ class MENTOR:
             "seconds": time.perf_counter() - started,
             "start_fitness": start_fitness,
             "best_fitness": search.best_fitness,
-            "candidates": [label for label, _ in labelled],
+            "candidates": labels,
             "validation_means": None if picked_means is None else picked_means.tolist(),
             "picked": labelled[chosen][0],
             "history": history,
