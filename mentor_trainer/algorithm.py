@@ -358,7 +358,9 @@ class MENTOR:
         callback.on_training_start(
             {"total_timesteps": total_timesteps, "n_generations": n_generations}, {}
         )
-        bar = _progress_bar(progress_bar, target, n_generations, self.num_timesteps)
+        # The bar counts the generations' share; a refinement gets a bar of its own.
+        bar = _progress_bar(progress_bar, None if ga_steps is None else self.num_timesteps + ga_steps,
+                            ga_generations, self.num_timesteps)
         start_steps = self.num_timesteps
         start_seconds = self._train_seconds
         generations_done = 0
@@ -398,6 +400,7 @@ class MENTOR:
             self._refine(
                 min(step_budget) if step_budget else None,
                 None if max_seconds is None else start_seconds + float(max_seconds),
+                progress_bar,
             )
         callback.on_training_end()
         return self
@@ -744,11 +747,23 @@ class MENTOR:
         return means, int(result.lengths.sum())
 
     # --- weight refinement (not in the thesis; mentor_trainer.refinement) -----------------
-    def _refine(self, step_budget: int | None, seconds_until: float | None) -> None:
+    def _refine(self, step_budget: int | None, seconds_until: float | None, progress_bar: bool = False) -> None:
         """CMA-ES on the weights of ``best_genome`` until ``step_budget`` env steps or
         the training seconds reach ``seconds_until`` (the first; at least one iteration),
         then the validation pick among its candidates, or without a pick the best
         candidate evaluated (the start included)."""
+        bar = None
+        if progress_bar:
+            from tqdm.auto import tqdm
+
+            bar = tqdm(total=step_budget, unit="step", desc="MENTOR refinement")
+        try:
+            self._refine_until(step_budget, seconds_until, bar)
+        finally:
+            if bar is not None:
+                bar.close()
+
+    def _refine_until(self, step_budget: int | None, seconds_until: float | None, bar: Any) -> None:
         cfg = self.config
         start = self.best_genome.copy()
         search = WeightSearch(start, cfg.refinement_sigma, cfg.refinement_popsize, self.rng, cfg.weight_limit)
@@ -796,6 +811,9 @@ class MENTOR:
             logger.record("refinement/iteration", search.iterations)
             logger.record("time/total_timesteps", self.num_timesteps)
             logger.dump(step=self.num_timesteps)
+            if bar is not None:
+                bar.update(steps if step_budget is None else min(steps, step_budget - bar.n))
+                bar.set_postfix(best=f"{search.best_fitness:.3f}")
             # Stop before an iteration that would overrun the budget by more than half.
             if step_budget is not None and used_steps + 0.5 * steps >= step_budget:
                 break

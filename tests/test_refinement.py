@@ -185,3 +185,18 @@ def test_the_final_mean_can_be_the_policy_whatever_validates():
     assert meaning.best_fitness == pytest.approx(b["validation_means"][b["candidates"].index(b["picked"])])
     picking.close()
     meaning.close()
+
+
+def test_the_progress_bar_counts_the_generations_then_the_refinement(capsys):
+    model = small_model(seed=3, refinement_fraction=0.25, refinement_popsize=6)
+    model.learn(n_generations=8, progress_bar=True)
+    frames = capsys.readouterr().err.replace("\r", "\n").splitlines()
+    generations = [f for f in frames if f.startswith("MENTOR:")]
+    refinement = [f for f in frames if f.startswith("MENTOR refinement:")]
+    # The generations' bar ends full at their share (6 of 8 generations); the
+    # refinement's counts its env steps up to its budget, then stops there.
+    assert "6/6" in generations[-1]
+    assert model.generation == 6
+    done, total = refinement[-1].split("|")[2].split()[0].split("/")
+    assert int(done) == min(int(total), model.refinement["env_steps"]) > 0
+    model.close()
