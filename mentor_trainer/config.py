@@ -437,8 +437,15 @@ _NAVIGATION_PICK: dict[str, Any] = dict(validation_champions=5, validation_per_g
 # thesis's rank-proportionate selection: with proximities, 5 seeds, dual-stage unseen /
 # unseen-large success 0.76 / 0.74 against 0.66 / 0.62 (not measured on the Swarm-robot,
 # whose dual stage reached 0.88 / 0.94 with the thesis's rule).
+# The UGV's run ends with weight refinement (mentor_trainer.refinement): 50 generations,
+# then CMA-ES for as many env steps as 25 more would have run, leaving the search's final
+# mean. Over ten seeds on one machine, paired with the same runs unrefined: dual stage
+# unseen / unseen-large 0.71 / 0.79 against 0.68 / 0.70 (higher on the 50 pairs on nine
+# seeds of ten), single stage 0.74 / 0.75 against 0.72 / 0.74 (level). Not on the
+# Swarm-robot, whose genetic search already fits its training suite (0.95-1.00): level.
 PRESETS["tuned-ugv"] = dict(PRESETS["thesis-ugv"], action_squashing="clip", sensor_encoding="proximity",
-                            stage2_selection="tournament", validation_episodes=80, **_NAVIGATION_PICK)
+                            stage2_selection="tournament", validation_episodes=80, **_NAVIGATION_PICK,
+                            refinement_fraction=1 / 3, refinement_result="mean")
 PRESETS["tuned-swarm"] = dict(PRESETS["thesis-swarm"], action_squashing="clip", sensor_encoding="proximity",
                               validation_episodes=40, **_NAVIGATION_PICK)
 
@@ -463,7 +470,8 @@ PRESET_GENERATIONS: dict[str, int] = {
     "thesis-pendulum": 100,
     "thesis-ugv": 50,
     "thesis-swarm": 50,
-    "tuned-ugv": 50,
+    # 50 generations and the refinement's third (the preset's refinement_fraction).
+    "tuned-ugv": 75,
     "tuned-swarm": 50,
 }
 
