@@ -17,6 +17,10 @@ mentor/UGVNavigation-v0:
   validation_per_generation: 10
   validation_scenarios: validation
   validation_episodes: 80
+  # As tuned-ugv since the seventeenth session: the last third of the budget refines the
+  # picked genome's weights by CMA-ES and the search's final mean is the policy.
+  refinement_fraction: 0.3333333333333333
+  refinement_result: mean
 
 mentor/SwarmNavigation-v0:
   preset: thesis-swarm
