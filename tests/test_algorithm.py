@@ -16,7 +16,7 @@ from stable_baselines3.common.callbacks import (
 from stable_baselines3.common.evaluation import evaluate_policy
 
 from mentor_trainer import MENTOR
-from mentor_trainer.config import resolve_preset
+from mentor_trainer.config import PRESET_GENERATIONS, resolve_preset
 from mentor_trainer.serialization import FORMAT_VERSION
 
 SMALL = dict(population_size=16, episodes_per_genome=2, top_extra_episodes=2, top_fraction=0.25, n_workers=0)
@@ -475,12 +475,18 @@ def test_tuned_navigation_presets_are_the_thesis_hyperparameters_on_narrower_mov
         reference = MENTOR(env_id, preset=thesis, n_workers=0)
         assert tuned.preset == resolve_preset("tuned", env_id) != thesis
         suite_size = 80 if "UGV" in env_id else 40
-        # The UGV's stage 2 selects by tournament (measured there only), the Swarm-robot's as the thesis does.
-        stage2 = "tournament" if "UGV" in env_id else "rank_proportionate"
+        # The UGV's stage 2 selects by tournament and its run ends with the weight refinement's
+        # final mean (both measured there only); the Swarm-robot's as the thesis does, unrefined.
+        ugv = "UGV" in env_id
+        stage2 = "tournament" if ugv else "rank_proportionate"
+        refinement = dict(refinement_fraction=1 / 3, refinement_result="mean") if ugv else {}
         assert tuned.config == dataclasses.replace(
             reference.config, action_squashing="clip", sensor_encoding="proximity", validation_champions=5,
             validation_per_generation=10, validation_scenarios="validation", validation_episodes=suite_size,
-            stage2_selection=stage2)
+            stage2_selection=stage2, **refinement)
+        # Its budget: the thesis's 50 generations, then the refinement's third.
+        assert PRESET_GENERATIONS[tuned.preset] == (75 if ugv else 50)
+        assert round((1 - tuned.config.refinement_fraction) * PRESET_GENERATIONS[tuned.preset]) == 50
         assert tuned.observation_adapter.proximity_sensors == tuned.n_sensors == (8 if "UGV" in env_id else 3)
         assert reference.observation_adapter.proximity_sensors == 0
         assert tuned.action_space.high.tolist() == pytest.approx([math.pi / 2, longest])
