@@ -125,7 +125,7 @@ def main() -> None:
     parser.add_argument("--seeds", type=int, default=5)
     parser.add_argument("--first-seed", type=int, default=0,
                         help="seeds run are first-seed .. first-seed + seeds - 1 (to extend a table)")
-    parser.add_argument("--generations", type=int, default=None, help="default: the preset's (50)")
+    parser.add_argument("--generations", type=int, default=None, help="default: the preset's (50; tuned-ugv 75: 50 and its refinement)")
     parser.add_argument("--robots", nargs="+", default=list(ROBOTS), choices=list(ROBOTS))
     parser.add_argument("--schedules", nargs="+", default=list(SCHEDULES), choices=list(SCHEDULES))
     parser.add_argument("--out", default=None, help="keep run directories and write results.csv here")
