@@ -18,6 +18,10 @@ Built-in suites (fixed seeds, so the same name and robot always give the same su
   eight designs (``_TRAIN_DESIGNS``): one to three crowded cells of 6 or 8 obstacles,
   the other cells sparse (1-3), full-size or 0.6 x smaller obstacles; 80 scenarios for
   the UGV (8 layouts x 10 pairs), 20 for the Swarm-robot (10 layouts x 2 pairs).
+* ``"train-large"``: the ``train`` suite followed by ten times as many new scenarios on
+  new layouts of the same eight designs: 800 for the UGV (144 more layouts x 5 pairs),
+  200 for the Swarm-robot (90 x 2). For searches that should meet many layouts
+  (MENTOR's ``refinement_scenarios`` draws a fresh 80 of them every iteration).
 * ``"validation"``: new layouts of the same eight designs on the training arena, never
   trained on, for model selection (MENTOR's ``validation_scenarios``): 80 scenarios for
   the UGV (16 layouts x 5 pairs), 40 for the Swarm-robot (20 layouts x 2 pairs).
@@ -53,7 +57,7 @@ __all__ = [
     "BUILTIN_SUITES",
 ]
 
-BUILTIN_SUITES = ("train", "validation", "unseen", "unseen-large")
+BUILTIN_SUITES = ("train", "train-large", "validation", "unseen", "unseen-large")
 FORMAT_NAME = "mentor_envs.ScenarioSuite"
 FORMAT_VERSION = 1
 
@@ -83,6 +87,11 @@ _TRAIN_LAYOUTS = {"ugv": (8, 10), "swarm_robot": (10, 2)}  # (layouts, start/goa
 #: controller copes with layouts it has not seen without touching the unseen design. For
 #: model selection (MENTOR's ``validation_scenarios``), not for reporting.
 _VALIDATION_LAYOUTS = {"ugv": (16, 5), "swarm_robot": (20, 2)}
+#: ``train-large``: new layouts of the training designs after the ``train`` suite's, so
+#: that a search can meet far more layouts than the 8 it is scored on. Why: the UGV's
+#: weight refinement fits the 80 training scenarios ever better while its success on new
+#: layouts falls (docs/results.md, seventeenth and eighteenth sessions).
+_TRAIN_LARGE_LAYOUTS = {"ugv": (144, 5), "swarm_robot": (90, 2)}
 _UNSEEN_CROWDED_CELLS = ((0, 1, 3),)
 #: ``unseen-large``: 5 further new layouts of the unseen design, 10 pairs each, so that a
 #: success rate has a standard error of at most 0.07 instead of the 10-pair suite's 0.16.
@@ -457,22 +466,32 @@ class ScenarioSuite:
         return _builtin(name, get_robot(robot))
 
 
+def _design_scenarios(rng: np.random.Generator, robot: RobotSpec, n_layouts: int, pairs: int) -> list[Scenario]:
+    """``n_layouts`` layouts of the training designs (cycled) on the training arena,
+    ``pairs`` start/goal pairs each."""
+    lo, hi = robot.obstacle_size
+    scenarios: list[Scenario] = []
+    for i in range(n_layouts):
+        crowded, crowded_count, sparse_count, scale = _TRAIN_DESIGNS[i % len(_TRAIN_DESIGNS)]
+        counts = [crowded_count if c in crowded else sparse_count for c in range(4)]
+        layout = generate_layout(rng, robot.arena_size, counts, (scale * lo, scale * hi), robot.min_gap)
+        scenarios += sample_start_goal(rng, layout, robot, robot.start_goal_distance, pairs)
+    return scenarios
+
+
 @lru_cache(maxsize=16)
 def _builtin(name: str, robot: RobotSpec) -> ScenarioSuite:
     # Fixed seeds: one per suite name, mixed with a stable hash of the robot's name.
-    seed = {"train": 20_190_101, "validation": 20_190_404, "unseen": 20_190_202, "unseen-large": 20_190_303}[name]
+    seed = {"train": 20_190_101, "train-large": 20_190_505, "validation": 20_190_404, "unseen": 20_190_202,
+            "unseen-large": 20_190_303}[name]
     seed += zlib.crc32(robot.name.encode())
     lo, hi = robot.obstacle_size
-    if name in ("train", "validation"):
-        table = _TRAIN_LAYOUTS if name == "train" else _VALIDATION_LAYOUTS
+    if name in ("train", "train-large", "validation"):
+        table = {"train": _TRAIN_LAYOUTS, "train-large": _TRAIN_LARGE_LAYOUTS, "validation": _VALIDATION_LAYOUTS}[name]
         n_layouts, pairs = table.get(robot.name, (8, 10))
-        rng = np.random.default_rng(seed)
-        scenarios: list[Scenario] = []
-        for i in range(n_layouts):
-            crowded, crowded_count, sparse_count, scale = _TRAIN_DESIGNS[i % len(_TRAIN_DESIGNS)]
-            counts = [crowded_count if c in crowded else sparse_count for c in range(4)]
-            layout = generate_layout(rng, robot.arena_size, counts, (scale * lo, scale * hi), robot.min_gap)
-            scenarios += sample_start_goal(rng, layout, robot, robot.start_goal_distance, pairs)
+        scenarios = _design_scenarios(np.random.default_rng(seed), robot, n_layouts, pairs)
+        if name == "train-large":
+            scenarios = list(_builtin("train", robot)) + scenarios
         suite = ScenarioSuite(name, scenarios, seed=seed, robot=robot.name)
         suite.validate(robot)
         return suite

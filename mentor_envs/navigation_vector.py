@@ -51,7 +51,8 @@ class NavigationVectorEnv(VectorEnv):
     :param robot: ``"ugv"``, ``"swarm_robot"`` or a :class:`RobotSpec` (set by the id).
     :param rotate_range, translate_range: the actions' ranges instead of the robot's, as
         in :class:`~mentor_envs.navigation.NavigationEnv`.
-    :param scenarios: ``"train"``, ``"validation"``, ``"unseen"``, ``"unseen-large"`` or a :class:`ScenarioSuite`.
+    :param scenarios: a built-in suite's name (``"train"``, ``"train-large"``, ``"validation"``, ``"unseen"``,
+        ``"unseen-large"``) or a :class:`ScenarioSuite`.
     :param sensor_noise: standard deviation (m) of Gaussian noise on each reading.
     :param include_pose: append the pose (4 values) to the observation.
     :param time_limit: simulated seconds per episode.

@@ -43,7 +43,7 @@ _TIME_EPS = 1.0e-9
 
 
 def resolve_suite(scenarios, robot: RobotSpec) -> ScenarioSuite:
-    """A suite from a built-in name (``"train"``, ``"validation"``, ``"unseen"``, ``"unseen-large"``) or a
+    """A suite from a built-in name (:data:`~mentor_envs.layouts.BUILTIN_SUITES`) or a
     :class:`ScenarioSuite`, validated for ``robot``."""
     if isinstance(scenarios, ScenarioSuite):
         scenarios.validate(robot)

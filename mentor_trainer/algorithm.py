@@ -169,8 +169,10 @@ class MENTOR:
         self.action_space = self.action_adapter.space
         self.layout = GenomeLayout(self.observation_adapter.n_inputs, self.action_adapter.n_outputs)
         try:
-            self._validation_env_kwargs, self._validation_count = self._check_validation_scenarios(
-                env_name, restoring=not _setup_population)
+            self._validation_env_kwargs, self._validation_count = self._check_suite_option(
+                "validation_scenarios", env_name, restoring=not _setup_population)
+            self._refinement_env_kwargs, self._refinement_count = self._check_suite_option(
+                "refinement_scenarios", env_name, restoring=not _setup_population)
         except ValueError:
             self._runner.close()  # its worker processes may already run
             raise
@@ -644,19 +646,20 @@ class MENTOR:
         )
         return genome_index, result
 
-    def _check_validation_scenarios(self, env_name: str | None, restoring: bool) -> tuple[dict[str, Any] | None, int | None]:
-        """The env kwargs of the validation pick's env and the size of its suite (``None,
+    def _check_suite_option(self, option: str, env_name: str | None, restoring: bool) -> tuple[dict[str, Any] | None, int | None]:
+        """The env kwargs of the env that ``option`` (``validation_scenarios`` or
+        ``refinement_scenarios``) names a suite of, and the size of that suite (``None,
         None``: the training env), checked at construction, before training starts. A
         model loaded with an env that cannot make the suite (only to ``predict``, say)
-        gets a warning instead, and a later pick replays on the training suite."""
-        name = self.config.validation_scenarios
+        gets a warning instead, and a later pick or refinement runs on the training suite."""
+        name = getattr(self.config, option)
         if name is None:
             return None, None
         spec = getattr(self._env_source, "spec", None)
         try:
             if env_name is None or not self._scenario_count or not (isinstance(self._env_source, str) or spec):
                 raise ValueError(
-                    "validation_scenarios needs an env given by id (or made by gymnasium.make) whose envs take a "
+                    f"{option} needs an env given by id (or made by gymnasium.make) whose envs take a "
                     f"scenario suite (the navigation envs), got env={self._env_source!r}"
                 )
             # An instance is made again from its spec's id and kwargs, on the other suite.
@@ -665,20 +668,21 @@ class MENTOR:
             try:
                 count = _probe_env(env_name, kwargs)[0]
             except ValueError as error:
-                raise ValueError(f"validation_scenarios: {error}") from error
+                raise ValueError(f"{option}: {error}") from error
         except ValueError as error:
             if not restoring:
                 raise
-            warnings.warn(f"{error}; a validation pick of this model replays on the training suite",
-                          UserWarning, stacklevel=3)
+            use = "a validation pick" if option == "validation_scenarios" else "a refinement"
+            warnings.warn(f"{error}; {use} of this model runs on the training suite", UserWarning, stacklevel=3)
             return None, None
         return kwargs, count
 
-    def _validation_runner(self) -> Runner:
-        """The runner the pick replays the champions on."""
-        if self._validation_env_kwargs is None:
+    def _suite_runner(self, env_kwargs: dict[str, Any] | None) -> Runner:
+        """The runner on the env of ``env_kwargs`` (from :meth:`_check_suite_option`;
+        ``None``: the training runner itself)."""
+        if env_kwargs is None:
             return self._runner
-        return make_runner(self.env_id, self._validation_env_kwargs, self.config.n_workers, self._io_settings())
+        return make_runner(self.env_id, env_kwargs, self.config.n_workers, self._io_settings())
 
     def _io_settings(self) -> IOSettings:
         """How every runner of this model maps observations and actions."""
@@ -729,7 +733,7 @@ class MENTOR:
         objective = self.objectives[0]
         runner = None
         try:
-            runner = self._validation_runner()
+            runner = self._suite_runner(self._validation_env_kwargs)
             with _one_torch_thread():
                 network = compile_population(genomes, self.layout, max_nodes=self.config.max_nodes)
                 genome_index, result = self._run_common_episodes(
@@ -767,58 +771,43 @@ class MENTOR:
         cfg = self.config
         start = self.best_genome.copy()
         search = WeightSearch(start, cfg.refinement_sigma, cfg.refinement_popsize, self.rng, cfg.weight_limit)
-        objective = self.objectives[0]
-        info_keys = sorted(objective.info_keys)
-        # Every candidate runs the whole training suite once (a deterministic ranking), or,
-        # without a suite, as many common fresh episodes as the best genomes got.
-        n_episodes = self._scenario_count or cfg.episodes_per_genome + cfg.top_extra_episodes
+        # The suite the candidates run on: refinement_scenarios' or the training one.
+        runner = self._suite_runner(self._refinement_env_kwargs)
+        count = self._scenario_count if self._refinement_env_kwargs is None else self._refinement_count
+        # Every candidate runs the whole suite once (a deterministic ranking), or
+        # refinement_episodes scenarios drawn afresh every iteration, or, without a suite,
+        # as many common fresh episodes as the best genomes got.
+        n_episodes = cfg.refinement_episodes or count or cfg.episodes_per_genome + cfg.top_extra_episodes
         used_steps = 0
         started = time.perf_counter()
         start_fitness = None
         history = []
-        while True:
-            t0 = time.perf_counter()
-            seeds, scenarios = self._episode_plan(n_episodes)
-            if self._scenario_count:
-                scenarios = np.arange(self._scenario_count)
-            candidates = search.ask()
-            genomes = [search.genome(x, key=i) for i, x in enumerate(candidates)]
-            if start_fitness is None:
-                genomes.append(start.copy(len(genomes)))
-            with _one_torch_thread():
-                network = compile_population(genomes, self.layout, max_nodes=cfg.max_nodes)
-                genome_index, result = self._run_common_episodes(
-                    network, np.arange(len(genomes)), seeds, scenarios, info_keys, objective.needs_transitions)
-            record = GenerationRecord(
-                len(genomes), genome_index, result.returns, result.lengths, result.info,
-                transitions=result.transitions, phase=np.zeros(len(genome_index), dtype=np.int64), rng=self.rng,
-            )
-            fitness = np.asarray(objective(record), dtype=np.float64)
-            if start_fitness is None:
-                start_fitness, fitness = float(fitness[-1]), fitness[:-1]
-            search.tell(fitness)
-            steps = int(result.lengths.sum())
-            used_steps += steps
-            self.num_timesteps += steps
-            elapsed = time.perf_counter() - t0
-            self._train_seconds += elapsed
-            history.append({"iteration": search.iterations, "best": float(fitness.max()),
-                            "mean": float(fitness.mean()), "step_size": search.step_size, "env_steps": steps})
-            logger = self.logger
-            logger.record("refinement/best", float(fitness.max()))
-            logger.record("refinement/mean", float(fitness.mean()))
-            logger.record("refinement/step_size", search.step_size)
-            logger.record("refinement/iteration", search.iterations)
-            logger.record("time/total_timesteps", self.num_timesteps)
-            logger.dump(step=self.num_timesteps)
-            if bar is not None:
-                bar.update(steps if step_budget is None else min(steps, step_budget - bar.n))
-                bar.set_postfix(best=f"{search.best_fitness:.3f}")
-            # Stop before an iteration that would overrun the budget by more than half.
-            if step_budget is not None and used_steps + 0.5 * steps >= step_budget:
-                break
-            if seconds_until is not None and self._train_seconds + 0.5 * elapsed >= seconds_until:
-                break
+        try:
+            while True:
+                t0 = time.perf_counter()
+                seeds, scenarios = self._episode_plan(n_episodes, scenario_count=count)
+                if count and cfg.refinement_episodes is None:
+                    scenarios = np.arange(count)
+                fitness, steps = self._refinement_iteration(search, start if start_fitness is None else None,
+                                                            seeds, scenarios, runner)
+                if start_fitness is None:
+                    start_fitness, fitness = float(fitness[-1]), fitness[:-1]
+                search.tell(fitness)
+                used_steps += steps
+                self.num_timesteps += steps
+                elapsed = time.perf_counter() - t0
+                self._train_seconds += elapsed
+                history.append({"iteration": search.iterations, "best": float(fitness.max()),
+                                "mean": float(fitness.mean()), "step_size": search.step_size, "env_steps": steps})
+                self._log_refinement(search, fitness, bar, steps, step_budget)
+                # Stop before an iteration that would overrun the budget by more than half.
+                if step_budget is not None and used_steps + 0.5 * steps >= step_budget:
+                    break
+                if seconds_until is not None and self._train_seconds + 0.5 * elapsed >= seconds_until:
+                    break
+        finally:
+            if runner is not self._runner:
+                runner.close()
 
         labelled = search.candidates()
         labels = [label for label, _ in labelled]
@@ -843,6 +832,7 @@ class MENTOR:
             "popsize": cfg.refinement_popsize,
             "n_weights": search.n_weights,
             "episodes_per_candidate": int(n_episodes),
+            "scenarios": cfg.refinement_scenarios if self._refinement_env_kwargs is not None else None,
             "env_steps": used_steps,
             "seconds": time.perf_counter() - started,
             "start_fitness": start_fitness,
@@ -858,6 +848,39 @@ class MENTOR:
             partial = self.run_dir / ".refinement.json.tmp"
             partial.write_text(json.dumps(self.refinement, indent=1), encoding="utf-8")
             os.replace(partial, self.run_dir / "refinement.json")
+
+    def _refinement_iteration(self, search: WeightSearch, start: Genome | None, seeds: np.ndarray,
+                              scenarios: np.ndarray | None, runner: Runner) -> tuple[np.ndarray, int]:
+        """Every candidate of one CMA-ES iteration (and ``start`` after them, when given)
+        on the same episodes; their fitness and the env steps they took."""
+        cfg = self.config
+        objective = self.objectives[0]
+        genomes = [search.genome(x, key=i) for i, x in enumerate(search.ask())]
+        if start is not None:
+            genomes.append(start.copy(len(genomes)))
+        with _one_torch_thread():
+            network = compile_population(genomes, self.layout, max_nodes=cfg.max_nodes)
+            genome_index, result = self._run_common_episodes(
+                network, np.arange(len(genomes)), seeds, scenarios, sorted(objective.info_keys),
+                objective.needs_transitions, runner=runner)
+        record = GenerationRecord(
+            len(genomes), genome_index, result.returns, result.lengths, result.info,
+            transitions=result.transitions, phase=np.zeros(len(genome_index), dtype=np.int64), rng=self.rng,
+        )
+        return np.asarray(objective(record), dtype=np.float64), int(result.lengths.sum())
+
+    def _log_refinement(self, search: WeightSearch, fitness: np.ndarray, bar: Any, steps: int,
+                        step_budget: int | None) -> None:
+        logger = self.logger
+        logger.record("refinement/best", float(fitness.max()))
+        logger.record("refinement/mean", float(fitness.mean()))
+        logger.record("refinement/step_size", search.step_size)
+        logger.record("refinement/iteration", search.iterations)
+        logger.record("time/total_timesteps", self.num_timesteps)
+        logger.dump(step=self.num_timesteps)
+        if bar is not None:
+            bar.update(steps if step_budget is None else min(steps, step_budget - bar.n))
+            bar.set_postfix(best=f"{search.best_fitness:.3f}")
 
     def _reproduce(
         self, population: list[Genome], scores: np.ndarray, niche_of: np.ndarray, selection: str = "tournament"

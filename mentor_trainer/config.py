@@ -129,6 +129,13 @@ class MENTORConfig:
         ``best_fitness`` is then its validation mean, or NaN without a pick).
     :param refinement_popsize: CMA-ES candidates per iteration (>= 2).
     :param refinement_sigma: CMA-ES's initial step size on the weights.
+    :param refinement_scenarios: for an env with a scenario suite, the suite the
+        candidates run on, e.g. ``"train-large"`` (many layouts of the training designs);
+        ``None`` (the default): the training suite. Needs the env given by id or made by
+        ``gymnasium.make`` (it is made again with ``scenarios`` replaced).
+    :param refinement_episodes: episodes every candidate runs per iteration, on scenarios
+        drawn afresh each iteration (without replacement, the same for all candidates);
+        ``None`` (the default): every scenario of the suite once, the same each iteration.
 
     Evaluation
     :param observation_scaling: ``"none"`` (network inputs are the observations) or
@@ -199,6 +206,8 @@ class MENTORConfig:
     refinement_popsize: int = 12
     refinement_result: str = "pick"
     refinement_sigma: float = 0.1
+    refinement_scenarios: str | None = None
+    refinement_episodes: int | None = None
 
     observation_scaling: str = "none"
     action_squashing: str = "tanh"
@@ -215,13 +224,14 @@ class MENTORConfig:
         _check_int("validation_champions", self.validation_champions, minimum=0)
         _check_int("validation_episodes", self.validation_episodes, minimum=1)
         _check_int("validation_per_generation", self.validation_per_generation, minimum=1)
-        if self.validation_scenarios is not None and (
-            not isinstance(self.validation_scenarios, str) or not self.validation_scenarios
-        ):
-            raise ValueError(
-                "validation_scenarios must be None or the name of a scenario suite of the env (e.g. "
-                f"'validation'), got {self.validation_scenarios!r}"
-            )
+        for name, example in (("validation_scenarios", "validation"), ("refinement_scenarios", "train-large")):
+            value = getattr(self, name)
+            if value is not None and (not isinstance(value, str) or not value):
+                raise ValueError(
+                    f"{name} must be None or the name of a scenario suite of the env (e.g. '{example}'), got {value!r}"
+                )
+        if self.refinement_episodes is not None:
+            _check_int("refinement_episodes", self.refinement_episodes, minimum=1)
         _check_int("refinement_popsize", self.refinement_popsize, minimum=2)
         if self.refinement_result not in ("pick", "mean"):
             raise ValueError(f"refinement_result must be 'pick' or 'mean', got {self.refinement_result!r}")

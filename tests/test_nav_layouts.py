@@ -95,6 +95,22 @@ def test_validation_suite_is_new_layouts_of_the_training_designs(robot, size, n_
     assert all(lo <= s.start_goal_distance <= hi for s in validation)
 
 
+@pytest.mark.parametrize("robot,size,n_layouts", [(UGV, 800, 152), (SWARM_ROBOT, 200, 100)], ids=["ugv", "swarm"])
+def test_large_training_suite_is_the_training_suite_then_many_new_layouts_of_its_designs(robot, size, n_layouts):
+    train = ScenarioSuite.builtin("train", robot)
+    large = ScenarioSuite.builtin("train-large", robot)
+    assert large.name == "train-large" and len(large) == size and len(large.layouts) == n_layouts
+    assert list(large)[: len(train)] == list(train)
+    new = large.layouts[len(train.layouts):]
+    assert all(lay.arena_size == (robot.arena_size,) * 2 for lay in new)
+    held_out = {lay for name in ("validation", "unseen", "unseen-large")
+                for lay in ScenarioSuite.builtin(name, robot).layouts}
+    assert not set(new) & (set(train.layouts) | held_out)
+    assert len(set(new)) == len(new)
+    train_counts = [len(lay.obstacles) for lay in train.layouts[:8]]
+    assert [len(lay.obstacles) for lay in new[:8]] == train_counts
+
+
 def test_builtin_suites_are_deterministic():
     a = ScenarioSuite.builtin("train", UGV).to_dict()
     from mentor_envs.layouts import _builtin

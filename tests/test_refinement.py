@@ -129,6 +129,52 @@ def test_the_dual_stage_switch_is_planned_on_the_generations_share():
     model.close()
 
 
+def test_the_refinement_can_draw_its_episodes_afresh_from_another_suite():
+    from mentor_envs.layouts import ScenarioSuite
+
+    model = MENTOR("mentor/SwarmNavigation-v0", preset="tuned-swarm", objectives=["performance"], seed=2,
+                   population_size=8, episodes_per_genome=2, top_extra_episodes=2, validation_champions=0,
+                   n_workers=0, refinement_fraction=0.5, refinement_popsize=3, refinement_scenarios="train-large",
+                   refinement_episodes=7)
+    large = ScenarioSuite.builtin("train-large", "swarm_robot")
+    calls = []
+    original = model._suite_runner
+
+    def spying(env_kwargs):
+        runner = original(env_kwargs)
+        calls.append(env_kwargs)
+        run = runner.run
+
+        def recording(network, genome_index, seeds, scenarios, **kwargs):
+            plans.append((genome_index, seeds, scenarios))
+            return run(network, genome_index, seeds, scenarios, **kwargs)
+
+        runner.run = recording
+        return runner
+
+    plans = []
+    model._suite_runner = spying
+    model.learn(n_generations=4)
+    # The refinement ran on train-large's env (and closed it), the model's kwargs otherwise.
+    assert len(calls) == 1 and calls[0] == {**model.env_kwargs, "scenarios": "train-large"}
+    assert model._refinement_count == len(large) == 200
+    report = model.refinement
+    assert report["scenarios"] == "train-large" and report["episodes_per_candidate"] == 7
+    assert len(plans) == report["iterations"] >= 2
+    drawn = []
+    for genome_index, seeds, scenarios in plans:
+        rows = np.unique(genome_index)
+        per_row = scenarios.reshape(len(rows), 7)
+        # Every candidate runs the same 7 distinct scenarios of the large suite...
+        assert (per_row == per_row[0]).all() and len(set(per_row[0].tolist())) == 7
+        assert per_row.max() < len(large)
+        drawn.append(tuple(per_row[0].tolist()))
+    # ... drawn afresh every iteration.
+    assert len(set(drawn)) == len(drawn)
+    assert sum(h["env_steps"] for h in report["history"]) == report["env_steps"]
+    model.close()
+
+
 def test_the_refinement_report_is_saved_and_loaded(tmp_path):
     model = small_model(seed=1, refinement_fraction=0.5, refinement_popsize=4)
     model.learn(n_generations=2)
@@ -148,6 +194,9 @@ def test_the_refinement_report_is_saved_and_loaded(tmp_path):
         ({"refinement_popsize": 1}, "refinement_popsize must be an integer >= 2"),
         ({"refinement_sigma": 0.0}, "refinement_sigma must be a positive number"),
         ({"refinement_result": "best"}, "refinement_result must be .pick. or .mean."),
+        ({"refinement_episodes": 0}, "refinement_episodes must be an integer >= 1"),
+        ({"refinement_scenarios": ""}, "refinement_scenarios must be None or the name of a scenario suite"),
+        ({"refinement_scenarios": "train-large"}, "refinement_scenarios needs an env given by id"),
     ],
 )
 def test_bad_refinement_settings_are_refused(kwargs, match):

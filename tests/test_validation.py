@@ -209,7 +209,7 @@ def test_an_error_during_the_pick_surfaces_as_it_is_and_the_pick_env_is_closed(m
         def close(self):
             BrokenRunner.closed = True
 
-    monkeypatch.setattr(model, "_validation_runner", lambda: BrokenRunner())
+    monkeypatch.setattr(model, "_suite_runner", lambda env_kwargs: BrokenRunner())
     with pytest.raises(RuntimeError, match="the validation env broke"):
         model.learn(n_generations=1)
     assert BrokenRunner.closed
@@ -231,7 +231,7 @@ def test_a_model_with_the_held_out_pick_loads_with_an_env_that_has_no_suite_to_p
     model.learn(n_generations=1)
     model.save(tmp_path / "swarm.zip")
     env = NavigationEnv(robot="swarm_robot", include_pose=False)  # no spec: it cannot be made again
-    with pytest.warns(UserWarning, match="replays on the training suite"):
+    with pytest.warns(UserWarning, match="a validation pick of this model runs on the training suite"):
         loaded = MENTOR.load(tmp_path / "swarm.zip", env=env)
     obs, _ = env.reset(options={"scenario": 0})
     assert loaded.predict(obs)[0].tolist() == model.predict(obs)[0].tolist()
