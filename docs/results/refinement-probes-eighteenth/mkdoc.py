@@ -1,5 +1,16 @@
-import csv, json, glob, numpy as np
-R = "/work/main/docs/results/generalization-refinement/"
+"""The tables of docs/results.md's eighteenth-session probes, from the rows in this folder:
+python docs/results/refinement-probes-eighteenth/mkdoc.py"""
+import csv, json, os, numpy as np
+HERE = os.path.dirname(os.path.abspath(__file__))
+R = os.path.join(HERE, "..", "generalization-refinement") + os.sep
+
+
+def rows_of(name):
+    path = os.path.join(HERE, name)
+    if not os.path.exists(path):
+        return {}
+    return {r["seed"]: r for r in (json.loads(line) for line in open(path) if line.strip())}
+
 def stored(schedule):
     P = {}
     for f in [R + f"ugv-{schedule}-75-generations-third-final-mean.csv", R + f"ugv-{schedule}-75-generations-third-final-mean-seeds5-9.csv"]:
@@ -7,9 +18,9 @@ def stored(schedule):
             P[int(r["seed"])] = [float(r["train_success"]), float(r["unseen_success"]), float(r["unseen_large_success"])]
     return P
 P = stored("dual"); PS = stored("single")
-E = {json.load(open(f))["seed"]: json.load(open(f)) for f in glob.glob("/tmp/exp18/row-*.json")}
-SO = {json.load(open(f))["seed"]: json.load(open(f)) for f in glob.glob("/tmp/exp18/soup-*.json")}
-ST = {json.load(open(f))["seed"]: json.load(open(f)) for f in glob.glob("/tmp/exp18/streams-single-*.json")}
+E = rows_of("more-layouts.jsonl")
+SO = rows_of("soups.jsonl")
+ST = rows_of("streams-single.jsonl")
 f2 = lambda v: " / ".join(f"{x:.2f}" for x in v)
 def pm(d):
     d = np.asarray(d); m = d.mean(0); se = d.std(0, ddof=1) / np.sqrt(len(d))
