@@ -136,6 +136,7 @@ class MENTORConfig:
     :param refinement_episodes: episodes every candidate runs per iteration, on scenarios
         drawn afresh each iteration (without replacement, the same for all candidates);
         ``None`` (the default): every scenario of the suite once, the same each iteration.
+        Without a suite: that many common fresh episodes per iteration.
 
     Evaluation
     :param observation_scaling: ``"none"`` (network inputs are the observations) or

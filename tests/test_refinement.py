@@ -150,13 +150,21 @@ def test_the_refinement_can_draw_its_episodes_afresh_from_another_suite():
             return run(network, genome_index, seeds, scenarios, **kwargs)
 
         runner.run = recording
+        close = runner.close
+
+        def closing():
+            closed.append(True)
+            close()
+
+        runner.close = closing
         return runner
 
-    plans = []
+    plans, closed = [], []
     model._suite_runner = spying
     model.learn(n_generations=4)
     # The refinement ran on train-large's env (and closed it), the model's kwargs otherwise.
     assert len(calls) == 1 and calls[0] == {**model.env_kwargs, "scenarios": "train-large"}
+    assert closed == [True]
     assert model._refinement_count == len(large) == 200
     report = model.refinement
     assert report["scenarios"] == "train-large" and report["episodes_per_candidate"] == 7
