@@ -454,9 +454,17 @@ _NAVIGATION_PICK: dict[str, Any] = dict(validation_champions=5, validation_per_g
 # unseen / unseen-large 0.71 / 0.79 against 0.68 / 0.70 (higher on the 50 pairs on nine
 # seeds of ten), single stage 0.74 / 0.75 against 0.72 / 0.74 (level). Not on the
 # Swarm-robot, whose genetic search already fits its training suite (0.95-1.00): level.
+# Those were single streams: over four / three refinement streams a seed the preset's
+# refinement gives 0.70 / 0.75 (dual) and 0.71 / 0.77 (single). The refinement's candidates
+# run on 80 scenarios drawn afresh every iteration from the 800 of "train-large" (the
+# training suite and 144 more layouts of its designs) instead of the 80 training
+# scenarios, which it had fitted ever better as its success on new layouts fell: ten
+# seeds, dual 0.75 / 0.78 (two streams; +0.05 / +0.03), single 0.84 / 0.80 (+0.13 / +0.03,
+# paired with the three-stream means), for the same env steps (nineteenth session).
 PRESETS["tuned-ugv"] = dict(PRESETS["thesis-ugv"], action_squashing="clip", sensor_encoding="proximity",
                             stage2_selection="tournament", validation_episodes=80, **_NAVIGATION_PICK,
-                            refinement_fraction=1 / 3, refinement_result="mean")
+                            refinement_fraction=1 / 3, refinement_result="mean",
+                            refinement_scenarios="train-large", refinement_episodes=80)
 PRESETS["tuned-swarm"] = dict(PRESETS["thesis-swarm"], action_squashing="clip", sensor_encoding="proximity",
                               validation_episodes=40, **_NAVIGATION_PICK)
 

@@ -479,7 +479,9 @@ def test_tuned_navigation_presets_are_the_thesis_hyperparameters_on_narrower_mov
         # final mean (both measured there only); the Swarm-robot's as the thesis does, unrefined.
         ugv = "UGV" in env_id
         stage2 = "tournament" if ugv else "rank_proportionate"
-        refinement = dict(refinement_fraction=1 / 3, refinement_result="mean") if ugv else {}
+        # The refinement's candidates run on fresh draws of 80 scenarios from "train-large".
+        refinement = dict(refinement_fraction=1 / 3, refinement_result="mean", refinement_scenarios="train-large",
+                          refinement_episodes=80) if ugv else {}
         assert tuned.config == dataclasses.replace(
             reference.config, action_squashing="clip", sensor_encoding="proximity", validation_champions=5,
             validation_per_generation=10, validation_scenarios="validation", validation_episodes=suite_size,

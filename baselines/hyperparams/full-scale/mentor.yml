@@ -21,6 +21,10 @@ mentor/UGVNavigation-v0:
   # picked genome's weights by CMA-ES and the search's final mean is the policy.
   refinement_fraction: 0.3333333333333333
   refinement_result: mean
+  # As tuned-ugv since the nineteenth session: its candidates run on 80 scenarios drawn
+  # afresh every iteration from the 800 of the train-large suite.
+  refinement_scenarios: train-large
+  refinement_episodes: 80
 
 mentor/SwarmNavigation-v0:
   preset: thesis-swarm
