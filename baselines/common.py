@@ -70,10 +70,26 @@ def suite_env_kwargs(env_id: str, suite: str, env_kwargs: dict[str, Any] | None 
     return {**NAVIGATION_ENV_KWARGS, **extra, "scenarios": suite}
 
 
-def train_env_kwargs(env_id: str, env_kwargs: dict[str, Any] | None = None) -> dict[str, Any]:
+#: Suites an RL baseline may train on (``--train-suite``): every built-in suite but the two
+#: that the comparison reports as the test.
+TRAIN_SUITES = ("train", "train-large", "validation")
+
+
+def check_train_suite(env_id: str, suite: str) -> None:
+    """A ``ValueError`` naming ``train-suite`` unless ``suite`` is one to train on for ``env_id``."""
+    if not is_navigation(env_id):
+        if suite != "train":
+            raise ValueError(f"train-suite applies to the navigation envs only; {env_id} trains on its own episodes, "
+                             f"got {suite!r}")
+        return
+    if suite not in TRAIN_SUITES:
+        raise ValueError(f"train-suite must be one of {TRAIN_SUITES} (the unseen suites are the test), got {suite!r}")
+
+
+def train_env_kwargs(env_id: str, env_kwargs: dict[str, Any] | None = None, suite: str = "train") -> dict[str, Any]:
     """``gymnasium.make`` kwargs of the env every algorithm trains on (navigation: the train
-    suite), with the user's ``env_kwargs``."""
-    return suite_env_kwargs(env_id, "train", env_kwargs)
+    suite, or ``suite``), with the user's ``env_kwargs``."""
+    return suite_env_kwargs(env_id, suite, env_kwargs)
 
 
 def suite_size(env_id: str, suite: str) -> int:

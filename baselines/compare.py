@@ -46,6 +46,7 @@ from baselines.common import (
     NAVIGATION_ENV_KWARGS,
     HyperparameterTextCallback,
     RunResult,
+    check_train_suite,
     configure_torch,
     finish_run,
     is_navigation,
@@ -201,6 +202,7 @@ def train_one(
         hyperparams=str(args.hyperparams),
         torch_threads=args.torch_threads,
         env_kwargs=json.dumps(env_kwargs) if env_kwargs else None,
+        train_suite=args.train_suite,
         **common,
     )
     result = script.train(run_args)
@@ -359,6 +361,11 @@ def add_compare_arguments(parser: argparse.ArgumentParser) -> argparse.ArgumentP
         help="JSON keyword arguments of every env (training, curves, suites), the same for all algorithms, "
         "e.g. '{\"rotate_range\": [-1.5708, 1.5708], \"translate_range\": [0.1, 1.0]}'",
     )
+    parser.add_argument(
+        "--train-suite", default="train",
+        help="navigation: the suite PPO and SAC train on (train, train-large or validation; default train); "
+        "MENTOR's suites are its hyperparameters' (episodes from train, refinement_scenarios)",
+    )
     return parser
 
 
@@ -380,6 +387,13 @@ def _validate(args: argparse.Namespace) -> tuple[list[str], dict[str, Any]]:
     if "scenarios" in env_kwargs:
         raise ValueError("--env-kwargs must not set scenarios: every algorithm trains on the train suite and is "
                          "evaluated on the train, unseen and unseen-large suites")
+    train_suite = getattr(args, "train_suite", "train")
+    check_train_suite(args.env, train_suite)
+    if train_suite != "train" and any(a.startswith("mentor") for a in algos):
+        # MENTOR runs every genome on every scenario of its training suite: 800 would make
+        # each generation ten times dearer; its refinement takes a suite of its own instead.
+        raise ValueError(f"train-suite {train_suite!r} applies to ppo and sac; MENTOR trains on the train suite "
+                         "(give its refinement more layouts with refinement_scenarios in mentor.yml)")
     return algos, env_kwargs
 
 

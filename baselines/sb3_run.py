@@ -24,6 +24,7 @@ from baselines.common import (
     HYPERPARAMS_DIR,
     HyperparameterTextCallback,
     RunResult,
+    check_train_suite,
     configure_torch,
     finish_run,
     load_hyperparameters,
@@ -70,6 +71,8 @@ class Args:
     """torch threads (0: torch's default)"""
     env_kwargs: str | None = None
     """JSON keyword arguments of every env (training, curve, suites), e.g. '{"translate_range": [0.1, 1.0]}'"""
+    train_suite: str = "train"
+    """navigation: the suite to train on (train, train-large or validation); evaluation is on every suite alike"""
     verbose: int = 0
     """SB3 verbosity"""
 
@@ -90,7 +93,9 @@ def train_sb3(algo: str, args: Args) -> RunResult:
     # Checked before anything is written.
     env_kwargs = parse_env_kwargs(args.env_kwargs)
     if "scenarios" in env_kwargs:
-        raise ValueError("--env-kwargs must not set scenarios: training uses the train suite, evaluation every suite")
+        raise ValueError("--env-kwargs must not set scenarios: training uses --train-suite, evaluation every suite")
+    check_train_suite(args.env_id, args.train_suite)
+    training_kwargs = train_env_kwargs(args.env_id, env_kwargs, args.train_suite)
     configure_torch(args.torch_threads)
     out = Path(args.out or f"runs/{algo}")
     out.mkdir(parents=True, exist_ok=True)
@@ -103,14 +108,14 @@ def train_sb3(algo: str, args: Args) -> RunResult:
     budget = args.total_timesteps or default_budget
     # Not an SB3 argument: MENTOR's input encoding of the sensor readings, inside the policy.
     sensor_encoding = hyperparameters.pop("sensor_encoding", "distance")
-    apply_sensor_encoding(sensor_encoding, args.env_id, train_env_kwargs(args.env_id, env_kwargs), hyperparameters)
+    apply_sensor_encoding(sensor_encoding, args.env_id, training_kwargs, hyperparameters)
 
-    # 2. Envs: n_envs copies of the training env (navigation: the train suite). Envs with
+    # 2. Envs: n_envs copies of the training env (navigation: the train suite or --train-suite). Envs with
     # a native vector env (navigation) run as one batch: PPO trained 1.5x faster that way.
     if has_native_vector_env(args.env_id):
-        env = make_native_vec_env(args.env_id, n_envs, seed=args.seed, env_kwargs=train_env_kwargs(args.env_id, env_kwargs))
+        env = make_native_vec_env(args.env_id, n_envs, seed=args.seed, env_kwargs=training_kwargs)
     else:
-        env = make_vec_env(args.env_id, n_envs=n_envs, seed=args.seed, env_kwargs=train_env_kwargs(args.env_id, env_kwargs))
+        env = make_vec_env(args.env_id, n_envs=n_envs, seed=args.seed, env_kwargs=training_kwargs)
 
     # 3. The model.
     model = algo_class(

@@ -464,3 +464,52 @@ def test_script_rejects_bad_env_kwargs_before_writing(tmp_path, capsys):
     assert ppo.main(["--env-id", UGV, "--out", str(out), "--env-kwargs", '{"scenarios": "unseen"}']) == 2
     assert "must not set scenarios" in capsys.readouterr().err
     assert not out.exists()
+
+
+def test_train_suite_gives_the_rl_baselines_more_layouts_and_keeps_the_evaluation(tmp_path, tiny_hyperparams,
+                                                                                  monkeypatch):
+    import baselines.common as common
+    import baselines.sb3_run as sb3_run
+
+    made, evaluated = [], []
+    real_make, real_evaluate = sb3_run.make_native_vec_env, common.evaluate_seeded
+
+    def make_spy(env_id, n_envs, *, env_kwargs=None, **kwargs):
+        made.append(dict(env_kwargs))
+        return real_make(env_id, n_envs, env_kwargs=env_kwargs, **kwargs)
+
+    def evaluate_spy(model, env_id, seeds, *, env_kwargs=None, **kwargs):
+        evaluated.append(dict(env_kwargs or {})["scenarios"])
+        return real_evaluate(model, env_id, seeds, env_kwargs=env_kwargs, **kwargs)
+
+    monkeypatch.setattr(sb3_run, "make_native_vec_env", make_spy)
+    monkeypatch.setattr(common, "evaluate_seeded", evaluate_spy)
+    compare.compare_algorithms(
+        compare.build_parser().parse_args([
+            "--env", UGV, "--algos", "ppo", "--seeds", "1", "--budget-timesteps", "64", "--out", str(tmp_path),
+            "--train-eval-episodes", "2", "--curve-points", "1", "--curve-episodes", "1",
+            "--hyperparams", str(tiny_hyperparams), "--train-suite", "train-large",
+        ])
+    )
+    # PPO's training envs run the 800 scenarios of train-large; its table is on the same suites as ever.
+    assert [kwargs["scenarios"] for kwargs in made] == ["train-large"]
+    assert set(evaluated) == {"train", "unseen", "unseen-large"}
+    assert read_csv(tmp_path / "runs.csv")[0]["algo"] == "ppo"
+
+
+def test_train_suite_is_checked_before_anything_runs(tmp_path, tiny_hyperparams, capsys):
+    from baselines import ppo
+
+    base = ["--budget-timesteps", "10", "--out", str(tmp_path / "c"), "--hyperparams", str(tiny_hyperparams)]
+    assert compare.main(["--env", UGV, "--algos", "sac", "--train-suite", "unseen", *base]) == 2
+    assert "train-suite must be one of" in capsys.readouterr().err
+    # MENTOR would run every genome on all 800 scenarios: refused, with what to do instead.
+    assert compare.main(["--env", UGV, "--algos", "mentor-dual,sac", "--train-suite", "train-large", *base]) == 2
+    assert "refinement_scenarios" in capsys.readouterr().err
+    assert compare.main(["--env", "Pendulum-v1", "--algos", "sac", "--train-suite", "train-large", *base]) == 2
+    assert "navigation envs only" in capsys.readouterr().err
+    assert not (tmp_path / "c" / "runs.csv").exists()
+    out = tmp_path / "never"
+    assert ppo.main(["--env-id", UGV, "--out", str(out), "--train-suite", "unseen-large"]) == 2
+    assert "train-suite must be one of" in capsys.readouterr().err
+    assert not out.exists()
