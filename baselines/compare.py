@@ -385,8 +385,8 @@ def _validate(args: argparse.Namespace) -> tuple[list[str], dict[str, Any]]:
         raise ValueError(f"env: unknown env id {args.env!r} ({error})") from error
     env_kwargs = parse_env_kwargs(getattr(args, "env_kwargs", None))
     if "scenarios" in env_kwargs:
-        raise ValueError("--env-kwargs must not set scenarios: every algorithm trains on the train suite and is "
-                         "evaluated on the train, unseen and unseen-large suites")
+        raise ValueError("--env-kwargs must not set scenarios: every algorithm trains on the train suite (PPO and "
+                         "SAC: --train-suite) and is evaluated on the train, unseen and unseen-large suites")
     train_suite = getattr(args, "train_suite", "train")
     check_train_suite(args.env, train_suite)
     if train_suite != "train" and any(a.startswith("mentor") for a in algos):
@@ -433,6 +433,9 @@ def compare_algorithms(args: argparse.Namespace, command: str | None = None) -> 
     notes += [f"- {algo}: not run ({reason})" for algo, reason in skipped.items()]
     env_line = (f"Every env (all algorithms, training and evaluation) made with `{json.dumps(env_kwargs)}`.\n\n"
                 if env_kwargs else "")
+    train_suite = getattr(args, "train_suite", "train")
+    if train_suite != "train":
+        env_line += (f"PPO and SAC trained on the `{train_suite}` suite; the evaluation is on the usual suites.\n\n")
     (out / "summary.md").write_text(
         f"# {args.env}: MENTOR vs RL at {budget_text(args)}\n\n"
         f"```\n{command}\n```\n\n"

@@ -495,6 +495,7 @@ def test_train_suite_gives_the_rl_baselines_more_layouts_and_keeps_the_evaluatio
     assert [kwargs["scenarios"] for kwargs in made] == ["train-large"]
     assert set(evaluated) == {"train", "unseen", "unseen-large"}
     assert read_csv(tmp_path / "runs.csv")[0]["algo"] == "ppo"
+    assert "PPO and SAC trained on the `train-large` suite" in (tmp_path / "summary.md").read_text()
 
 
 def test_train_suite_is_checked_before_anything_runs(tmp_path, tiny_hyperparams, capsys):
