@@ -499,6 +499,12 @@ def test_tuned_navigation_presets_are_the_thesis_hyperparameters_on_narrower_mov
         assert wide.action_space.high.tolist() == pytest.approx([3.0, longest])
         for model in (tuned, reference, wide):
             model.close()
+    # A user with a training suite of their own can refine on it instead of train-large.
+    own = MENTOR("mentor/UGVNavigation-v0", preset="tuned", refinement_scenarios=None, refinement_episodes=None,
+                 n_workers=0)
+    assert (own.config.refinement_scenarios, own.config.refinement_episodes) == (None, None)
+    assert own.config.refinement_fraction == pytest.approx(1 / 3)
+    own.close()
     # With an env instance the preset cannot change the env: said, not silently ignored.
     with pytest.warns(UserWarning, match="apply only when env is an id"):
         MENTOR(gym.make("mentor/UGVNavigation-v0"), preset="tuned-ugv", n_workers=0).close()
