@@ -459,8 +459,8 @@ _NAVIGATION_PICK: dict[str, Any] = dict(validation_champions=5, validation_per_g
 # run on 80 scenarios drawn afresh every iteration from the 800 of "train-large" (the
 # training suite and 144 more layouts of its designs) instead of the 80 training
 # scenarios, which it had fitted ever better as its success on new layouts fell: ten
-# seeds, dual 0.75 / 0.78 (two streams; +0.05 / +0.03), single 0.84 / 0.80 (+0.13 / +0.03,
-# paired with the three-stream means), for the same env steps (nineteenth session).
+# seeds, two streams each, dual 0.75 / 0.78 (+0.05 / +0.03), single 0.79 / 0.79 (+0.08 /
+# +0.02, against the three-stream means), for the same env steps (nineteenth session).
 PRESETS["tuned-ugv"] = dict(PRESETS["thesis-ugv"], action_squashing="clip", sensor_encoding="proximity",
                             stage2_selection="tournament", validation_episodes=80, **_NAVIGATION_PICK,
                             refinement_fraction=1 / 3, refinement_result="mean",
