@@ -202,7 +202,7 @@ def train_one(
         hyperparams=str(args.hyperparams),
         torch_threads=args.torch_threads,
         env_kwargs=json.dumps(env_kwargs) if env_kwargs else None,
-        train_suite=args.train_suite,
+        train_suite=getattr(args, "train_suite", "train"),
         **common,
     )
     result = script.train(run_args)
