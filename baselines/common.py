@@ -32,6 +32,7 @@ from stable_baselines3.common.logger import TensorBoardOutputFormat
 
 import mentor_envs  # noqa: F401  (registers mentor/... ids)
 from baselines.features import ProximityExtractor
+from mentor_envs.layouts import BUILTIN_SUITES
 from mentor_trainer.assessment import Assessment, evaluate_seeded, fresh_seeds
 from mentor_trainer.genome import ACTIVATION_FLOPS
 from mentor_trainer.spaces import PROXIMITY_FLOPS
@@ -70,9 +71,10 @@ def suite_env_kwargs(env_id: str, suite: str, env_kwargs: dict[str, Any] | None 
     return {**NAVIGATION_ENV_KWARGS, **extra, "scenarios": suite}
 
 
-#: Suites an RL baseline may train on (``--train-suite``): every built-in suite but the two
-#: that the comparison reports as the test.
-TRAIN_SUITES = ("train", "train-large", "validation")
+#: The navigation suites every final policy is tested on, beside the train suite.
+TEST_SUITES = ("unseen", "unseen-large")
+#: Suites an RL baseline may train on (``--train-suite``): every built-in suite but the test ones.
+TRAIN_SUITES = tuple(suite for suite in BUILTIN_SUITES if suite not in TEST_SUITES)
 
 
 def check_train_suite(env_id: str, suite: str) -> None:
@@ -167,7 +169,7 @@ def evaluation_suites(
     if not is_navigation(env_id):
         return {"test": {"seeds": fresh_seeds(n_episodes), "env_kwargs": dict(env_kwargs or {}), "scenarios": None}}
     suites = {}
-    for suite in ("train", "unseen", "unseen-large"):
+    for suite in ("train", *TEST_SUITES):
         n = suite_size(env_id, suite)
         if suite == "train" and train_episodes is not None:
             n = min(n, train_episodes)
