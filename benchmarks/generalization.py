@@ -21,7 +21,10 @@ with the pick on held-out layouts; a second table then compares the picked genom
 the last generation's best of the same run. ``--env-kwargs JSON`` passes more keyword
 arguments to both robots' envs (training and every suite: the model keeps them);
 ``--mentor-kwargs JSON`` keyword arguments of ``MENTOR`` over the preset's, e.g.
-``'{"action_squashing": "clip"}'``.
+``'{"action_squashing": "clip"}'``. ``--train-suite train-large`` trains on another
+built-in suite than ``train`` (the genetic search then draws its scenarios every
+generation from that suite's; the unseen suites stay the test, and "train success" in the
+tables is still measured on ``train``), as the baselines' ``--train-suite`` does.
 
 With ``--jobs 2`` two runs share the machine, one process on one core each
 (``n_workers=1``: the navigation envs stepped in the run's own process), so the wall time
@@ -46,6 +49,7 @@ import numpy as np
 import scipy
 import torch
 
+from baselines.common import TRAIN_SUITES
 import mentor_envs  # noqa: F401
 import mentor_trainer
 from mentor_trainer import MENTOR
@@ -135,6 +139,8 @@ def main() -> None:
                         help="each robot's thesis preset, or its tuned one (narrower moves)")
     parser.add_argument("--mentor-kwargs", default=None,
                         help='JSON keyword arguments of MENTOR over the preset, e.g. \'{"action_squashing": "clip"}\'')
+    parser.add_argument("--train-suite", default="train", choices=TRAIN_SUITES,
+                        help="the built-in suite the runs train on (default: train; the unseen suites are the test)")
     args = parser.parse_args()
     out = None if args.out is None else Path(args.out)
     try:
@@ -149,7 +155,9 @@ def main() -> None:
     if reserved:
         parser.error(f"--mentor-kwargs must not set {sorted(reserved)}: the benchmark sets them")
     if "scenarios" in env_kwargs:
-        parser.error("--env-kwargs must not set scenarios: runs train on the train suite and are tested on the others")
+        parser.error("--env-kwargs must not set scenarios: --train-suite names the suite the runs train on")
+    if args.train_suite != "train":
+        env_kwargs["scenarios"] = args.train_suite
 
     if args.jobs > 1:
         # Pool workers are daemons, which may not start MENTOR's worker processes; and the
