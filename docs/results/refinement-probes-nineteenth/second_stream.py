@@ -4,10 +4,16 @@ Probe: a second random stream of `tuned-ugv`'s refinement (fresh draws of 80 sce
 from train-large every iteration, the preset's env steps, final mean), from the same
 first pick as the benchmark's run of that seed.
 
-Per seed: `tuned-ugv` with the schedule of argv[1], learn(n_generations=75) as
+Per seed: `tuned-ugv` with the schedule given first, learn(n_generations=75) as
 benchmarks/generalization.py calls it, the refinement held back (its step budget kept);
 then the trainer's own refinement of the first pick with the generator (seed, 3000).
-Usage: python second_stream.py single 0 2 4 6 8"""
+Usage: python second_stream.py single 0 2 4 6 8
+
+``--train-suite train-large`` first (the twenty-second session's probe, rows in
+docs/results/refinement-probes-twenty-second/): the genetic stage also trains on draws
+from train-large, as benchmarks/generalization.py --train-suite train-large does;
+without it the run trains on the train suite, as before.
+Usage: python second_stream.py --train-suite train-large dual 0 2 4 6 8"""
 import json
 import sys
 import time
@@ -24,9 +30,10 @@ SUITES = ["train", "unseen", "unseen-large"]
 OBJECTIVES = {"single": ["performance"], "dual": ["performance", "experience"]}
 
 
-def main(schedule: str, seed: int) -> None:
+def main(schedule: str, seed: int, env_kwargs: dict) -> None:
     torch.set_num_threads(1)
-    model = MENTOR(ENV, preset="tuned-ugv", schedule=schedule, objectives=OBJECTIVES[schedule], seed=seed, n_workers=1)
+    model = MENTOR(ENV, preset="tuned-ugv", schedule=schedule, objectives=OBJECTIVES[schedule], seed=seed, n_workers=1,
+                   env_kwargs=env_kwargs)
     refine, held = model._refine, {}
     model._refine = lambda step_budget, seconds_until, progress_bar=False: held.update(step_budget=step_budget)
     t0 = time.perf_counter()
@@ -45,5 +52,9 @@ def main(schedule: str, seed: int) -> None:
 
 
 if __name__ == "__main__":
-    for s in sys.argv[2:]:
-        main(sys.argv[1], int(s))
+    args = sys.argv[1:]
+    env_kwargs = {}
+    if args[0] == "--train-suite":
+        env_kwargs, args = {"scenarios": args[1]}, args[2:]
+    for s in args[1:]:
+        main(args[0], int(s), env_kwargs)
