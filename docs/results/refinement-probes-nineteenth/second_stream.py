@@ -13,7 +13,15 @@ Usage: python second_stream.py single 0 2 4 6 8
 docs/results/refinement-probes-twenty-second/): the genetic stage also trains on draws
 from train-large, as benchmarks/generalization.py --train-suite train-large does;
 without it the run trains on the train suite, as before.
-Usage: python second_stream.py --train-suite train-large dual 0 2 4 6 8"""
+Usage: python second_stream.py --train-suite train-large dual 0 2 4 6 8
+
+``--variant NAME:KEY=VALUE[,KEY=VALUE...]`` (repeatable; the twenty-third session's probe,
+rows in docs/results/refinement-probes-twenty-third/) and ``--streams N``: instead of the
+one second stream, every variant's refinement settings (config fields, JSON values) from
+the same first pick, N streams each with the generators (seed, 3000 + i); the row holds,
+per variant, the success of each stream and its CMA-ES iterations.
+Usage: python second_stream.py --variant e160:refinement_episodes=160 --streams 2 dual 0 2"""
+import dataclasses
 import json
 import sys
 import time
@@ -30,7 +38,7 @@ SUITES = ["train", "unseen", "unseen-large"]
 OBJECTIVES = {"single": ["performance"], "dual": ["performance", "experience"]}
 
 
-def main(schedule: str, seed: int, env_kwargs: dict) -> None:
+def main(schedule: str, seed: int, env_kwargs: dict, variants: dict, streams: int) -> None:
     torch.set_num_threads(1)
     model = MENTOR(ENV, preset="tuned-ugv", schedule=schedule, objectives=OBJECTIVES[schedule], seed=seed, n_workers=1,
                    env_kwargs=env_kwargs)
@@ -41,20 +49,45 @@ def main(schedule: str, seed: int, env_kwargs: dict) -> None:
     row = {"schedule": schedule, "seed": seed, "ga_seconds": round(time.perf_counter() - t0, 1), **held}
     report = assess(model, ENV, None, 0, SUITES)
     row["start"] = [report[s]["mean_is_success"] for s in SUITES]
-    model.rng = np.random.default_rng([seed, 3000])
-    t0 = time.perf_counter()
-    refine(held["step_budget"], None)
-    row["refine_seconds"] = round(time.perf_counter() - t0, 1)
-    row["iterations"] = len(model.refinement["history"])
-    report = assess(model, ENV, None, 0, SUITES)
-    row["stream2"] = [report[s]["mean_is_success"] for s in SUITES]
+    if not variants:
+        model.rng = np.random.default_rng([seed, 3000])
+        t0 = time.perf_counter()
+        refine(held["step_budget"], None)
+        row["refine_seconds"] = round(time.perf_counter() - t0, 1)
+        row["iterations"] = len(model.refinement["history"])
+        report = assess(model, ENV, None, 0, SUITES)
+        row["stream2"] = [report[s]["mean_is_success"] for s in SUITES]
+        print(json.dumps(row), flush=True)
+        return
+    start, preset_config = model.best_genome.copy(), model.config
+    for name, changes in variants.items():
+        model.config = dataclasses.replace(preset_config, **changes)
+        row[name], row[f"{name}_iterations"], row[f"{name}_seconds"] = [], [], []
+        for i in range(streams):
+            model.best_genome, model._best_network = start.copy(), None
+            model.rng = np.random.default_rng([seed, 3000 + i])
+            t0 = time.perf_counter()
+            refine(held["step_budget"], None)
+            row[f"{name}_seconds"].append(round(time.perf_counter() - t0, 1))
+            row[f"{name}_iterations"].append(len(model.refinement["history"]))
+            report = assess(model, ENV, None, 0, SUITES)
+            row[name].append([report[s]["mean_is_success"] for s in SUITES])
     print(json.dumps(row), flush=True)
 
 
 if __name__ == "__main__":
     args = sys.argv[1:]
-    env_kwargs = {}
-    if args[0] == "--train-suite":
-        env_kwargs, args = {"scenarios": args[1]}, args[2:]
+    env_kwargs, variants, streams = {}, {}, 1
+    while args[0].startswith("--"):
+        option, value, args = args[0], args[1], args[2:]
+        if option == "--train-suite":
+            env_kwargs = {"scenarios": value}
+        elif option == "--variant":
+            name, _, settings = value.partition(":")
+            variants[name] = {k: json.loads(v) for k, v in (item.split("=", 1) for item in settings.split(","))}
+        elif option == "--streams":
+            streams = int(value)
+        else:
+            raise SystemExit(f"unknown option {option}")
     for s in args[1:]:
-        main(args[0], int(s), env_kwargs)
+        main(args[0], int(s), env_kwargs, variants, streams)
