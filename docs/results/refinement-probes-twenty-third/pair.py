@@ -26,7 +26,7 @@ def cell(values) -> str:
 
 
 print("| seed | start (first pick) | `tuned-ugv`, 2 streams | " + " | ".join(f"{v}, 2 streams" for v in variants)
-      + " | iterations |")
+      + f" | iterations a stream ({', '.join(variants)}) |")
 print("|---" * (4 + len(variants)) + "|")
 preset, means = [], {v: [] for v in variants}
 for r in rows:
@@ -35,7 +35,7 @@ for r in rows:
     preset.append(np.mean([benchmark[seed], probe_e[seed]], axis=0))
     for v in variants:
         means[v].append(np.mean(r[v], axis=0))
-    iterations = ", ".join(f"{'-'.join(map(str, r[v + '_iterations']))}" for v in variants)
+    iterations = "; ".join(", ".join(map(str, r[v + "_iterations"])) for v in variants)
     print(f"| {seed} | {cell(r['start'])} | {cell(preset[-1])} | " + " | ".join(cell(means[v][-1]) for v in variants)
           + f" | {iterations} |")
 preset = np.array(preset)
