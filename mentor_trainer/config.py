@@ -461,6 +461,9 @@ _NAVIGATION_PICK: dict[str, Any] = dict(validation_champions=5, validation_per_g
 # scenarios, which it had fitted ever better as its success on new layouts fell: ten
 # seeds, two streams each, dual 0.75 / 0.78 (+0.05 / +0.03), single 0.79 / 0.79 (+0.08 /
 # +0.02, against the three-stream means), for the same env steps (nineteenth session).
+# Around these settings, 160 or 40 draws a candidate, 24 candidates an iteration or a
+# first step of 0.2 were level or lower (dual stage, ten seeds, two streams each:
+# twenty-third session).
 PRESETS["tuned-ugv"] = dict(PRESETS["thesis-ugv"], action_squashing="clip", sensor_encoding="proximity",
                             stage2_selection="tournament", validation_episodes=80, **_NAVIGATION_PICK,
                             refinement_fraction=1 / 3, refinement_result="mean",
