@@ -20,7 +20,12 @@ rows in docs/results/refinement-probes-twenty-third/) and ``--streams N``: inste
 one second stream, every variant's refinement settings (config fields, JSON values) from
 the same first pick, N streams each with the generators (seed, 3000 + i); the row holds,
 per variant, the success of each stream and its CMA-ES iterations.
-Usage: python second_stream.py --variant e160:refinement_episodes=160 --streams 2 dual 0 2"""
+Usage: python second_stream.py --variant e160:refinement_episodes=160 --streams 2 dual 0 2
+
+``--outcomes`` (the twenty-third session's last probe): the row also holds, per suite,
+the second stream's episodes by outcome (success / collision / time limit) and their
+median length in moves.
+Usage: python second_stream.py --outcomes dual 1 3"""
 import dataclasses
 import json
 import sys
@@ -38,7 +43,24 @@ SUITES = ["train", "unseen", "unseen-large"]
 OBJECTIVES = {"single": ["performance"], "dual": ["performance", "experience"]}
 
 
-def main(schedule: str, seed: int, env_kwargs: dict, variants: dict, streams: int) -> None:
+def outcomes(model: MENTOR) -> dict:
+    """Per suite: [successes, collisions, time limits, median moves] of the model's episodes."""
+    from mentor_trainer.assessment import evaluate_seeded, fresh_seeds
+    from mentor_trainer.cli import _suite_size
+
+    kwargs = {k: v for k, v in model.env_kwargs.items() if k != "scenarios"}
+    table = {}
+    for suite in SUITES:
+        n = _suite_size(ENV, {**kwargs, "scenarios": suite})
+        result = evaluate_seeded(model, ENV, fresh_seeds(n), env_kwargs={**kwargs, "scenarios": suite},
+                                 scenarios=list(range(n)), info_keys=("is_success", "collision"))
+        success, collision = result.info["is_success"] > 0.5, result.info["collision"] > 0.5
+        table[suite] = [int(success.sum()), int(collision.sum()), int((~success & ~collision).sum()),
+                        float(np.median(result.lengths))]
+    return table
+
+
+def main(schedule: str, seed: int, env_kwargs: dict, variants: dict, streams: int, with_outcomes: bool = False) -> None:
     torch.set_num_threads(1)
     model = MENTOR(ENV, preset="tuned-ugv", schedule=schedule, objectives=OBJECTIVES[schedule], seed=seed, n_workers=1,
                    env_kwargs=env_kwargs)
@@ -57,6 +79,8 @@ def main(schedule: str, seed: int, env_kwargs: dict, variants: dict, streams: in
         row["iterations"] = len(model.refinement["history"])
         report = assess(model, ENV, None, 0, SUITES)
         row["stream2"] = [report[s]["mean_is_success"] for s in SUITES]
+        if with_outcomes:
+            row["outcomes"] = outcomes(model)
         print(json.dumps(row), flush=True)
         return
     start, preset_config = model.best_genome.copy(), model.config
@@ -77,8 +101,11 @@ def main(schedule: str, seed: int, env_kwargs: dict, variants: dict, streams: in
 
 if __name__ == "__main__":
     args = sys.argv[1:]
-    env_kwargs, variants, streams = {}, {}, 1
+    env_kwargs, variants, streams, with_outcomes = {}, {}, 1, False
     while args[0].startswith("--"):
+        if args[0] == "--outcomes":
+            with_outcomes, args = True, args[1:]
+            continue
         option, value, args = args[0], args[1], args[2:]
         if option == "--train-suite":
             env_kwargs = {"scenarios": value}
@@ -90,4 +117,4 @@ if __name__ == "__main__":
         else:
             raise SystemExit(f"unknown option {option}")
     for s in args[1:]:
-        main(args[0], int(s), env_kwargs, variants, streams)
+        main(args[0], int(s), env_kwargs, variants, streams, with_outcomes)
