@@ -26,16 +26,18 @@ Usage: python second_stream.py --variant e160:refinement_episodes=160 --streams 
 the second stream's episodes by outcome (success / collision / time limit) and their
 median length in moves.
 Usage: python second_stream.py --outcomes dual 1 3"""
+import argparse
 import dataclasses
 import json
-import sys
 import time
 
 import numpy as np
 import torch
 
 import mentor_envs  # noqa: F401
+from mentor_envs.layouts import ScenarioSuite
 from mentor_trainer import MENTOR
+from mentor_trainer.assessment import evaluate_seeded, fresh_seeds
 from mentor_trainer.cli import assess
 
 ENV = "mentor/UGVNavigation-v0"
@@ -45,19 +47,27 @@ OBJECTIVES = {"single": ["performance"], "dual": ["performance", "experience"]}
 
 def outcomes(model: MENTOR) -> dict:
     """Per suite: [successes, collisions, time limits, median moves] of the model's episodes."""
-    from mentor_trainer.assessment import evaluate_seeded, fresh_seeds
-    from mentor_trainer.cli import _suite_size
-
     kwargs = {k: v for k, v in model.env_kwargs.items() if k != "scenarios"}
     table = {}
     for suite in SUITES:
-        n = _suite_size(ENV, {**kwargs, "scenarios": suite})
+        n = len(ScenarioSuite.builtin(suite, "ugv"))
         result = evaluate_seeded(model, ENV, fresh_seeds(n), env_kwargs={**kwargs, "scenarios": suite},
                                  scenarios=list(range(n)), info_keys=("is_success", "collision"))
         success, collision = result.info["is_success"] > 0.5, result.info["collision"] > 0.5
         table[suite] = [int(success.sum()), int(collision.sum()), int((~success & ~collision).sum()),
                         float(np.median(result.lengths))]
     return table
+
+
+def refine_and_assess(model: MENTOR, refine, step_budget: int, generator_seed: list[int]) -> tuple[float, int, list]:
+    """One refinement stream of the model's best genome: its seconds, CMA-ES iterations and
+    success on each of SUITES."""
+    model.rng = np.random.default_rng(generator_seed)
+    t0 = time.perf_counter()
+    refine(step_budget, None)
+    seconds = round(time.perf_counter() - t0, 1)
+    report = assess(model, ENV, None, 0, SUITES)
+    return seconds, len(model.refinement["history"]), [report[s]["mean_is_success"] for s in SUITES]
 
 
 def main(schedule: str, seed: int, env_kwargs: dict, variants: dict, streams: int, with_outcomes: bool = False) -> None:
@@ -72,13 +82,8 @@ def main(schedule: str, seed: int, env_kwargs: dict, variants: dict, streams: in
     report = assess(model, ENV, None, 0, SUITES)
     row["start"] = [report[s]["mean_is_success"] for s in SUITES]
     if not variants:
-        model.rng = np.random.default_rng([seed, 3000])
-        t0 = time.perf_counter()
-        refine(held["step_budget"], None)
-        row["refine_seconds"] = round(time.perf_counter() - t0, 1)
-        row["iterations"] = len(model.refinement["history"])
-        report = assess(model, ENV, None, 0, SUITES)
-        row["stream2"] = [report[s]["mean_is_success"] for s in SUITES]
+        row["refine_seconds"], row["iterations"], row["stream2"] = refine_and_assess(
+            model, refine, held["step_budget"], [seed, 3000])
         if with_outcomes:
             row["outcomes"] = outcomes(model)
         print(json.dumps(row), flush=True)
@@ -89,32 +94,28 @@ def main(schedule: str, seed: int, env_kwargs: dict, variants: dict, streams: in
         row[name], row[f"{name}_iterations"], row[f"{name}_seconds"] = [], [], []
         for i in range(streams):
             model.best_genome, model._best_network = start.copy(), None
-            model.rng = np.random.default_rng([seed, 3000 + i])
-            t0 = time.perf_counter()
-            refine(held["step_budget"], None)
-            row[f"{name}_seconds"].append(round(time.perf_counter() - t0, 1))
-            row[f"{name}_iterations"].append(len(model.refinement["history"]))
-            report = assess(model, ENV, None, 0, SUITES)
-            row[name].append([report[s]["mean_is_success"] for s in SUITES])
+            seconds, iterations, success = refine_and_assess(model, refine, held["step_budget"], [seed, 3000 + i])
+            row[f"{name}_seconds"].append(seconds)
+            row[f"{name}_iterations"].append(iterations)
+            row[name].append(success)
     print(json.dumps(row), flush=True)
 
 
+def variant(text: str) -> tuple[str, dict]:
+    """NAME:KEY=VALUE[,KEY=VALUE...] -> (NAME, {KEY: JSON value})."""
+    name, _, settings = text.partition(":")
+    return name, {k: json.loads(v) for k, v in (item.split("=", 1) for item in settings.split(","))}
+
+
 if __name__ == "__main__":
-    args = sys.argv[1:]
-    env_kwargs, variants, streams, with_outcomes = {}, {}, 1, False
-    while args[0].startswith("--"):
-        if args[0] == "--outcomes":
-            with_outcomes, args = True, args[1:]
-            continue
-        option, value, args = args[0], args[1], args[2:]
-        if option == "--train-suite":
-            env_kwargs = {"scenarios": value}
-        elif option == "--variant":
-            name, _, settings = value.partition(":")
-            variants[name] = {k: json.loads(v) for k, v in (item.split("=", 1) for item in settings.split(","))}
-        elif option == "--streams":
-            streams = int(value)
-        else:
-            raise SystemExit(f"unknown option {option}")
-    for s in args[1:]:
-        main(args[0], int(s), env_kwargs, variants, streams, with_outcomes)
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument("--train-suite", help="the suite the genetic stage trains on (default: the env's train)")
+    parser.add_argument("--variant", type=variant, action="append", default=[], help="NAME:KEY=VALUE[,KEY=VALUE...]")
+    parser.add_argument("--streams", type=int, default=1, help="refinement streams per variant")
+    parser.add_argument("--outcomes", action="store_true", help="episodes by outcome (without --variant)")
+    parser.add_argument("schedule", choices=sorted(OBJECTIVES))
+    parser.add_argument("seeds", type=int, nargs="+")
+    args = parser.parse_args()
+    env_kwargs = {} if args.train_suite is None else {"scenarios": args.train_suite}
+    for s in args.seeds:
+        main(args.schedule, s, env_kwargs, dict(args.variant), args.streams, args.outcomes)
