@@ -22,6 +22,13 @@ the same first pick, N streams each with the generators (seed, 3000 + i); the ro
 per variant, the success of each stream and its CMA-ES iterations.
 Usage: python second_stream.py --variant e160:refinement_episodes=160 --streams 2 dual 0 2
 
+A variant's ``objective="capped"`` (the twenty-fourth session's probe, rows in
+docs/results/refinement-probes-twenty-fourth/) makes the refinement's fitness the thesis's
+f capped at 1 per episode (``CappedPerformance``): every success counts 1, whatever time it
+took, so the search gains nothing from faster, tighter paths; the genetic stage and the
+pick keep f.
+Usage: python second_stream.py --variant cap:objective='"capped"' --streams 2 dual 0 2
+
 ``--outcomes`` (the twenty-third session's last probe): the row also holds, per suite,
 the second stream's episodes by outcome (success / collision / time limit) and their
 median length in moves.
@@ -43,6 +50,20 @@ from mentor_trainer.cli import assess
 ENV = "mentor/UGVNavigation-v0"
 SUITES = ["train", "unseen", "unseen-large"]
 OBJECTIVES = {"single": ["performance"], "dual": ["performance", "experience"]}
+
+
+class CappedPerformance:
+    """The thesis's f with its time bonus removed: min(f, 1) per episode, averaged."""
+
+    name = "performance-capped"
+    info_keys = ("performance",)
+    needs_transitions = False
+
+    def __call__(self, record) -> np.ndarray:
+        return record.per_genome_mean(np.minimum(record.info["performance"], 1.0))
+
+
+REFINEMENT_OBJECTIVES = {"capped": CappedPerformance}
 
 
 def outcomes(model: MENTOR) -> dict:
@@ -88,8 +109,11 @@ def main(schedule: str, seed: int, env_kwargs: dict, variants: dict, streams: in
             row["outcomes"] = outcomes(model)
         print(json.dumps(row), flush=True)
         return
-    start, preset_config = model.best_genome.copy(), model.config
+    start, preset_config, preset_objective = model.best_genome.copy(), model.config, model.objectives[0]
     for name, changes in variants.items():
+        changes = dict(changes)
+        objective = changes.pop("objective", None)
+        model.objectives[0] = preset_objective if objective is None else REFINEMENT_OBJECTIVES[objective]()
         model.config = dataclasses.replace(preset_config, **changes)
         row[name], row[f"{name}_iterations"], row[f"{name}_seconds"] = [], [], []
         for i in range(streams):

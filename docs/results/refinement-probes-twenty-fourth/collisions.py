@@ -1,0 +1,117 @@
+"""Throw-away probe of the twenty-fourth session (docs/results.md): where the UGV's collisions happen.
+
+Per seed: `tuned-ugv` dual stage (or single), trained as benchmarks/generalization.py
+trains it (the preset's 75 generations: 50 genetic, then the refinement); the model is
+saved beside the rows (``--models DIR``, loaded instead of trained when it is there). Then
+every scenario of the train, unseen and unseen-large suites is replayed one move at a
+time, and each collision is classified by the move that caused it:
+
+* ``blind``: the move's turn left the heading outside every sensor's beam (the beams are
+  30 degrees wide around 0 and +-90 degrees, so a turn of 15-75 degrees either way).
+* ``seen``: the heading was inside a beam and that beam's pair read less than the
+  requested translation before the turn: the robot drove into what it had measured.
+* ``clipped``: the heading was inside a beam that read farther than the translation: the
+  body's side or corner met an obstacle the beam did not cover; ``turned_in`` counts those
+  where the body already touched it after the turn (no travel before the contact: the
+  simulator does not sweep turns, so a turn that swings a corner into an obstacle ends
+  the episode at the translation's start).
+
+The row also holds, per suite, how many of all moves were blind turns, and the medians of
+the colliding moves' turn, translation, distance to the goal, move index and nearest
+reading before the move (``hit_nearest``: the minimum of the eight sensors).
+Usage: python collisions.py --models /tmp/coll dual 1 3"""
+import argparse
+import json
+import math
+import time
+from pathlib import Path
+
+import gymnasium as gym
+import numpy as np
+import torch
+
+import mentor_envs  # noqa: F401
+from mentor_envs.layouts import ScenarioSuite
+from mentor_trainer import MENTOR
+
+ENV = "mentor/UGVNavigation-v0"
+SUITES = ["train", "unseen", "unseen-large"]
+OBJECTIVES = {"single": ["performance"], "dual": ["performance", "experience"]}
+HALF_BEAM = math.radians(15.0)
+# The UGV's sensor pairs by the body direction they face: 0 front, +90 left, -90 right.
+PAIRS = {0.0: (0, 1), 0.5 * math.pi: (2, 3), -0.5 * math.pi: (6, 7)}
+
+
+def classify(turn: float, translate: float, readings: np.ndarray) -> str:
+    """Which kind of collision a move of ``turn`` rad then ``translate`` m was, from the
+    readings (m) before it."""
+    for direction, pair in PAIRS.items():
+        if abs(turn - direction) <= HALF_BEAM:
+            return "seen" if readings[list(pair)].min() < translate else "clipped"
+    return "blind"
+
+
+def replay(model: MENTOR, suite: str) -> dict:
+    kwargs = {k: v for k, v in model.env_kwargs.items() if k != "scenarios"}
+    env = gym.make(ENV, scenarios=suite, **kwargs)
+    low, high = env.action_space.low.astype(np.float64), env.action_space.high.astype(np.float64)
+    n_sensors = env.unwrapped.robot.n_sensors
+    counts = {"success": 0, "time limit": 0, "blind": 0, "seen": 0, "clipped": 0, "turned_in": 0}
+    moves = blind_moves = 0
+    hits = []  # (turn deg, translate m, distance to goal m, move index, nearest reading m)
+    for i in range(len(ScenarioSuite.builtin(suite, "ugv"))):
+        obs, _ = env.reset(seed=i, options={"scenario": i})
+        for step in range(10_000):
+            action, _ = model.predict(obs, deterministic=True)
+            turn, translate = np.clip(np.asarray(action, dtype=np.float64), low, high)
+            readings = obs[:n_sensors].astype(np.float64)
+            moves += 1
+            blind_moves += classify(turn, translate, readings) == "blind"
+            before = env.unwrapped.pose
+            obs, _, terminated, truncated, info = env.step(action)
+            if terminated or truncated:
+                break
+        if info["is_success"]:
+            counts["success"] += 1
+        elif info["collision"]:
+            kind = classify(turn, translate, readings)
+            counts[kind] += 1
+            after = env.unwrapped.pose
+            counts["turned_in"] += kind == "clipped" and math.hypot(after[0] - before[0], after[1] - before[1]) < 1e-9
+            hits.append((math.degrees(abs(turn)), translate, info["final_distance"], step + 1, readings.min()))
+        else:
+            counts["time limit"] += 1
+    env.close()
+    h = np.array(hits) if hits else np.zeros((0, 5))
+    med = lambda k: round(float(np.median(h[:, k])), 2) if len(h) else None  # noqa: E731
+    return {**counts, "blind_share_of_moves": round(blind_moves / moves, 3), "moves": moves,
+            "hit_turn_deg": med(0), "hit_translate": med(1), "hit_goal_distance": med(2), "hit_move": med(3), "hit_nearest": med(4)}
+
+
+def main(schedule: str, seed: int, models: Path) -> None:
+    torch.set_num_threads(1)
+    path = models / f"ugv-{schedule}-{seed}.zip"
+    row = {"schedule": schedule, "seed": seed}
+    if path.exists():
+        model = MENTOR.load(path)
+    else:
+        model = MENTOR(ENV, preset="tuned-ugv", schedule=schedule, objectives=OBJECTIVES[schedule], seed=seed,
+                       n_workers=1)
+        t0 = time.perf_counter()
+        model.learn(n_generations=75)
+        row["train_seconds"] = round(time.perf_counter() - t0, 1)
+        models.mkdir(parents=True, exist_ok=True)
+        model.save(path)
+    for suite in SUITES:
+        row[suite] = replay(model, suite)
+    print(json.dumps(row), flush=True)
+
+
+if __name__ == "__main__":
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument("--models", type=Path, required=True, help="folder of the trained models")
+    parser.add_argument("schedule", choices=sorted(OBJECTIVES))
+    parser.add_argument("seeds", type=int, nargs="+")
+    args = parser.parse_args()
+    for s in args.seeds:
+        main(args.schedule, s, args.models)
