@@ -16,6 +16,13 @@ time, and each collision is classified by the move that caused it:
   simulator does not sweep turns, so a turn that swings a corner into an obstacle ends
   the episode at the translation's start).
 
+Each collision's contact is located on the body at the pose it stopped in (the perimeter
+point nearest an obstacle or wall): ``contact_front`` on the front edge between its
+corners, ``contact_corner`` within 2 cm of a front corner, ``contact_side`` on a side
+edge behind that, ``contact_rear`` elsewhere; ``contact_wall`` when it is an arena wall;
+``corner_turned_toward`` counts the front-corner contacts whose move turned toward that
+corner's side.
+
 The row also holds, per suite, how many of all moves were blind turns, and the medians of
 the colliding moves' turn, translation, distance to the goal, move index and nearest
 reading before the move (``hit_nearest``: the minimum of the eight sensors).
@@ -51,12 +58,45 @@ def classify(turn: float, translate: float, readings: np.ndarray) -> str:
     return "blind"
 
 
+A, B = 0.20, 0.15  # the UGV's half length and half width, m
+_T = np.linspace(-1.0, 1.0, 81)
+PERIMETER = np.concatenate([np.stack([np.full_like(_T, A), B * _T], 1), np.stack([np.full_like(_T, -A), B * _T], 1),
+                            np.stack([A * _T, np.full_like(_T, B)], 1), np.stack([A * _T, np.full_like(_T, -B)], 1)])
+
+
+def contact(env) -> tuple[str, float]:
+    """Where on the body the robot touches (the perimeter point nearest an obstacle or
+    wall), and that point's side: its body-frame y (+ left)."""
+    x, y, h = env.unwrapped.pose
+    c, s = math.cos(h), math.sin(h)
+    px = x + c * PERIMETER[:, 0] - s * PERIMETER[:, 1]
+    py = y + s * PERIMETER[:, 0] + c * PERIMETER[:, 1]
+    scenario = env.unwrapped.scenarios[env.unwrapped.scenario_index]
+    w, hgt = scenario.layout.arena_size
+    gaps = [px, w - px, py, hgt - py]  # the walls
+    for xmin, ymin, xmax, ymax in scenario.layout.obstacles:
+        gx = np.maximum(np.maximum(xmin - px, px - xmax), 0.0)
+        gy = np.maximum(np.maximum(ymin - py, py - ymax), 0.0)
+        gaps.append(np.hypot(gx, gy))
+    gaps = np.array(gaps)
+    bx, by = PERIMETER[int(np.argmin(gaps.min(axis=0)))]
+    if int(np.argmin(gaps.min(axis=1))) < 4:
+        return "contact_wall", by
+    if bx >= A - 1e-9:
+        return ("contact_corner" if abs(by) >= B - 0.02 else "contact_front"), by
+    if abs(by) >= B - 1e-9 and bx >= A - 0.02:
+        return "contact_corner", by
+    return ("contact_side" if abs(by) >= B - 1e-9 and bx > -A + 1e-9 else "contact_rear"), by
+
+
 def replay(model: MENTOR, suite: str) -> dict:
     kwargs = {k: v for k, v in model.env_kwargs.items() if k != "scenarios"}
     env = gym.make(ENV, scenarios=suite, **kwargs)
     low, high = env.action_space.low.astype(np.float64), env.action_space.high.astype(np.float64)
     n_sensors = env.unwrapped.robot.n_sensors
-    counts = {"success": 0, "time limit": 0, "blind": 0, "seen": 0, "clipped": 0, "turned_in": 0}
+    counts = {"success": 0, "time limit": 0, "blind": 0, "seen": 0, "clipped": 0, "turned_in": 0,
+              "contact_front": 0, "contact_corner": 0, "contact_side": 0, "contact_rear": 0, "contact_wall": 0,
+              "corner_turned_toward": 0}
     moves = blind_moves = 0
     hits = []  # (turn deg, translate m, distance to goal m, move index, nearest reading m)
     for i in range(len(ScenarioSuite.builtin(suite, "ugv"))):
@@ -76,6 +116,10 @@ def replay(model: MENTOR, suite: str) -> dict:
         elif info["collision"]:
             kind = classify(turn, translate, readings)
             counts[kind] += 1
+            where, side = contact(env)
+            counts[where] += 1
+            # A turn toward the touching corner's side swung it in; away from it, it did not.
+            counts["corner_turned_toward"] += int(where == "contact_corner" and turn * side > 0)
             after = env.unwrapped.pose
             counts["turned_in"] += kind == "clipped" and math.hypot(after[0] - before[0], after[1] - before[1]) < 1e-9
             hits.append((math.degrees(abs(turn)), translate, info["final_distance"], step + 1, readings.min()))
