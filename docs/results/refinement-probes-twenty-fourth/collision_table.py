@@ -5,7 +5,7 @@ import sys
 SUITES = ["train", "unseen", "unseen-large"]
 MOVES = ("blind", "seen", "clipped", "turned_in")
 CONTACTS = ("contact_corner", "contact_front", "contact_side", "contact_rear", "contact_wall")
-rows = sorted((json.loads(line) for line in open(sys.argv[1])), key=lambda r: r["seed"])
+rows = [json.loads(line) for line in open(sys.argv[1])]
 print("| seed | suite | success / time limit / collision | collisions by move: blind / seen / clipped (turned in) "
       "| contact: front corner (turned toward it) / front edge / side / rear / wall | colliding move: turn deg / translation m "
       "/ nearest reading m / move index (medians) |")
@@ -27,6 +27,6 @@ for r in rows:
             total[s][k] += c[k]
         hit = " / ".join("-" if c[k] is None else f"{c[k]:g}"
                          for k in ("hit_turn_deg", "hit_translate", "hit_nearest", "hit_move"))
-        print(f"| {r['seed']} | {s} | " + " | ".join(cells(c)) + f" | {hit} |")
+        print(f"| {r.get('seed', r.get('run'))} | {s} | " + " | ".join(cells(c)) + f" | {hit} |")
 for s in SUITES:
     print(f"| **all** | {s} | " + " | ".join(cells(total[s])) + " | |")

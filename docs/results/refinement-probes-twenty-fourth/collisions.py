@@ -26,7 +26,11 @@ corner's side.
 The row also holds, per suite, how many of all moves were blind turns, and the medians of
 the colliding moves' turn, translation, distance to the goal, move index and nearest
 reading before the move (``hit_nearest``: the minimum of the eight sensors).
-Usage: python collisions.py --models /tmp/coll dual 1 3"""
+Usage: python collisions.py --models /tmp/coll dual 1 3
+
+``--sac RUN_DIR...``: the same replay of SAC policies saved by ``python -m baselines.sac
+... --out RUN_DIR`` (their ``model.zip``) on `tuned-ugv`'s moves, one row each.
+Usage: python collisions.py --sac /tmp/sac0 /tmp/sac1"""
 import argparse
 import json
 import math
@@ -89,8 +93,8 @@ def contact(env) -> tuple[str, float]:
     return ("contact_side" if abs(by) >= B - 1e-9 and bx > -A + 1e-9 else "contact_rear"), by
 
 
-def replay(model: MENTOR, suite: str) -> dict:
-    kwargs = {k: v for k, v in model.env_kwargs.items() if k != "scenarios"}
+def replay(model, suite: str, kwargs: dict) -> dict:
+    """Every scenario of ``suite`` with ``model.predict`` (deterministic), in envs made with ``kwargs``."""
     env = gym.make(ENV, scenarios=suite, **kwargs)
     low, high = env.action_space.low.astype(np.float64), env.action_space.high.astype(np.float64)
     n_sensors = env.unwrapped.robot.n_sensors
@@ -146,16 +150,36 @@ def main(schedule: str, seed: int, models: Path) -> None:
         row["train_seconds"] = round(time.perf_counter() - t0, 1)
         models.mkdir(parents=True, exist_ok=True)
         model.save(path)
+    kwargs = {k: v for k, v in model.env_kwargs.items() if k != "scenarios"}
     for suite in SUITES:
-        row[suite] = replay(model, suite)
+        row[suite] = replay(model, suite, kwargs)
+    print(json.dumps(row), flush=True)
+
+
+def main_sac(run_dir: Path) -> None:
+    from stable_baselines3 import SAC
+
+    from mentor_trainer.config import PRESET_ENV_KWARGS
+
+    torch.set_num_threads(1)
+    model = SAC.load(run_dir / "model.zip", device="cpu")
+    row = {"algo": "sac", "run": str(run_dir)}
+    for suite in SUITES:
+        row[suite] = replay(model, suite, PRESET_ENV_KWARGS["tuned-ugv"])
     print(json.dumps(row), flush=True)
 
 
 if __name__ == "__main__":
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    parser.add_argument("--models", type=Path, required=True, help="folder of the trained models")
-    parser.add_argument("schedule", choices=sorted(OBJECTIVES))
-    parser.add_argument("seeds", type=int, nargs="+")
+    parser.add_argument("--models", type=Path, help="folder of the trained MENTOR models")
+    parser.add_argument("--sac", type=Path, nargs="+", default=[], help="SAC run directories instead")
+    parser.add_argument("schedule", nargs="?", choices=sorted(OBJECTIVES))
+    parser.add_argument("seeds", type=int, nargs="*")
     args = parser.parse_args()
+    if args.sac:
+        for run_dir in args.sac:
+            main_sac(run_dir)
+    elif args.models is None or args.schedule is None or not args.seeds:
+        parser.error("give --models DIR SCHEDULE SEEDS..., or --sac RUN_DIR...")
     for s in args.seeds:
         main(args.schedule, s, args.models)
