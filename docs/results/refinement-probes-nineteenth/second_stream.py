@@ -29,11 +29,18 @@ took, so the search gains nothing from faster, tighter paths; the genetic stage 
 pick keep f.
 Usage: python second_stream.py --variant cap:objective='"capped"' --streams 2 dual 0 2
 
+A variant's ``margin=M`` (the twenty-fourth session's last probe): during the refinement
+the collision test sweeps the body grown by M metres on every side (the sensors and the
+goal test unchanged), so candidates are scored as if their corners reached M further;
+the policy is then assessed on the true body.
+Usage: python second_stream.py --variant m05:margin=0.05 --streams 2 dual 0 2
+
 ``--outcomes`` (the twenty-third session's last probe): the row also holds, per suite,
 the second stream's episodes by outcome (success / collision / time limit) and their
 median length in moves.
 Usage: python second_stream.py --outcomes dual 1 3"""
 import argparse
+import contextlib
 import dataclasses
 import json
 import time
@@ -42,6 +49,7 @@ import numpy as np
 import torch
 
 import mentor_envs  # noqa: F401
+import mentor_envs.simulation
 from mentor_envs.layouts import ScenarioSuite
 from mentor_trainer import MENTOR
 from mentor_trainer.assessment import evaluate_seeded, fresh_seeds
@@ -80,12 +88,29 @@ def outcomes(model: MENTOR) -> dict:
     return table
 
 
-def refine_and_assess(model: MENTOR, refine, step_budget: int, generator_seed: list[int]) -> tuple[float, int, list]:
-    """One refinement stream of the model's best genome: its seconds, CMA-ES iterations and
-    success on each of SUITES."""
+@contextlib.contextmanager
+def collision_margin(margin: float):
+    """The simulator's collision test on a body grown by ``margin`` m on every side, inside the block."""
+    original = mentor_envs.simulation.sweep_collisions
+
+    def grown(x, y, cos_h, sin_h, distance, half_length, half_width, *rest):
+        return original(x, y, cos_h, sin_h, distance, half_length + margin, half_width + margin, *rest)
+
+    mentor_envs.simulation.sweep_collisions = grown if margin else original
+    try:
+        yield
+    finally:
+        mentor_envs.simulation.sweep_collisions = original
+
+
+def refine_and_assess(model: MENTOR, refine, step_budget: int, generator_seed: list[int],
+                      margin: float = 0.0) -> tuple[float, int, list]:
+    """One refinement stream of the model's best genome (its collision test on a body grown
+    by ``margin``): its seconds, CMA-ES iterations and success on each of SUITES."""
     model.rng = np.random.default_rng(generator_seed)
     t0 = time.perf_counter()
-    refine(step_budget, None)
+    with collision_margin(margin):
+        refine(step_budget, None)
     seconds = round(time.perf_counter() - t0, 1)
     report = assess(model, ENV, None, 0, SUITES)
     return seconds, len(model.refinement["history"]), [report[s]["mean_is_success"] for s in SUITES]
@@ -112,13 +137,14 @@ def main(schedule: str, seed: int, env_kwargs: dict, variants: dict, streams: in
     start, preset_config, preset_objective = model.best_genome.copy(), model.config, model.objectives[0]
     for name, changes in variants.items():
         changes = dict(changes)
-        objective = changes.pop("objective", None)
+        objective, margin = changes.pop("objective", None), float(changes.pop("margin", 0.0))
         model.objectives[0] = preset_objective if objective is None else REFINEMENT_OBJECTIVES[objective]()
         model.config = dataclasses.replace(preset_config, **changes)
         row[name], row[f"{name}_iterations"], row[f"{name}_seconds"] = [], [], []
         for i in range(streams):
             model.best_genome, model._best_network = start.copy(), None
-            seconds, iterations, success = refine_and_assess(model, refine, held["step_budget"], [seed, 3000 + i])
+            seconds, iterations, success = refine_and_assess(model, refine, held["step_budget"], [seed, 3000 + i],
+                                                             margin)
             row[f"{name}_seconds"].append(seconds)
             row[f"{name}_iterations"].append(iterations)
             row[name].append(success)
