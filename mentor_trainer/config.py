@@ -463,7 +463,9 @@ _NAVIGATION_PICK: dict[str, Any] = dict(validation_champions=5, validation_per_g
 # +0.02, against the three-stream means), for the same env steps (nineteenth session).
 # Around these settings, 160 or 40 draws a candidate, 24 candidates an iteration or a
 # first step of 0.2 were level or lower (dual stage, ten seeds, two streams each:
-# twenty-third session).
+# twenty-third session), and so were refining on f without its time bonus and with a
+# 0.05 m collision margin (twenty-fourth session; docs/results.md also locates the
+# remaining failures: front-corner collisions in a zone no sensor covers).
 PRESETS["tuned-ugv"] = dict(PRESETS["thesis-ugv"], action_squashing="clip", sensor_encoding="proximity",
                             stage2_selection="tournament", validation_episodes=80, **_NAVIGATION_PICK,
                             refinement_fraction=1 / 3, refinement_result="mean",
