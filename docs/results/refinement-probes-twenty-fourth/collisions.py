@@ -10,6 +10,8 @@ time, and each collision is classified by the move that caused it:
   30 degrees wide around 0 and +-90 degrees, so a turn of 15-75 degrees either way).
 * ``seen``: the heading was inside a beam and that beam's pair read less than the
   requested translation before the turn: the robot drove into what it had measured.
+  (A side pair measures from the side edge, which after a quarter turn lies 0.05 m
+  behind the new front edge; the test does not correct for that.)
 * ``clipped``: the heading was inside a beam that read farther than the translation: the
   body's side or corner met an obstacle the beam did not cover; ``turned_in`` counts those
   where the body already touched it after the turn (no travel before the contact: the
