@@ -44,15 +44,16 @@ import numpy as np
 import torch
 
 import mentor_envs  # noqa: F401
-from mentor_envs.layouts import ScenarioSuite
+from mentor_envs.robots import UGV
 from mentor_trainer import MENTOR
 
 ENV = "mentor/UGVNavigation-v0"
 SUITES = ["train", "unseen", "unseen-large"]
 OBJECTIVES = {"single": ["performance"], "dual": ["performance", "experience"]}
-HALF_BEAM = math.radians(15.0)
-# The UGV's sensor pairs by the body direction they face: 0 front, +90 left, -90 right.
-PAIRS = {0.0: (0, 1), 0.5 * math.pi: (2, 3), -0.5 * math.pi: (6, 7)}
+HALF_BEAM = 0.5 * UGV.beam_width
+# The UGV's sensor pairs by the body direction they face: 0 front, +90 left, -90 right
+# (a turn is at most a quarter, so the rear pair never faces the new heading).
+PAIRS = {d: np.flatnonzero(np.isclose(UGV.directions, d)) for d in (0.0, 0.5 * math.pi, -0.5 * math.pi)}
 
 
 def classify(turn: float, translate: float, readings: np.ndarray) -> str:
@@ -60,11 +61,11 @@ def classify(turn: float, translate: float, readings: np.ndarray) -> str:
     readings (m) before it."""
     for direction, pair in PAIRS.items():
         if abs(turn - direction) <= HALF_BEAM:
-            return "seen" if readings[list(pair)].min() < translate else "clipped"
+            return "seen" if readings[pair].min() < translate else "clipped"
     return "blind"
 
 
-A, B = 0.20, 0.15  # the UGV's half length and half width, m
+A, B = 0.5 * UGV.length, 0.5 * UGV.width
 _T = np.linspace(-1.0, 1.0, 81)
 PERIMETER = np.concatenate([np.stack([np.full_like(_T, A), B * _T], 1), np.stack([np.full_like(_T, -A), B * _T], 1),
                             np.stack([A * _T, np.full_like(_T, B)], 1), np.stack([A * _T, np.full_like(_T, -B)], 1)])
@@ -100,19 +101,19 @@ def replay(model, suite: str, kwargs: dict) -> dict:
     env = gym.make(ENV, scenarios=suite, **kwargs)
     low, high = env.action_space.low.astype(np.float64), env.action_space.high.astype(np.float64)
     n_sensors = env.unwrapped.robot.n_sensors
-    counts = {"success": 0, "time limit": 0, "blind": 0, "seen": 0, "clipped": 0, "turned_in": 0,
-              "contact_front": 0, "contact_corner": 0, "contact_side": 0, "contact_rear": 0, "contact_wall": 0,
-              "corner_turned_toward": 0}
+    counts = dict.fromkeys(("success", "time limit", "blind", "seen", "clipped", "turned_in", "contact_front",
+                            "contact_corner", "contact_side", "contact_rear", "contact_wall", "corner_turned_toward"), 0)
     moves = blind_moves = 0
     hits = []  # (turn deg, translate m, distance to goal m, move index, nearest reading m)
-    for i in range(len(ScenarioSuite.builtin(suite, "ugv"))):
+    for i in range(len(env.unwrapped.scenarios)):
         obs, _ = env.reset(seed=i, options={"scenario": i})
         for step in range(10_000):
             action, _ = model.predict(obs, deterministic=True)
             turn, translate = np.clip(np.asarray(action, dtype=np.float64), low, high)
             readings = obs[:n_sensors].astype(np.float64)
             moves += 1
-            blind_moves += classify(turn, translate, readings) == "blind"
+            kind = classify(turn, translate, readings)
+            blind_moves += kind == "blind"
             before = env.unwrapped.pose
             obs, _, terminated, truncated, info = env.step(action)
             if terminated or truncated:
@@ -120,14 +121,13 @@ def replay(model, suite: str, kwargs: dict) -> dict:
         if info["is_success"]:
             counts["success"] += 1
         elif info["collision"]:
-            kind = classify(turn, translate, readings)
             counts[kind] += 1
             where, side = contact(env)
             counts[where] += 1
             # A turn toward the touching corner's side swung it in; away from it, it did not.
             counts["corner_turned_toward"] += int(where == "contact_corner" and turn * side > 0)
             after = env.unwrapped.pose
-            counts["turned_in"] += kind == "clipped" and math.hypot(after[0] - before[0], after[1] - before[1]) < 1e-9
+            counts["turned_in"] += int(kind == "clipped" and math.hypot(after[0] - before[0], after[1] - before[1]) < 1e-9)
             hits.append((math.degrees(abs(turn)), translate, info["final_distance"], step + 1, readings.min()))
         else:
             counts["time limit"] += 1
