@@ -38,11 +38,13 @@ class ProximityExtractor(BaseFeaturesExtractor):
 
 
 def sensor_count(env_id: str, env_kwargs: dict) -> int:
-    """The number of sensors of the env's robot (0 for an env without one)."""
+    """How many leading observation entries are sensor readings (0 for an env without
+    sensors): the robot's sensors, times ``1 + sensor_memory`` with remembered readings."""
     env = gym.make(env_id, disable_env_checker=True, **env_kwargs)
     try:
-        robot = getattr(env.unwrapped, "robot", None)
-        return int(getattr(robot, "n_sensors", 0) or 0)
+        unwrapped = env.unwrapped
+        robot = getattr(unwrapped, "robot", None)
+        return int(getattr(unwrapped, "sensor_entries", None) or getattr(robot, "n_sensors", 0) or 0)
     finally:
         env.close()
 

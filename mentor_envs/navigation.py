@@ -11,7 +11,8 @@ import numpy as np
 from mentor_envs.layouts import ScenarioSuite
 from mentor_envs.rendering import NavigationRenderer
 from mentor_envs.robots import RobotSpec, get_robot, with_action_ranges
-from mentor_envs.simulation import TIME_LIMIT, BatchSimulator, action_space, observation_space, resolve_suite
+from mentor_envs.simulation import (TIME_LIMIT, BatchSimulator, action_space, check_sensor_memory,
+                                    observation_space, resolve_suite)
 
 __all__ = ["NavigationEnv", "check_sensor_noise", "scenario_option"]
 
@@ -70,12 +71,16 @@ class NavigationEnv(gym.Env):
 
     ``Box(n,)`` float32 with ``n = n_sensors + 3 (+ 4 with the pose)``: 15 for the UGV
     and 10 for the Swarm-robot, or 11 and 6 (the thesis's network inputs) with
-    ``include_pose=False``. ``d`` is the distance from the body centre to the goal and
+    ``include_pose=False``. ``sensor_memory=k`` inserts the readings of the ``k`` previous
+    observations after the current ones (``k * n_sensors`` more entries, newest first,
+    noise as it was observed; after a reset the first readings fill them, as
+    Gymnasium's ``FrameStackObservation`` pads), so the table's ``S`` becomes
+    ``(1 + k) * n_sensors``; :attr:`sensor_entries` is that count. ``d`` is the distance from the body centre to the goal and
     ``d_f = goal_radius / 10`` (0.1 m UGV, 0.04 m Swarm-robot).
 
     | Num           | Observation                                            | Min          | Max          | Unit  |
     |---------------|--------------------------------------------------------|--------------|--------------|-------|
-    | 0 .. S-1      | sensor distances, in the robot's sensor order          | 0            | sensor range | m     |
+    | 0 .. S-1      | sensor distances, in the robot's sensor order (then any remembered ones) | 0 | sensor range | m |
     | S             | signal strength ``1 / max(d, d_f)``                    | 0            | 1 / d_f      | 1/m   |
     | S+1, S+2      | signal gradients: the gradient of the signal along the robot's forward and left axes divided by the signal squared, ``(cos b, sin b)`` with ``b`` the goal's bearing from the heading | -1 | 1 | - |
     | S+3, S+4      | pose: ``x / W``, ``y / H`` (arena size ``W x H``)      | 0            | 1            |       |
@@ -135,6 +140,10 @@ class NavigationEnv(gym.Env):
       the robot's (the thesis's); e.g. ``(-pi/2, pi/2)`` and ``(0.1, 1.0)`` for the UGV.
       The suites do not change. The registered ``max_episode_steps`` backstop assumes the
       robot's minimum translation: with a smaller one, pass ``max_episode_steps``.
+    * ``sensor_memory``: how many earlier observations' readings each observation
+      repeats (0-8, default 0: the thesis's inputs). A reactive controller cannot tell
+      an obstacle corner that has just left its beams from open floor; with memory it
+      can (docs/navigation.md).
     * ``render_mode``: ``"rgb_array"`` or ``"human"`` (pygame).
 
     ## Version History
@@ -143,7 +152,8 @@ class NavigationEnv(gym.Env):
       gradients became the goal bearing; the built-in ``train`` suite became 8 / 10
       varied layouts; ``unseen-large`` was added; both robots' sensors became beams
       (UGV 5 rays, Swarm-robot 3 rays over 30 degrees); the ``validation`` suite was
-      added (no existing suite changed). See ``docs/navigation.md``.
+      added (no existing suite changed); ``sensor_memory`` was added (off by default,
+      so no observation changed). See ``docs/navigation.md``.
     """
 
     metadata = {"render_modes": ["human", "rgb_array"], "render_fps": RENDER_FPS}
@@ -157,6 +167,7 @@ class NavigationEnv(gym.Env):
         time_limit: float = TIME_LIMIT,
         rotate_range: tuple[float, float] | None = None,
         translate_range: tuple[float, float] | None = None,
+        sensor_memory: int = 0,
         render_mode: str | None = None,
     ) -> None:
         self.robot = with_action_ranges(get_robot(robot), rotate_range, translate_range)
@@ -164,16 +175,23 @@ class NavigationEnv(gym.Env):
         self.sensor_noise = check_sensor_noise(sensor_noise)
         self.include_pose = bool(include_pose)
         self.time_limit = check_time_limit(time_limit)
+        self.sensor_memory = check_sensor_memory(sensor_memory)
         if render_mode is not None and render_mode not in self.metadata["render_modes"]:
             raise ValueError(f"render_mode must be None or one of {self.metadata['render_modes']}, got {render_mode!r}")
         self.render_mode = render_mode
         self.action_space = action_space(self.robot)
-        self.observation_space = observation_space(self.robot, self.include_pose)
+        self.observation_space = observation_space(self.robot, self.include_pose, self.sensor_memory)
         self._sim = BatchSimulator(self.robot, self.scenarios, 1, self.sensor_noise,
-                                   self.include_pose, self.time_limit)
+                                   self.include_pose, self.time_limit, self.sensor_memory)
         self._all = slice(None)
         self._path: list[tuple[float, float]] = []
         self._renderer: NavigationRenderer | None = None
+
+    @property
+    def sensor_entries(self) -> int:
+        """How many leading observation entries are sensor distances (the current
+        readings, then ``sensor_memory`` earlier ones)."""
+        return self.robot.n_sensors * (1 + self.sensor_memory)
 
     @property
     def scenario_index(self) -> int:

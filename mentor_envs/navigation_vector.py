@@ -12,7 +12,8 @@ from mentor_envs.layouts import ScenarioSuite
 from mentor_envs.navigation import NavigationEnv, check_sensor_noise, check_time_limit, scenario_option
 from mentor_envs.rendering import NavigationRenderer
 from mentor_envs.robots import RobotSpec, get_robot, with_action_ranges
-from mentor_envs.simulation import TIME_LIMIT, BatchSimulator, action_space, observation_space, resolve_suite
+from mentor_envs.simulation import (TIME_LIMIT, BatchSimulator, action_space, check_sensor_memory,
+                                    observation_space, resolve_suite)
 
 __all__ = ["NavigationVectorEnv"]
 
@@ -77,6 +78,7 @@ class NavigationVectorEnv(VectorEnv):
         time_limit: float = TIME_LIMIT,
         rotate_range: tuple[float, float] | None = None,
         translate_range: tuple[float, float] | None = None,
+        sensor_memory: int = 0,
         max_episode_steps: int | None = None,
         autoreset_mode: AutoresetMode | str = AutoresetMode.NEXT_STEP,
         render_mode: str | None = None,
@@ -100,20 +102,21 @@ class NavigationVectorEnv(VectorEnv):
         self.sensor_noise = check_sensor_noise(sensor_noise)
         self.include_pose = bool(include_pose)
         self.time_limit = check_time_limit(time_limit)
+        self.sensor_memory = check_sensor_memory(sensor_memory)
         self.max_episode_steps = None if max_episode_steps is None else int(max_episode_steps)
         self.autoreset_mode = mode
         self.metadata = {**self.metadata, "autoreset_mode": mode}
         self.render_mode = render_mode
         self.render_envs = tuple(int(i) for i in render_envs)
 
-        self.single_observation_space = observation_space(self.robot, self.include_pose)
+        self.single_observation_space = observation_space(self.robot, self.include_pose, self.sensor_memory)
         self.single_action_space = action_space(self.robot)
         self.observation_space = batch_space(self.single_observation_space, self.num_envs)
         self.action_space = batch_space(self.single_action_space, self.num_envs)
 
         n = self.num_envs
         self._sim = BatchSimulator(self.robot, self.scenarios, n, self.sensor_noise,
-                                   self.include_pose, self.time_limit)
+                                   self.include_pose, self.time_limit, self.sensor_memory)
         self._obs = np.zeros((n, self.single_observation_space.shape[0]), dtype=np.float32)
         self._terminated = np.zeros(n, dtype=bool)
         self._truncated = np.zeros(n, dtype=bool)
@@ -121,6 +124,11 @@ class NavigationVectorEnv(VectorEnv):
         self._steps = np.zeros(n, dtype=np.int64)
         self._paths: dict[int, list[tuple[float, float]]] = {}
         self._renderer: NavigationRenderer | None = None
+
+    @property
+    def sensor_entries(self) -> int:
+        """How many leading entries of a sub-env's observation are sensor distances."""
+        return self.robot.n_sensors * (1 + self.sensor_memory)
 
     # -- reset -------------------------------------------------------------------------------
     def reset(self, *, seed: int | list[int] | None = None, options: dict[str, Any] | None = None):

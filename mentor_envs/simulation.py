@@ -26,7 +26,8 @@ from mentor_envs.layouts import BUILTIN_SUITES, ScenarioSuite
 from mentor_envs.robots import RobotSpec
 
 __all__ = ["BatchSimulator", "sensor_readings", "observation_space", "action_space", "resolve_suite",
-           "TIME_LIMIT", "SUCCESS_BONUS", "COLLISION_PENALTY", "POSE_SIZE"]
+           "check_sensor_memory", "TIME_LIMIT", "SUCCESS_BONUS", "COLLISION_PENALTY", "POSE_SIZE",
+           "MAX_SENSOR_MEMORY"]
 
 #: Simulated time per episode, s (thesis).
 TIME_LIMIT = 50.0
@@ -36,6 +37,8 @@ SUCCESS_BONUS = 10.0
 COLLISION_PENALTY = 10.0
 #: Pose entries at the end of the observation: x / W, y / H, cos(heading), sin(heading).
 POSE_SIZE = 4
+#: The most earlier observations' readings an observation can carry (``sensor_memory``).
+MAX_SENSOR_MEMORY = 8
 #: The signal 1 / d uses d floored at this fraction of the goal radius, so it is bounded.
 SIGNAL_FLOOR_FRACTION = 0.1
 # Float slack on the time limit: 250 moves of 0.2 s must end the episode at 50 s.
@@ -86,11 +89,21 @@ def signal_floor(robot: RobotSpec) -> float:
     return SIGNAL_FLOOR_FRACTION * robot.goal_radius
 
 
-def observation_space(robot: RobotSpec, include_pose: bool) -> spaces.Box:
-    """Sensors, signal, two gradients and (optionally) the pose, float32."""
+def check_sensor_memory(sensor_memory) -> int:
+    """``sensor_memory`` as an int, or a ``ValueError`` naming it."""
+    if isinstance(sensor_memory, bool) or not isinstance(sensor_memory, (int, np.integer)) or not (
+            0 <= sensor_memory <= MAX_SENSOR_MEMORY):
+        raise ValueError(f"sensor_memory must be an integer from 0 to {MAX_SENSOR_MEMORY}, got {sensor_memory!r}")
+    return int(sensor_memory)
+
+
+def observation_space(robot: RobotSpec, include_pose: bool, sensor_memory: int = 0) -> spaces.Box:
+    """Sensors (now, then ``sensor_memory`` earlier observations' readings), signal, two
+    gradients and (optionally) the pose, float32."""
     floor = signal_floor(robot)
-    low = [0.0] * robot.n_sensors + [0.0, -1.0, -1.0]
-    high = [robot.sensor_range] * robot.n_sensors + [1.0 / floor, 1.0, 1.0]
+    n = robot.n_sensors * (1 + sensor_memory)
+    low = [0.0] * n + [0.0, -1.0, -1.0]
+    high = [robot.sensor_range] * n + [1.0 / floor, 1.0, 1.0]
     if include_pose:
         low += [0.0, 0.0, -1.0, -1.0]  # x / W, y / H in [0, 1]; cos, sin of the heading
         high += [1.0, 1.0, 1.0, 1.0]
@@ -113,13 +126,18 @@ class BatchSimulator:
     :param sensor_noise: standard deviation of Gaussian noise on each sensor reading, m.
     :param include_pose: whether observations end with the pose.
     :param time_limit: simulated seconds per episode.
+    :param sensor_memory: how many earlier observations' readings each observation
+        repeats after the current ones (the readings as they were observed, noise
+        included; right after a reset, the first readings stand in for them, as
+        Gymnasium's ``FrameStackObservation`` pads).
     """
 
     def __init__(self, robot: RobotSpec, suite: ScenarioSuite, num: int, sensor_noise: float = 0.0,
-                 include_pose: bool = True, time_limit: float = TIME_LIMIT) -> None:
+                 include_pose: bool = True, time_limit: float = TIME_LIMIT, sensor_memory: int = 0) -> None:
         self.robot, self.suite, self.num = robot, suite, int(num)
         self.sensor_noise, self.include_pose, self.time_limit = float(sensor_noise), bool(include_pose), float(time_limit)
-        self.obs_space = observation_space(robot, include_pose)
+        self.sensor_memory = check_sensor_memory(sensor_memory)
+        self.obs_space = observation_space(robot, include_pose, self.sensor_memory)
         self._floor = signal_floor(robot)
         a = suite.arrays()
         self._suite_rects, self._suite_arena = a["rects"], a["arena"]
@@ -135,6 +153,11 @@ class BatchSimulator:
         self.signal = np.zeros(n)
         self.gradient = np.zeros((n, 2))
         self.readings = np.zeros((n, robot.n_sensors))  # noise-free
+        # sensor_memory: the readings of the last observation (noise included) and of
+        # the ones before it, newest first; `_memory_fresh` marks robots reset since.
+        self._observed = np.zeros((n, robot.n_sensors))
+        self._memory = np.zeros((n, self.sensor_memory, robot.n_sensors))
+        self._memory_fresh = np.ones(n, dtype=bool)
 
     # -- state ---------------------------------------------------------------------------
     def reset(self, idx, scenario_ids) -> None:
@@ -153,6 +176,7 @@ class BatchSimulator:
         self.signal[idx] = 1.0 / np.maximum(self.distance[idx], self._floor)
         self.gradient[idx] = signal_gradient(start[:, 0], start[:, 1], start[:, 2], goal[:, 0], goal[:, 1])
         self.readings[idx] = self._read_sensors(idx, np.cos(start[:, 2]), np.sin(start[:, 2]))
+        self._memory_fresh[idx] = True
 
     def _rects(self, idx):
         return tuple(r[idx] for r in self.rects)
@@ -171,7 +195,17 @@ class BatchSimulator:
         if self.sensor_noise > 0.0:
             readings = np.clip(readings + rng.normal(0.0, self.sensor_noise, readings.shape),
                                0.0, self.robot.sensor_range)
-        parts = [readings, self.signal[idx, None], self.gradient[idx]]
+        parts = [readings]
+        if self.sensor_memory:
+            memory = self._memory[idx]
+            fresh = self._memory_fresh[idx]
+            if fresh.any():  # no earlier observation yet: repeat the first readings
+                memory = np.where(fresh[:, None, None], readings[:, None, :], memory)
+                self._memory[idx] = memory
+                self._memory_fresh[idx] = False
+            self._observed[idx] = readings
+            parts.append(memory.reshape(len(readings), -1))
+        parts += [self.signal[idx, None], self.gradient[idx]]
         if self.include_pose:
             h = self.heading[idx]
             parts += [(self.x[idx] / self.arena_w[idx])[:, None], (self.y[idx] / self.arena_h[idx])[:, None],
@@ -226,5 +260,8 @@ class BatchSimulator:
         self.gradient[idx] = signal_gradient(x, y, heading, goal_x, goal_y)
         # Readings are cast for every robot moved: an ended episode's last observation too.
         self.readings[idx] = self._cast(x, y, cos_h, sin_h, rects, aw, ah)
+        if self.sensor_memory:  # the last observation's readings become the newest memory
+            memory = self._memory[idx]
+            self._memory[idx] = np.concatenate([self._observed[idx, None, :], memory[:, :-1]], axis=1)
         return {"reward": reward, "success": success, "collision": collision, "truncated": truncated,
                 "performance": performance, "distance": distance, "time": t}

@@ -161,7 +161,7 @@ class MENTOR:
         self.env_id: str | None = env_name
         self._env_source = env
 
-        self._scenario_count, self.n_sensors = _probe_env(env, self.env_kwargs)
+        self._scenario_count, self.n_sensors, self._sensor_entries = _probe_env(env, self.env_kwargs)
         self._runner: Runner = make_runner(env, self.env_kwargs, self.config.n_workers, self._io_settings())
         self.observation_adapter: ObservationAdapter = self._runner.observation_adapter
         self.action_adapter: ActionAdapter = self._runner.action_adapter
@@ -692,7 +692,7 @@ class MENTOR:
                 "sensor_encoding='proximity' needs an env whose robot has distance sensors (the navigation envs), "
                 f"got env={self._env_source!r}; use sensor_encoding='distance'"
             )
-        return IOSettings(cfg.observation_scaling, cfg.action_squashing, cfg.sensor_encoding, self.n_sensors or 0)
+        return IOSettings(cfg.observation_scaling, cfg.action_squashing, cfg.sensor_encoding, self._sensor_entries)
 
     def _validation_pick(self) -> None:
         """Replay the archived champions on common episodes of their own and make the
@@ -1080,8 +1080,10 @@ def _one_torch_thread() -> Iterator[None]:
         torch.set_num_threads(threads)
 
 
-def _probe_env(env: Any, env_kwargs: dict[str, Any]) -> tuple[int, int | None]:
-    """(number of scenarios of the env's suite or 0, its robot's sensor count or None)."""
+def _probe_env(env: Any, env_kwargs: dict[str, Any]) -> tuple[int, int | None, int]:
+    """(number of scenarios of the env's suite or 0, its robot's sensor count or None,
+    how many leading observation entries are sensor readings: the current ones and any
+    the env remembers, ``sensor_memory``)."""
     if isinstance(env, str):
         if env.startswith("mentor/"):
             import mentor_envs  # noqa: F401  (registers the project's envs)
@@ -1099,7 +1101,8 @@ def _probe_env(env: Any, env_kwargs: dict[str, Any]) -> tuple[int, int | None]:
         count = len(suite) if suite is not None else 0
     except TypeError:
         count = 0
-    return count, getattr(robot, "n_sensors", None)
+    n_sensors = getattr(robot, "n_sensors", None)
+    return count, n_sensors, int(getattr(unwrapped, "sensor_entries", None) or n_sensors or 0)
 
 
 def _progress_bar(enabled: bool, target: int | None, n_generations: int | None, start: int) -> Any:

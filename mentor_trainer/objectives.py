@@ -111,8 +111,9 @@ class ExperienceGain:
     experience points ``[U(t), A(t), U(t+1)]`` over all its scenarios.
 
     * ``U`` are the sensor readings: the first ``robot.n_sensors`` observation entries
-      for the navigation envs (``setup`` reads the robot), the whole observation for
-      other envs. Each coordinate is divided by the width of its space bounds (where
+      for the navigation envs (``setup`` reads the robot; with ``sensor_memory`` the
+      remembered readings that follow them are left out, so the measure is the same
+      with or without memory), the whole observation for other envs. Each coordinate is divided by the width of its space bounds (where
       finite), so that metres, radians and translation ranges weigh alike. With the
       model's ``sensor_encoding="proximity"`` the readings enter as the network sees
       them, proximities (width 2): situations near obstacles, where the network's
@@ -136,6 +137,7 @@ class ExperienceGain:
         self._columns: np.ndarray | None = None
         self._scale: np.ndarray | None = None
         self._proximity: Any = None  # the model's ObservationAdapter when it encodes proximities
+        self._n_sensors = 0
 
     def setup(self, model: object) -> None:
         obs_space = model.observation_space  # type: ignore[attr-defined]
@@ -144,12 +146,13 @@ class ExperienceGain:
         act_dim = int(np.prod(act_space.shape)) if act_space.shape else 1
         n_sensors = getattr(model, "n_sensors", None) or obs_dim
         sensors = np.arange(n_sensors)
+        self._n_sensors = n_sensors
         self._columns = np.concatenate([sensors, obs_dim + np.arange(act_dim), obs_dim + act_dim + sensors])
         self._scale = np.concatenate(
             [_bound_widths(obs_space)[:n_sensors], _bound_widths(act_space), _bound_widths(obs_space)[:n_sensors]]
         )
         adapter = getattr(model, "observation_adapter", None)
-        self._proximity = adapter if adapter is not None and adapter.proximity_sensors == n_sensors else None
+        self._proximity = adapter if adapter is not None and adapter.proximity_sensors >= n_sensors else None
         if self._proximity is not None:
             # The readings as the network sees them: proximities in (-1, 1], width 2.
             self._scale[:n_sensors] = self._scale[-n_sensors:] = 2.0
@@ -166,7 +169,7 @@ class ExperienceGain:
             return np.zeros((0, len(self._columns)))
         points = np.concatenate(parts)[:, self._columns]
         if self._proximity is not None:
-            n = self._proximity.proximity_sensors
+            n = self._n_sensors
             points[:, :n] = self._proximity.encode_proximity(points[:, :n])
             points[:, -n:] = self._proximity.encode_proximity(points[:, -n:])
         return points / self._scale

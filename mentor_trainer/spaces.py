@@ -118,10 +118,11 @@ class ObservationAdapter:
         return 0 if self._proximity is None else self._proximity[0]
 
     def encode_proximity(self, readings: np.ndarray) -> np.ndarray:
-        """The proximity map of ``readings`` ``[n, proximity_sensors]`` (distances, m)."""
+        """The proximity map of ``readings`` ``[n, k]`` (distances, m): the first ``k <=
+        proximity_sensors`` sensor entries."""
         if self._proximity is None:
             raise ValueError("this adapter has no proximity encoding (sensor_encoding='distance')")
-        return proximity(readings, self._proximity[1])
+        return proximity(readings, self._proximity[1][: readings.shape[-1]])
 
     def __call__(self, observations: np.ndarray) -> np.ndarray:
         obs = np.asarray(observations)

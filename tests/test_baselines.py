@@ -420,6 +420,10 @@ def test_sensor_encoding_puts_mentors_proximity_map_inside_an_sb3_policy(tmp_pat
         apply_sensor_encoding("proximity", "Pendulum-v1", {}, {})
     with pytest.raises(ValueError, match="sensor_encoding"):
         apply_sensor_encoding("sonar", UGV, env_kwargs, {})
+    # Remembered readings (sensor_memory) are sensor entries too.
+    memory = {"policy_kwargs": {}}
+    apply_sensor_encoding("proximity", UGV, {"sensor_memory": 1}, memory)
+    assert memory["policy_kwargs"]["features_extractor_kwargs"] == {"n_sensors": 16}
 
 
 def test_env_kwargs_reach_the_curve_and_the_final_evaluation_of_every_algorithm(tmp_path, tiny_hyperparams,

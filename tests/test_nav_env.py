@@ -244,3 +244,41 @@ def test_narrower_action_ranges_clip_moves_and_keep_the_suites():
 def test_bad_action_ranges_are_clear_errors(kwargs, match):
     with pytest.raises(ValueError, match=match):
         gym.make("mentor/SwarmNavigation-v0", **kwargs)
+
+
+@pytest.mark.parametrize("env_id", IDS)
+def test_sensor_memory_repeats_the_last_observations_readings(env_id):
+    n = mentor_envs.ENV_IDS[env_id].n_sensors
+    plain = gym.make(env_id, include_pose=False)
+    env = gym.make(env_id, include_pose=False, sensor_memory=2, sensor_noise=0.02)
+    check_env(gym.make(env_id, sensor_memory=1).unwrapped, skip_render_check=True)
+    assert env.observation_space.shape == (plain.observation_space.shape[0] + 2 * n,)
+    assert env.unwrapped.sensor_entries == 3 * n
+    np.testing.assert_array_equal(env.observation_space.high[: 3 * n], np.tile(plain.observation_space.high[:n], 3))
+    obs, _ = env.reset(seed=4, options={"scenario": 2})
+    # No earlier observation yet: the first readings (noise and all) stand in for both.
+    np.testing.assert_array_equal(obs[n:2 * n], obs[:n])
+    np.testing.assert_array_equal(obs[2 * n:3 * n], obs[:n])
+    history = [obs[:n]]
+    for _ in range(4):
+        obs, *_, info = env.step(np.array([0.4, env.action_space.low[1]], dtype=np.float32))
+        np.testing.assert_array_equal(obs[n:2 * n], history[-1])  # the last observation's readings
+        np.testing.assert_array_equal(obs[2 * n:3 * n], history[-2] if len(history) > 1 else history[-1])
+        history.append(obs[:n])
+    assert len({tuple(h) for h in history}) > 2  # the readings changed along the way
+    # The rest of the observation is the env's without memory (no noise on it).
+    plain.reset(options={"scenario": 2})
+    for _ in range(4):
+        ref, *_ = plain.step(np.array([0.4, plain.action_space.low[1]], dtype=np.float32))
+    np.testing.assert_allclose(obs[3 * n:], ref[n:])
+    # A reset forgets the episode before it.
+    obs, _ = env.reset(options={"scenario": 5})
+    np.testing.assert_array_equal(obs[n:2 * n], obs[:n])
+
+
+@pytest.mark.parametrize("value", [-1, 9, 1.5, True, "1"])
+def test_bad_sensor_memory_is_a_clear_error(value):
+    with pytest.raises(ValueError, match="sensor_memory"):
+        gym.make("mentor/UGVNavigation-v0", sensor_memory=value)
+    with pytest.raises(ValueError, match="sensor_memory"):
+        gym.make_vec("mentor/UGVNavigation-v0", num_envs=2, sensor_memory=value)

@@ -39,13 +39,13 @@ def test_make_vec_builds_the_native_vector_env(env_id):
     assert obs.shape == (5, venv.robot.n_sensors + 3) and venv.observation_space.contains(obs)
 
 
-@pytest.mark.parametrize("env_id", IDS)
-def test_vector_env_agrees_step_by_step_with_single_envs(env_id):
+@pytest.mark.parametrize("env_id, kwargs", [(i, {}) for i in IDS] + [(IDS[0], {"sensor_memory": 2})])
+def test_vector_env_agrees_step_by_step_with_single_envs(env_id, kwargs):
     n = 8
     robot = mentor_envs.ENV_IDS[env_id]
     scenario = np.arange(n) * 2 + 1
-    venv = gym.make_vec(env_id, num_envs=n, autoreset_mode=DISABLED)
-    singles = [gym.make(env_id) for _ in range(n)]
+    venv = gym.make_vec(env_id, num_envs=n, autoreset_mode=DISABLED, **kwargs)
+    singles = [gym.make(env_id, **kwargs) for _ in range(n)]
     obs, _ = venv.reset(seed=0, options={"scenario": scenario})
     single_obs = [e.reset(options={"scenario": int(s)})[0] for e, s in zip(singles, scenario)]
     np.testing.assert_array_equal(obs, np.stack(single_obs))

@@ -94,6 +94,39 @@ def test_experience_gain_sees_the_readings_as_proximities_when_the_network_does(
     assert proximity(record)[0] == pytest.approx(mst_length(expected), rel=1e-5)
 
 
+def test_remembered_readings_reach_the_network_but_not_the_experience_points():
+    """With ``sensor_memory`` the network sees the earlier readings too (as proximities,
+    like the current ones), while experience gain keeps the thesis's points: the current
+    readings, the action and the next readings."""
+    import gymnasium as gym
+
+    model = MENTOR(SWARM, preset="tuned", objectives=["performance", "experience"], seed=0,
+                   env_kwargs={"sensor_memory": 2}, **{**TINY, "validation_champions": 0})
+    plain = MENTOR(SWARM, preset="tuned", objectives=["performance", "experience"], seed=0, n_workers=0)
+    assert model.layout.n_inputs == plain.layout.n_inputs + 2 * 3
+    assert model.observation_adapter.proximity_sensors == 9 and model.n_sensors == 3
+    env = gym.make(SWARM, **{k: v for k, v in model.env_kwargs.items()})
+    obs, _ = env.reset(seed=0)
+    obs[:9] = [0.0, 0.1, 0.5, 0.2, 0.3, 0.4, 0.05, 0.5, 0.25]
+    inputs = model.observation_adapter(obs[None])[0]
+    np.testing.assert_allclose(inputs[:9], 2 * np.exp(-obs[:9] / 0.0625) - 1, rtol=1e-5)
+    rng = np.random.default_rng(1)
+    width = model.observation_space.shape[0]
+    rows = np.abs(rng.normal(0.2, 0.1, size=(6, 2 * width + 2)))
+    record = GenerationRecord(1, np.array([0]), np.zeros(1), np.array([6]), transitions=[rows],
+                              phase=np.zeros(1, dtype=np.int64), rng=np.random.default_rng(0))
+    points = model.objectives[1].points(record, 0)
+    # The same columns a model without memory takes from its shorter rows.
+    short = np.concatenate([rows[:, :3], rows[:, 9:width], rows[:, width:width + 2],
+                            rows[:, width + 2:width + 5], rows[:, width + 11:]], axis=1)
+    short_record = GenerationRecord(1, np.array([0]), np.zeros(1), np.array([6]), transitions=[short],
+                                    phase=np.zeros(1, dtype=np.int64))
+    np.testing.assert_allclose(points, plain.objectives[1].points(short_record, 0))
+    model.learn(n_generations=1)
+    action, _ = model.predict(obs)
+    assert env.action_space.contains(action)
+
+
 def test_experience_gain_cap_bounds_points():
     import gymnasium as gym
 

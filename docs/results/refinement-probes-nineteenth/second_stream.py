@@ -38,7 +38,12 @@ Usage: python second_stream.py --variant m05:margin=0.05 --streams 2 dual 0 2
 ``--outcomes`` (the twenty-third session's last probe): the row also holds, per suite,
 the second stream's episodes by outcome (success / collision / time limit) and their
 median length in moves.
-Usage: python second_stream.py --outcomes dual 1 3"""
+Usage: python second_stream.py --outcomes dual 1 3
+
+``--env-kwargs JSON`` (the twenty-fifth session's probe, rows in
+docs/results/memory-probes-twenty-fifth/): env kwargs for the whole run, on top of the
+preset's, e.g. remembered readings; a no-op variant then gives two refinement streams.
+Usage: python second_stream.py --env-kwargs '{"sensor_memory": 1}' --variant mem:refinement_episodes=80 --streams 2 dual 0 2"""
 import argparse
 import contextlib
 import dataclasses
@@ -160,12 +165,14 @@ def variant(text: str) -> tuple[str, dict]:
 if __name__ == "__main__":
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--train-suite", help="the suite the genetic stage trains on (default: the env's train)")
+    parser.add_argument("--env-kwargs", type=json.loads, default={},
+                        help="JSON env kwargs for the whole run, e.g. '{\"sensor_memory\": 1}'")
     parser.add_argument("--variant", type=variant, action="append", default=[], help="NAME:KEY=VALUE[,KEY=VALUE...]")
     parser.add_argument("--streams", type=int, default=1, help="refinement streams per variant")
     parser.add_argument("--outcomes", action="store_true", help="episodes by outcome (without --variant)")
     parser.add_argument("schedule", choices=sorted(OBJECTIVES))
     parser.add_argument("seeds", type=int, nargs="+")
     args = parser.parse_args()
-    env_kwargs = {} if args.train_suite is None else {"scenarios": args.train_suite}
+    env_kwargs = dict(args.env_kwargs) if args.train_suite is None else {**args.env_kwargs, "scenarios": args.train_suite}
     for s in args.seeds:
         main(args.schedule, s, env_kwargs, dict(args.variant), args.streams, args.outcomes)
