@@ -75,8 +75,9 @@ class NavigationEnv(gym.Env):
     observations after the current ones (``k * n_sensors`` more entries, newest first,
     noise as it was observed; after a reset the first readings fill them, as
     Gymnasium's ``FrameStackObservation`` pads), so the table's ``S`` becomes
-    ``(1 + k) * n_sensors``; :attr:`sensor_entries` is that count. ``d`` is the distance from the body centre to the goal and
-    ``d_f = goal_radius / 10`` (0.1 m UGV, 0.04 m Swarm-robot).
+    ``(1 + k) * n_sensors``; :attr:`sensor_entries` is that count. ``d`` is the distance
+    from the body centre to the goal and ``d_f = goal_radius / 10`` (0.1 m UGV, 0.04 m
+    Swarm-robot).
 
     | Num           | Observation                                            | Min          | Max          | Unit  |
     |---------------|--------------------------------------------------------|--------------|--------------|-------|
@@ -143,7 +144,8 @@ class NavigationEnv(gym.Env):
     * ``sensor_memory``: how many earlier observations' readings each observation
       repeats (0-8, default 0: the thesis's inputs). A reactive controller cannot tell
       an obstacle corner that has just left its beams from open floor; with memory it
-      can (docs/navigation.md).
+      could, though on the UGV one remembered observation made MENTOR worse
+      (docs/results.md, twenty-fifth session).
     * ``render_mode``: ``"rgb_array"`` or ``"human"`` (pygame).
 
     ## Version History
