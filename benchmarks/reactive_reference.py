@@ -7,8 +7,8 @@ eight sensor distances and the goal's bearing ``b`` and distance ``d`` from the 
 and its gradients):
 
 * the free distance ahead, to the left and to the right is the nearer reading of the
-  pair of sensors facing that way;
-* among those three directions (the only ones the sensors see: rotations 0 and +-pi/2),
+  pair of sensors on that edge (their beams fan 30 degrees either side of its normal);
+* among those three directions (the rotations 0 and +-pi/2 the pairs are centred on),
   pick the one with the most progress toward the goal, ``cos(direction - b) * t``, where
   ``t = min(free - margin, longest, d)`` is how far the robot can go that way and keep
   ``margin`` metres clear, and go there;
@@ -37,7 +37,7 @@ import mentor_envs  # noqa: F401
 from mentor_envs.robots import UGV
 
 SUITES = ("train", "validation", "unseen", "unseen-large")
-#: Sensor index pairs facing forward, left and right (docs/navigation.md, sensor order).
+#: Sensor index pairs on the front, left and right edges (docs/navigation.md, sensor order).
 _FACING = {0.0: (0, 1), np.pi / 2: (2, 3), -np.pi / 2: (6, 7)}
 
 

@@ -155,7 +155,9 @@ class NavigationEnv(gym.Env):
       varied layouts; ``unseen-large`` was added; both robots' sensors became beams
       (UGV 5 rays, Swarm-robot 3 rays over 30 degrees); the ``validation`` suite was
       added (no existing suite changed); ``sensor_memory`` was added (off by default,
-      so no observation changed). See ``docs/navigation.md``.
+      so no observation changed); the UGV's sensor pairs were fanned out 15 degrees
+      either side of their edges' normals (its readings changed; suites, body and moves
+      did not). See ``docs/navigation.md``.
     """
 
     metadata = {"render_modes": ["human", "rgb_array"], "render_fps": RENDER_FPS}

@@ -149,20 +149,51 @@ def test_batch_results_do_not_depend_on_batch_size_or_chunking():
         assert c1[0] == col[i] and f1[0] == free[i]
 
 
+#: The UGV's sensor directions if every sensor faced along its edge's normal.
+NORMALS = (0.0, 0.0, 0.5 * math.pi, 0.5 * math.pi, math.pi, math.pi, -0.5 * math.pi, -0.5 * math.pi)
+
+
+def test_the_ugvs_fanned_pairs_see_a_corner_just_ahead_of_a_front_corner():
+    """Each pair's sensors face 15 degrees apart from their edge's normal, so the front
+    beams reach the body's sides 0.19 m ahead and the side beams reach past the front
+    edge; with both along the normal a corner there was invisible (docs/navigation.md)."""
+    import dataclasses
+
+    facing = dataclasses.replace(UGV, sensor_directions=NORMALS)
+    assert UGV.sensor_mounts == facing.sensor_mounts
+    np.testing.assert_allclose(np.degrees(UGV.sensor_directions), [15, -15, 75, 105, 195, 165, -105, -75])
+    # UGV at (1, 1) facing +x: front edge at x = 1.2, left side at y = 1.15. A box whose
+    # near corner lies 0.1 m ahead of the front edge, 0.02 m inside the left side's line
+    # (a 0.1 m move brings the body's front-left corner onto it).
+    box = tuple(np.array([[v]]) for v in (1.3, 1.13, 1.5, 1.6))
+    args = (np.array([1.0]), np.array([1.0]), np.array([1.0]), np.array([0.0]), box, np.array([12.0]), np.array([12.0]))
+    fanned, normal = sensor_readings(UGV, *args)[0], sensor_readings(facing, *args)[0]
+    assert normal[:4].min() > 1.0  # front and left pairs: nothing near (the walls are farther)
+    assert fanned[0] < 0.25  # the front-left beam sees the corner about to hit the body
+    # A box ahead of the front-left corner and 0.2 m out to the left, where a quarter turn
+    # would take the body: now the left-front beam sees it.
+    box = tuple(np.array([[v]]) for v in (1.3, 1.35, 1.6, 1.8))
+    fanned = sensor_readings(UGV, *args[:4], box, *args[5:])[0]
+    normal = sensor_readings(facing, *args[:4], box, *args[5:])[0]
+    assert normal[:4].min() > 1.0 and fanned[2] < 1.0
+
+
 def test_a_beam_reads_the_nearest_of_its_rays_and_sees_what_a_ray_misses():
     import dataclasses
 
     # UGV facing +x at (1, 1); a small box 2 m ahead, 0.4 m to the left of the front rays:
     # outside a single ray's line, inside the 30 degree beam (tan 15 deg * 2 m = 0.54 m).
+    # (Sensors facing along their edges' normals, so that the front rays run straight ahead.)
     assert UGV.beam_rays == 5 and math.isclose(UGV.beam_width, math.radians(30))
-    single = dataclasses.replace(UGV, beam_width=0.0, beam_rays=1)
+    facing = dataclasses.replace(UGV, sensor_directions=NORMALS)
+    single = dataclasses.replace(facing, beam_width=0.0, beam_rays=1)
     box = tuple(np.array([[v]]) for v in (3.2, 1.2, 3.4, 1.45))
     args = (np.array([1.0]), np.array([1.0]), np.array([1.0]), np.array([0.0]), box, np.array([12.0]), np.array([12.0]))
-    beam, ray = sensor_readings(UGV, *args)[0], sensor_readings(single, *args)[0]
+    beam, ray = sensor_readings(facing, *args)[0], sensor_readings(single, *args)[0]
     assert ray[0] == ray[1] == UGV.sensor_range  # the front rays pass beside the box
     assert beam[0] < 2.5 and beam[1] < 2.5  # both front beams see the box
     # Each beam reading is the minimum over its rays, cast one by one.
-    ox, oy, dx, dy = sensor_origins(*args[:4], UGV.ray_mounts, UGV.ray_directions)
+    ox, oy, dx, dy = sensor_origins(*args[:4], facing.ray_mounts, facing.ray_directions)
     rays = cast_rays(ox, oy, dx, dy, box, args[5], args[6], UGV.sensor_range).reshape(UGV.n_sensors, 5)
     assert np.array_equal(beam, rays.min(axis=1))
     with pytest.raises(ValueError, match="beam_rays"):

@@ -32,8 +32,14 @@ Usage: python collisions.py --models /tmp/coll dual 1 3
 
 ``--sac RUN_DIR...``: the same replay of SAC policies saved by ``python -m baselines.sac
 ... --out RUN_DIR`` (their ``model.zip``) on `tuned-ugv`'s moves, one row each.
-Usage: python collisions.py --sac /tmp/sac0 /tmp/sac1"""
+Usage: python collisions.py --sac /tmp/sac0 /tmp/sac1
+
+Every run here is on the UGV as it was in the twenty-fourth session, each sensor facing
+along its edge's normal (``FACING_UGV``); since the twenty-fifth session the built-in
+UGV's pairs fan out 15 degrees either side (mentor_envs/robots.py). A SAC model to replay
+must have been trained on that robot too."""
 import argparse
+import dataclasses
 import json
 import math
 import time
@@ -50,10 +56,13 @@ from mentor_trainer import MENTOR
 ENV = "mentor/UGVNavigation-v0"
 SUITES = ["train", "unseen", "unseen-large"]
 OBJECTIVES = {"single": ["performance"], "dual": ["performance", "experience"]}
-HALF_BEAM = 0.5 * UGV.beam_width
+#: The UGV of the twenty-fourth session: every sensor along its edge's normal.
+FACING_UGV = dataclasses.replace(UGV, sensor_directions=(0.0, 0.0, 0.5 * math.pi, 0.5 * math.pi, math.pi, math.pi,
+                                                         -0.5 * math.pi, -0.5 * math.pi))
+HALF_BEAM = 0.5 * FACING_UGV.beam_width
 # The UGV's sensor pairs by the body direction they face: 0 front, +90 left, -90 right
 # (a turn is at most a quarter, so the rear pair never faces the new heading).
-PAIRS = {d: np.flatnonzero(np.isclose(UGV.directions, d)) for d in (0.0, 0.5 * math.pi, -0.5 * math.pi)}
+PAIRS = {d: np.flatnonzero(np.isclose(FACING_UGV.directions, d)) for d in (0.0, 0.5 * math.pi, -0.5 * math.pi)}
 
 
 def classify(turn: float, translate: float, readings: np.ndarray) -> str:
@@ -98,7 +107,7 @@ def contact(env) -> tuple[str, float]:
 
 def replay(model, suite: str, kwargs: dict) -> dict:
     """Every scenario of ``suite`` with ``model.predict`` (deterministic), in envs made with ``kwargs``."""
-    env = gym.make(ENV, scenarios=suite, **kwargs)
+    env = gym.make(ENV, scenarios=suite, **{**kwargs, "robot": FACING_UGV})
     low, high = env.action_space.low.astype(np.float64), env.action_space.high.astype(np.float64)
     n_sensors = env.unwrapped.robot.n_sensors
     counts = dict.fromkeys(("success", "time limit", "blind", "seen", "clipped", "turned_in", "contact_front",
@@ -146,13 +155,16 @@ def main(schedule: str, seed: int, models: Path) -> None:
         model = MENTOR.load(path)
     else:
         model = MENTOR(ENV, preset="tuned-ugv", schedule=schedule, objectives=OBJECTIVES[schedule], seed=seed,
-                       n_workers=1)
+                       n_workers=1, env_kwargs={"robot": FACING_UGV})
         t0 = time.perf_counter()
         model.learn(n_generations=75)
         row["train_seconds"] = round(time.perf_counter() - t0, 1)
         models.mkdir(parents=True, exist_ok=True)
         model.save(path)
-    kwargs = {k: v for k, v in model.env_kwargs.items() if k != "scenarios"}
+    # A model saved with a RobotSpec in its env kwargs keeps none (they are not JSON): the preset's.
+    from mentor_trainer.config import PRESET_ENV_KWARGS
+
+    kwargs = {k: v for k, v in (model.env_kwargs or PRESET_ENV_KWARGS["tuned-ugv"]).items() if k != "scenarios"}
     for suite in SUITES:
         row[suite] = replay(model, suite, kwargs)
     print(json.dumps(row), flush=True)
