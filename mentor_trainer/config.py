@@ -465,7 +465,10 @@ _NAVIGATION_PICK: dict[str, Any] = dict(validation_champions=5, validation_per_g
 # first step of 0.2 were level or lower (dual stage, ten seeds, two streams each:
 # twenty-third session), and so were refining on f without its time bonus and with a
 # 0.05 m collision margin (twenty-fourth session; docs/results.md also locates the
-# remaining failures: front-corner collisions in a zone no sensor covers).
+# remaining failures: front-corner collisions in a zone no sensor covered). All of these
+# were measured with the UGV's sensor pairs along their edges' normals; with the pairs
+# fanned out (twenty-fifth session, mentor_envs/robots.py) the dual stage reached 0.85 /
+# 0.86 over ten seeds, two streams each.
 PRESETS["tuned-ugv"] = dict(PRESETS["thesis-ugv"], action_squashing="clip", sensor_encoding="proximity",
                             stage2_selection="tournament", validation_episodes=80, **_NAVIGATION_PICK,
                             refinement_fraction=1 / 3, refinement_result="mean",
