@@ -1,0 +1,45 @@
+# baselines/hyperparams/sac.yml with sensor_encoding: proximity on the navigation entries.
+# SAC hyperparameters, RL-Zoo layout (one entry per env id; see docs/baselines.md).
+# SAC needs a continuous action space: Pendulum and the navigation tasks (Box(2)).
+# policy_kwargs is a YAML mapping (the RL Zoo writes a Python string).
+
+# RL Zoo (hyperparams/sac.yml): 20k steps, lr 1e-3, SB3 defaults otherwise
+# (256-256 ReLU MLP, batch 256, one gradient step per env step).
+Pendulum-v1:
+  n_timesteps: 20000
+  policy: 'MlpPolicy'
+  learning_rate: !!float 1e-3
+
+# Navigation: no RL Zoo entry. Set here, NOT tuned. lr 1e-3 as Pendulum; a 64-64 MLP
+# (the RL Zoo's choice for its small robot tasks, FetchReach and donkey) and one
+# gradient step per 4 env steps (2 every 8): on this 2-core shared machine SB3's
+# default ratio of 1 makes SAC ~20x slower in wall time than PPO for the same env steps.
+mentor/UGVNavigation-v0:
+  sensor_encoding: proximity
+  n_timesteps: !!float 1e5
+  policy: 'MlpPolicy'
+  learning_rate: !!float 1e-3
+  buffer_size: 100000
+  learning_starts: 1000
+  batch_size: 256
+  gamma: 0.99
+  tau: 0.01
+  train_freq: 8
+  gradient_steps: 2
+  policy_kwargs:
+    net_arch: [64, 64]
+
+mentor/SwarmNavigation-v0:
+  sensor_encoding: proximity
+  n_timesteps: !!float 1e5
+  policy: 'MlpPolicy'
+  learning_rate: !!float 1e-3
+  buffer_size: 100000
+  learning_starts: 1000
+  batch_size: 256
+  gamma: 0.99
+  tau: 0.01
+  train_freq: 8
+  gradient_steps: 2
+  policy_kwargs:
+    net_arch: [64, 64]
