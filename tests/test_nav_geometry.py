@@ -154,7 +154,7 @@ NORMALS = (0.0, 0.0, 0.5 * math.pi, 0.5 * math.pi, math.pi, math.pi, -0.5 * math
 
 
 def test_the_ugvs_fanned_pairs_see_a_corner_just_ahead_of_a_front_corner():
-    """Each pair's sensors face 15 degrees apart from their edge's normal, so the front
+    """Each sensor faces 15 degrees off its edge's normal, so the front
     beams reach the body's sides 0.19 m ahead and the side beams reach past the front
     edge; with both along the normal a corner there was invisible (docs/navigation.md)."""
     import dataclasses
