@@ -1,0 +1,111 @@
+"""Throw-away probe of the twenty-sixth session (docs/results.md): how the Swarm-robot's policies fail.
+
+Loads the ``model.zip`` of each run directory written by ``benchmarks/generalization.py
+--out DIR`` (``DIR/swarm-SCHEDULE-seedS``), replays every scenario of the unseen suites
+once with the preset's moves, and prints per suite the episodes that reached the goal,
+collided or ran out of time, where on the body the collisions touched (the perimeter point
+nearest an obstacle or wall at the stop: front edge, within 6 mm of a front corner, side,
+rear, or an arena wall), and per scenario of the 10-pair suite how many of the runs given
+reached its goal.
+
+Usage: python outcomes.py /tmp/base/swarm-single-seed* -- /tmp/base/swarm-dual-seed*
+(groups separated by ``--``; each group is summed over its runs).
+"""
+import math
+import sys
+
+import gymnasium as gym
+import numpy as np
+
+import mentor_envs  # noqa: F401
+from mentor_trainer import MENTOR
+from mentor_trainer.config import PRESET_ENV_KWARGS
+
+ENV = "mentor/SwarmNavigation-v0"
+SUITES = {"unseen": 10, "unseen-large": 50}
+PLACES = ("front", "corner", "side", "rear", "wall")
+A, B = 0.04, 0.03  # the Swarm-robot's half length and half width (m)
+_T = np.linspace(-1.0, 1.0, 81)
+PERIMETER = np.concatenate([np.stack([np.full_like(_T, A), B * _T], 1), np.stack([np.full_like(_T, -A), B * _T], 1),
+                            np.stack([A * _T, np.full_like(_T, B)], 1), np.stack([A * _T, np.full_like(_T, -B)], 1)])
+
+
+def contact(env) -> str:
+    """Where on the body the stopped robot touches: the perimeter point nearest an obstacle or wall."""
+    x, y, h = env.unwrapped.pose
+    c, s = math.cos(h), math.sin(h)
+    px = x + c * PERIMETER[:, 0] - s * PERIMETER[:, 1]
+    py = y + s * PERIMETER[:, 0] + c * PERIMETER[:, 1]
+    scenario = env.unwrapped.scenarios[env.unwrapped.scenario_index]
+    w, hgt = scenario.layout.arena_size
+    gaps = [px, w - px, py, hgt - py]
+    for xmin, ymin, xmax, ymax in scenario.layout.obstacles:
+        gaps.append(np.hypot(np.maximum(np.maximum(xmin - px, px - xmax), 0.0),
+                             np.maximum(np.maximum(ymin - py, py - ymax), 0.0)))
+    gaps = np.array(gaps)
+    if int(np.argmin(gaps.min(axis=1))) < 4:
+        return "wall"
+    bx, by = PERIMETER[int(np.argmin(gaps.min(axis=0)))]
+    if (bx >= A - 1e-9 and abs(by) >= B - 0.006) or (abs(by) >= B - 1e-9 and bx >= A - 0.006):
+        return "corner"
+    if bx >= A - 1e-9:
+        return "front"
+    return "side" if abs(by) >= B - 1e-9 and bx > -A + 1e-9 else "rear"
+
+
+def outcomes(run_dir: str) -> dict[str, np.ndarray]:
+    """Per suite, an (episodes, 3 + 5 + 2) array: success, collision, time-out, the
+    collision's place (one-hot), then the colliding move's turn (deg) and translation (mm)."""
+    model = MENTOR.load(f"{run_dir}/model.zip")
+    out = {}
+    for suite, n in SUITES.items():
+        env = gym.make(ENV, **dict(PRESET_ENV_KWARGS["tuned-swarm"], scenarios=suite))
+        rows = np.zeros((n, 3 + len(PLACES) + 2), dtype=int)
+        low, high = env.action_space.low, env.action_space.high
+        for i in range(n):
+            obs, _ = env.reset(seed=i, options={"scenario": i})
+            while True:
+                action, _ = model.predict(obs, deterministic=True)
+                turn, translate = np.clip(action, low, high)
+                obs, _, terminated, truncated, info = env.step(action)
+                if terminated or truncated:
+                    break
+            if info["is_success"]:
+                rows[i, 0] = 1
+            elif info["collision"]:
+                rows[i, 1] = 1
+                rows[i, 3 + PLACES.index(contact(env))] = 1
+                rows[i, -2:] = round(math.degrees(turn)), round(1000 * translate)
+            else:
+                rows[i, 2] = 1
+        env.close()
+        out[suite] = rows
+    return out
+
+
+def main() -> None:
+    groups: list[list[str]] = [[]]
+    for arg in sys.argv[1:]:
+        if arg == "--":
+            groups.append([])
+        else:
+            groups[-1].append(arg)
+    for group in groups:
+        rows = [outcomes(d) for d in group]
+        print(f"{len(group)} runs: {group[0]} ...")
+        for suite in SUITES:
+            total = sum(r[suite][:, :-2] for r in rows)
+            total = np.concatenate([total, np.zeros((len(total), 2), dtype=int)], axis=1)
+            s, c, t = total.sum(axis=0)[:3]
+            places = ", ".join(f"{p} {v}" for p, v in zip(PLACES, total.sum(axis=0)[3:-2]))
+            hits = np.concatenate([r[suite] for r in rows])
+            hits = hits[hits[:, 1] == 1]
+            places += (f"; colliding moves' |turn| median {np.median(np.abs(hits[:, -2])):.0f} deg,"
+                       f" translation median {np.median(hits[:, -1]):.0f} mm" if len(hits) else "")
+            print(f"  {suite:13s} success / collision / time-out: {s} / {c} / {t}; collisions at: {places}")
+        per_pair = sum(r["unseen"][:, 0].astype(int) for r in rows)
+        print("  unseen, successes per pair:", " ".join(str(int(v)) for v in per_pair))
+
+
+if __name__ == "__main__":
+    main()
