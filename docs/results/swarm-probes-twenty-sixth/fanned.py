@@ -30,16 +30,19 @@ from mentor_trainer.config import PRESET_ENV_KWARGS  # noqa: E402
 
 
 def corner_robot(angle_deg: float) -> robots.RobotSpec:
-    """The Swarm-robot with its corner sensors facing +-``angle_deg`` (left corner +)."""
+    """The Swarm-robot with its corner sensors facing +-``angle_deg`` (left corner +).
+
+    It keeps the name ``"swarm_robot"``: the built-in suites are drawn from a seed mixed
+    with the robot's name (mentor_envs/layouts.py), so another name would be other suites."""
     a = math.radians(angle_deg)
-    return dataclasses.replace(robots.SWARM_ROBOT, name=f"swarm_robot_corners{angle_deg:g}",
-                               sensor_directions=(a, 0.0, -a))
+    return dataclasses.replace(robots.SWARM_ROBOT, sensor_directions=(a, 0.0, -a))
 
 
 def register(angle_deg: float) -> str:
-    spec = corner_robot(angle_deg)
-    robots._ROBOTS[spec.name] = spec  # a probe: the registry has no public hook
-    return spec.name
+    """Register the robot under a key of its own (its ``name`` stays the Swarm-robot's)."""
+    key = f"swarm_robot_corners{angle_deg:g}"
+    robots._ROBOTS[key] = corner_robot(angle_deg)  # a probe: the registry has no public hook
+    return key
 
 
 def main() -> None:

@@ -6,7 +6,9 @@ once with the preset's moves, and prints per suite the episodes that reached the
 collided or ran out of time, where on the body the collisions touched (the perimeter point
 nearest an obstacle or wall at the stop: front edge, within 6 mm of a front corner, side,
 rear, or an arena wall), and per scenario of the 10-pair suite how many of the runs given
-reached its goal.
+reached its goal. The colliding moves are binned by the size of their turn: within the
+centre beam (<= 15 degrees), between the built-in robot's beams (16-29), within a corner
+beam (30-60) or beyond every beam (> 60).
 
 Usage: python outcomes.py /tmp/base/swarm-single-seed* -- /tmp/base/swarm-dual-seed*
 (groups separated by ``--``; each group is summed over its runs).
@@ -100,7 +102,10 @@ def main() -> None:
             places = ", ".join(f"{p} {v}" for p, v in zip(PLACES, total.sum(axis=0)[3:-2]))
             hits = np.concatenate([r[suite] for r in rows])
             hits = hits[hits[:, 1] == 1]
-            places += (f"; colliding moves' |turn| median {np.median(np.abs(hits[:, -2])):.0f} deg,"
+            turns = np.abs(hits[:, -2])
+            places += (f"; colliding moves' |turn| median {np.median(turns):.0f} deg"
+                       f" (<=15: {np.sum(turns <= 15)}, 16-29: {np.sum((turns > 15) & (turns < 30))},"
+                       f" 30-60: {np.sum((turns >= 30) & (turns <= 60))}, >60: {np.sum(turns > 60)}),"
                        f" translation median {np.median(hits[:, -1]):.0f} mm" if len(hits) else "")
             print(f"  {suite:13s} success / collision / time-out: {s} / {c} / {t}; collisions at: {places}")
         per_pair = sum(r["unseen"][:, 0].astype(int) for r in rows)
