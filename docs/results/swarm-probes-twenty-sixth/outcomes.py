@@ -56,19 +56,22 @@ def contact(env) -> str:
 
 
 def outcomes(run_dir: str) -> dict[str, np.ndarray]:
-    """Per suite, an (episodes, 3 + 5 + 2) array: success, collision, time-out, the
-    collision's place (one-hot), then the colliding move's turn (deg) and translation (mm)."""
+    """Per suite, an (episodes, 3 + 5 + 4) array: success, collision, time-out, the
+    collision's place (one-hot), the colliding move's turn (deg) and translation (mm), then
+    the episode's moves and its mean translation (um)."""
     model = MENTOR.load(f"{run_dir}/model.zip")
     out = {}
     for suite, n in SUITES.items():
         env = gym.make(ENV, **dict(PRESET_ENV_KWARGS["tuned-swarm"], scenarios=suite))
-        rows = np.zeros((n, 3 + len(PLACES) + 2), dtype=int)
+        rows = np.zeros((n, 3 + len(PLACES) + 4), dtype=int)
         low, high = env.action_space.low, env.action_space.high
         for i in range(n):
             obs, _ = env.reset(seed=i, options={"scenario": i})
+            moves, travel = 0, 0.0
             while True:
                 action, _ = model.predict(obs, deterministic=True)
                 turn, translate = np.clip(action, low, high)
+                moves, travel = moves + 1, travel + float(translate)
                 obs, _, terminated, truncated, info = env.step(action)
                 if terminated or truncated:
                     break
@@ -77,9 +80,10 @@ def outcomes(run_dir: str) -> dict[str, np.ndarray]:
             elif info["collision"]:
                 rows[i, 1] = 1
                 rows[i, 3 + PLACES.index(contact(env))] = 1
-                rows[i, -2:] = round(math.degrees(turn)), round(1000 * translate)
+                rows[i, -4:-2] = round(math.degrees(turn)), round(1000 * translate)
             else:
                 rows[i, 2] = 1
+            rows[i, -2:] = moves, round(1e6 * travel / moves)
         env.close()
         out[suite] = rows
     return out
@@ -96,17 +100,18 @@ def main() -> None:
         rows = [outcomes(d) for d in group]
         print(f"{len(group)} runs: {group[0]} ...")
         for suite in SUITES:
-            total = sum(r[suite][:, :-2] for r in rows)
-            total = np.concatenate([total, np.zeros((len(total), 2), dtype=int)], axis=1)
-            s, c, t = total.sum(axis=0)[:3]
-            places = ", ".join(f"{p} {v}" for p, v in zip(PLACES, total.sum(axis=0)[3:-2]))
-            hits = np.concatenate([r[suite] for r in rows])
-            hits = hits[hits[:, 1] == 1]
-            turns = np.abs(hits[:, -2])
+            every = np.concatenate([r[suite] for r in rows])
+            s, c, t = every[:, :3].sum(axis=0)
+            places = ", ".join(f"{p} {v}" for p, v in zip(PLACES, every[:, 3:3 + len(PLACES)].sum(axis=0)))
+            won = every[every[:, 0] == 1]
+            places += (f"; successful episodes: median {np.median(won[:, -2]):.0f} moves,"
+                       f" mean translation {np.mean(won[:, -1]) / 1000:.1f} mm" if len(won) else "")
+            hits = every[every[:, 1] == 1]
+            turns = np.abs(hits[:, -4])
             places += (f"; colliding moves' |turn| median {np.median(turns):.0f} deg"
                        f" (<=15: {np.sum(turns <= 15)}, 16-29: {np.sum((turns > 15) & (turns < 30))},"
                        f" 30-60: {np.sum((turns >= 30) & (turns <= 60))}, >60: {np.sum(turns > 60)}),"
-                       f" translation median {np.median(hits[:, -1]):.0f} mm" if len(hits) else "")
+                       f" translation median {np.median(hits[:, -3]):.0f} mm" if len(hits) else "")
             print(f"  {suite:13s} success / collision / time-out: {s} / {c} / {t}; collisions at: {places}")
         per_pair = sum(r["unseen"][:, 0].astype(int) for r in rows)
         print("  unseen, successes per pair:", " ".join(str(int(v)) for v in per_pair))
