@@ -216,7 +216,9 @@ UGV = RobotSpec(
 #: cover about 30 degrees each): each reading is the nearest of 3 rays over 30 degrees,
 #: so the three sensors see -60..+60 degrees instead of three lines 45 degrees apart.
 #: With single rays MENTOR's single stage reached 0.57 on ``unseen-large``, with the
-#: beams 0.67 (2 seeds each, docs/results.md).
+#: beams 0.67 (2 seeds each, docs/results.md). The thesis gives no directions for the three
+#: sensors; corner sensors at +-30 degrees (beams that meet, -45..45) gave the tuned dual
+#: stage 0.77 / 0.81 on the unseen suites against 0.86 / 0.90 (ten seeds, twenty-sixth session).
 SWARM_ROBOT = RobotSpec(
     name="swarm_robot",
     length=0.08,

@@ -473,6 +473,11 @@ PRESETS["tuned-ugv"] = dict(PRESETS["thesis-ugv"], action_squashing="clip", sens
                             stage2_selection="tournament", validation_episodes=80, **_NAVIGATION_PICK,
                             refinement_fraction=1 / 3, refinement_result="mean",
                             refinement_scenarios="train-large", refinement_episodes=80)
+# The Swarm-robot's preset keeps the thesis's stage 2 and no refinement. Over twenty seeds
+# its dual stage is below its single stage (unseen / unseen-large 0.84 / 0.86 against
+# 0.92 / 0.91, twenty-sixth session), as the thesis found ("single safer"); stage 2 by
+# tournament (ten seeds) was level, and the UGV's refinement on draws from train-large
+# (dual, seeds 10-19: +0.03 / +0.05) left it below the single stage unrefined.
 PRESETS["tuned-swarm"] = dict(PRESETS["thesis-swarm"], action_squashing="clip", sensor_encoding="proximity",
                               validation_episodes=40, **_NAVIGATION_PICK)
 
