@@ -29,7 +29,11 @@ __all__ = ["RobotSpec", "UGV", "SWARM_ROBOT", "get_robot"]
 class RobotSpec:
     """A rectangular differential-drive robot that moves by rotate-then-translate.
 
-    :param name: short identifier (``"ugv"``, ``"swarm_robot"``).
+    :param name: short identifier (``"ugv"``, ``"swarm_robot"``). The built-in scenario
+        suites are drawn from a seed mixed with it, and their sizes are looked up by it
+        (mentor_envs/layouts.py): a variant of a built-in robot that should meet the same
+        suites (other sensors, say) keeps its name (``dataclasses.replace`` without
+        ``name``).
     :param length: body length along the heading, m.
     :param width: body width, m.
     :param sensor_mounts: ``(x, y)`` of each sensor in the body frame, m (on the body edge).

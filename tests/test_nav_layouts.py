@@ -121,6 +121,19 @@ def test_builtin_suites_are_deterministic():
     assert ScenarioSuite.generate(UGV, 2, 3, seed=7).to_dict() != ScenarioSuite.generate(UGV, 2, 3, seed=8).to_dict()
 
 
+def test_a_robot_variant_with_the_same_name_meets_the_same_builtin_suites():
+    # Sensor-layout experiments rely on this: the suites follow the robot's name and body.
+    import dataclasses
+
+    other_sensors = dataclasses.replace(SWARM_ROBOT, sensor_directions=(0.5, 0.0, -0.5))
+    for name in ("train", "unseen"):
+        assert ScenarioSuite.builtin(name, other_sensors).to_dict() == ScenarioSuite.builtin(name, SWARM_ROBOT).to_dict()
+    # Another name is another draw (documented on RobotSpec.name).
+    renamed = dataclasses.replace(SWARM_ROBOT, name="my_swarm_robot")
+    assert (ScenarioSuite.builtin("unseen", renamed).to_dict()["layouts"]
+            != ScenarioSuite.builtin("unseen", SWARM_ROBOT).to_dict()["layouts"])
+
+
 def test_suite_save_load_round_trip(tmp_path):
     suite = ScenarioSuite.generate(SWARM_ROBOT, n_layouts=2, pairs_per_layout=3, seed=11, name="mine")
     path = tmp_path / "suite.json"
