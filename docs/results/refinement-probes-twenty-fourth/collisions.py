@@ -74,19 +74,24 @@ def classify(turn: float, translate: float, readings: np.ndarray) -> str:
     return "blind"
 
 
+def perimeter(a: float, b: float, n: int = 81) -> np.ndarray:
+    """Points along a body's edges (half length ``a``, half width ``b``), ``(4 n, 2)``, body frame."""
+    t = np.linspace(-1.0, 1.0, n)
+    return np.concatenate([np.stack([np.full_like(t, a), b * t], 1), np.stack([np.full_like(t, -a), b * t], 1),
+                           np.stack([a * t, np.full_like(t, b)], 1), np.stack([a * t, np.full_like(t, -b)], 1)])
+
+
 A, B = 0.5 * UGV.length, 0.5 * UGV.width
-_T = np.linspace(-1.0, 1.0, 81)
-PERIMETER = np.concatenate([np.stack([np.full_like(_T, A), B * _T], 1), np.stack([np.full_like(_T, -A), B * _T], 1),
-                            np.stack([A * _T, np.full_like(_T, B)], 1), np.stack([A * _T, np.full_like(_T, -B)], 1)])
+PERIMETER = perimeter(A, B)
 
 
-def contact(env) -> tuple[str, float]:
-    """Where on the body the robot touches (the perimeter point nearest an obstacle or
-    wall), and that point's side: its body-frame y (+ left)."""
+def nearest_perimeter_point(env, perimeter: np.ndarray) -> tuple[np.ndarray, bool]:
+    """The body-frame point of ``perimeter`` (rows of x, y) nearest an obstacle or wall at
+    the env's pose, and whether what it is nearest is an arena wall."""
     x, y, h = env.unwrapped.pose
     c, s = math.cos(h), math.sin(h)
-    px = x + c * PERIMETER[:, 0] - s * PERIMETER[:, 1]
-    py = y + s * PERIMETER[:, 0] + c * PERIMETER[:, 1]
+    px = x + c * perimeter[:, 0] - s * perimeter[:, 1]
+    py = y + s * perimeter[:, 0] + c * perimeter[:, 1]
     scenario = env.unwrapped.scenarios[env.unwrapped.scenario_index]
     w, hgt = scenario.layout.arena_size
     gaps = [px, w - px, py, hgt - py]  # the walls
@@ -95,8 +100,14 @@ def contact(env) -> tuple[str, float]:
         gy = np.maximum(np.maximum(ymin - py, py - ymax), 0.0)
         gaps.append(np.hypot(gx, gy))
     gaps = np.array(gaps)
-    bx, by = PERIMETER[int(np.argmin(gaps.min(axis=0)))]
-    if int(np.argmin(gaps.min(axis=1))) < 4:
+    return perimeter[int(np.argmin(gaps.min(axis=0)))], int(np.argmin(gaps.min(axis=1))) < 4
+
+
+def contact(env) -> tuple[str, float]:
+    """Where on the body the robot touches (the perimeter point nearest an obstacle or
+    wall), and that point's side: its body-frame y (+ left)."""
+    (bx, by), wall = nearest_perimeter_point(env, PERIMETER)
+    if wall:
         return "contact_wall", by
     if bx >= A - 1e-9:
         return ("contact_corner" if abs(by) >= B - 0.02 else "contact_front"), by

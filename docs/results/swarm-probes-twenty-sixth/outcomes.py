@@ -15,6 +15,7 @@ Usage: python outcomes.py /tmp/base/swarm-single-seed* -- /tmp/base/swarm-dual-s
 """
 import math
 import sys
+from pathlib import Path
 
 import gymnasium as gym
 import numpy as np
@@ -23,31 +24,21 @@ import mentor_envs  # noqa: F401
 from mentor_trainer import MENTOR
 from mentor_trainer.config import PRESET_ENV_KWARGS
 
+sys.path.insert(0, str(Path(__file__).resolve().parent.parent / "refinement-probes-twenty-fourth"))
+from collisions import nearest_perimeter_point, perimeter  # noqa: E402
+
 ENV = "mentor/SwarmNavigation-v0"
 SUITES = {"unseen": 10, "unseen-large": 50}
 PLACES = ("front", "corner", "side", "rear", "wall")
 A, B = 0.04, 0.03  # the Swarm-robot's half length and half width (m)
-_T = np.linspace(-1.0, 1.0, 81)
-PERIMETER = np.concatenate([np.stack([np.full_like(_T, A), B * _T], 1), np.stack([np.full_like(_T, -A), B * _T], 1),
-                            np.stack([A * _T, np.full_like(_T, B)], 1), np.stack([A * _T, np.full_like(_T, -B)], 1)])
+PERIMETER = perimeter(A, B)
 
 
 def contact(env) -> str:
     """Where on the body the stopped robot touches: the perimeter point nearest an obstacle or wall."""
-    x, y, h = env.unwrapped.pose
-    c, s = math.cos(h), math.sin(h)
-    px = x + c * PERIMETER[:, 0] - s * PERIMETER[:, 1]
-    py = y + s * PERIMETER[:, 0] + c * PERIMETER[:, 1]
-    scenario = env.unwrapped.scenarios[env.unwrapped.scenario_index]
-    w, hgt = scenario.layout.arena_size
-    gaps = [px, w - px, py, hgt - py]
-    for xmin, ymin, xmax, ymax in scenario.layout.obstacles:
-        gaps.append(np.hypot(np.maximum(np.maximum(xmin - px, px - xmax), 0.0),
-                             np.maximum(np.maximum(ymin - py, py - ymax), 0.0)))
-    gaps = np.array(gaps)
-    if int(np.argmin(gaps.min(axis=1))) < 4:
+    (bx, by), wall = nearest_perimeter_point(env, PERIMETER)
+    if wall:
         return "wall"
-    bx, by = PERIMETER[int(np.argmin(gaps.min(axis=0)))]
     if (bx >= A - 1e-9 and abs(by) >= B - 0.006) or (abs(by) >= B - 1e-9 and bx >= A - 0.006):
         return "corner"
     if bx >= A - 1e-9:
