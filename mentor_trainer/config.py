@@ -477,7 +477,9 @@ PRESETS["tuned-ugv"] = dict(PRESETS["thesis-ugv"], action_squashing="clip", sens
 # its dual stage is below its single stage (unseen / unseen-large 0.84 / 0.86 against
 # 0.92 / 0.91, twenty-sixth session), as the thesis found ("single safer"); stage 2 by
 # tournament (ten seeds) was level, and the UGV's refinement on draws from train-large
-# (dual, seeds 10-19: +0.03 / +0.05) left it below the single stage unrefined.
+# (20 a candidate; seeds 10-19) lifted both schedules, the single stage more (dual 0.83 /
+# 0.83 -> 0.86 / 0.87, single 0.90 / 0.90 -> 0.96 / 0.98): a lead for this preset, not
+# yet checked on seeds 0-9.
 PRESETS["tuned-swarm"] = dict(PRESETS["thesis-swarm"], action_squashing="clip", sensor_encoding="proximity",
                               validation_episodes=40, **_NAVIGATION_PICK)
 
