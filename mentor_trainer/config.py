@@ -478,8 +478,8 @@ PRESETS["tuned-ugv"] = dict(PRESETS["thesis-ugv"], action_squashing="clip", sens
 # 0.92 / 0.91, twenty-sixth session), as the thesis found ("single safer"); stage 2 by
 # tournament (ten seeds) was level, and the UGV's refinement on draws from train-large
 # (20 a candidate; seeds 10-19) lifted both schedules, the single stage more (dual 0.83 /
-# 0.83 -> 0.86 / 0.87, single 0.90 / 0.90 -> 0.96 / 0.98): a lead for this preset, not
-# yet checked on seeds 0-9.
+# 0.83 -> 0.86 / 0.87, single 0.90 / 0.90 -> 0.96 / 0.98; the single stage on seeds 0-9
+# +-0.01 / +0.03): a lead for this preset, the dual stage not yet run on seeds 0-9.
 PRESETS["tuned-swarm"] = dict(PRESETS["thesis-swarm"], action_squashing="clip", sensor_encoding="proximity",
                               validation_episodes=40, **_NAVIGATION_PICK)
 
