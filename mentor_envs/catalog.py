@@ -1,0 +1,63 @@
+"""What kind of env an id names, asked once for the whole project.
+
+The trainer, the baselines, the command line and the benchmarks all need to know whether
+an env id is one of the navigation envs (so it has scenario suites) and how many scenarios
+a suite holds; they ask here rather than each probing the env their own way.
+"""
+
+from __future__ import annotations
+
+from typing import Any
+
+import gymnasium as gym
+
+
+def is_navigation_env(env_id: str | None) -> bool:
+    """Whether ``env_id`` is registered with a :class:`mentor_envs.NavigationEnv` entry point.
+
+    An id that is not registered, or ``None``, is not a navigation env.
+    """
+    if env_id is None:
+        return False
+    if env_id.startswith("mentor/"):
+        import mentor_envs  # noqa: F401  (registers the project's envs)
+    spec = gym.envs.registration.registry.get(env_id)
+    if spec is None:
+        return False
+    entry = spec.entry_point
+    if isinstance(entry, str):
+        module, _, name = entry.partition(":")
+        if not module.startswith("mentor_envs"):
+            return False
+        import importlib
+
+        entry = getattr(importlib.import_module(module), name, None)
+    from mentor_envs.navigation import NavigationEnv
+
+    return isinstance(entry, type) and issubclass(entry, NavigationEnv)
+
+
+def env_suite_size(env: Any) -> int:
+    """The number of scenarios of an env instance's suite; 0 for an env without suites."""
+    suite = getattr(getattr(env, "unwrapped", env), "scenarios", None)
+    if suite is None:
+        return 0
+    try:
+        return len(suite)
+    except TypeError:
+        return 0
+
+
+def suite_size(env_id: str, **env_kwargs: Any) -> int:
+    """The number of scenarios ``gymnasium.make(env_id, **env_kwargs)`` cycles through.
+
+    Pass ``scenarios="unseen"`` (or any suite the env accepts) to size that suite; an env
+    without suites (any Gymnasium task) gives 0.
+    """
+    if env_id.startswith("mentor/"):
+        import mentor_envs  # noqa: F401  (registers the project's envs)
+    env = gym.make(env_id, disable_env_checker=True, **env_kwargs)
+    try:
+        return env_suite_size(env)
+    finally:
+        env.close()
