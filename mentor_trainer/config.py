@@ -1,17 +1,29 @@
-"""Frozen, validated hyperparameters of MENTOR and the thesis presets (SPEC 3).
+"""Frozen, validated hyperparameters of MENTOR and its named presets.
 
 A :class:`MENTORConfig` holds numbers and names only: no run state (the innovation
 registry, niches and generators live in the trainer). Every field is checked at
 construction, so a bad value fails before any work starts, with a message naming the
 argument and what is allowed.
+
+The presets (the thesis's parameter tables and tuned settings) are data: one record each
+in ``presets.yaml`` next to this module, read by :func:`load_presets` when this module is
+imported and exposed as read-only tables (:data:`PRESETS`, :data:`PRESET_ENV_KWARGS`,
+:data:`PRESET_GENERATIONS`, :data:`PRESET_DESCRIPTIONS`, :data:`THESIS_PRESET_OF_ENV`,
+:data:`TUNED_PRESET_OF_ENV`).
 """
 
 from __future__ import annotations
 
+import copy
 import dataclasses
 import math
-from dataclasses import dataclass, field
+from collections.abc import Iterator, Mapping
+from dataclasses import dataclass
+from pathlib import Path
+from types import MappingProxyType
 from typing import Any
+
+import yaml
 
 from mentor_trainer.genome import ACTIVATIONS
 from mentor_trainer.spaces import ACTION_SQUASHINGS, OBSERVATION_SCALINGS, SENSOR_ENCODINGS
@@ -43,12 +55,12 @@ class MENTORConfig:
     :param elite_fraction: share of the population copied unchanged (at least one genome
         when > 0).
     :param tournament_size: candidates per tournament (>= 1).
-    :param initial_topology: ``"prescribed"`` (SPEC 2: one hidden layer of
+    :param initial_topology: ``"prescribed"`` (the thesis's start: one hidden layer of
         ``round(hidden_alpha * sqrt(N_i * N_o))`` neurons, fully connected) or ``"minimal"``
         (NEAT's start: inputs wired straight to outputs).
     :param hidden_alpha: the ``alpha`` of the prescribed hidden-layer size.
 
-    Variation (SPEC 3)
+    Variation
     :param crossover_prob: probability that a child is a crossover of two parents.
     :param disable_inherit_prob: NEAT's rule: a gene disabled in either parent stays
         disabled in the child with this probability (0.75).
@@ -73,7 +85,7 @@ class MENTORConfig:
         thesis's 0.05 adds about four nodes per generation to a 78-edge network, which
         bloats networks without improving them (measured in the benchmarks).
 
-    Niching (SPEC 4)
+    Niching (:mod:`mentor_trainer.niching`)
     :param compatibility_disjoint_coefficient, compatibility_excess_coefficient,
         compatibility_weight_coefficient: the ``c2``, ``c1`` and ``c3`` of the distance.
     :param compatibility_threshold: initial niche radius in distance units.
@@ -82,7 +94,7 @@ class MENTORConfig:
     :param interniche_mating_prob: probability that the second parent comes from another
         niche.
 
-    Fitness under randomness (SPEC 6)
+    Fitness under randomness
     :param episodes_per_genome: episodes every genome runs per generation (fresh,
         common seeds for all genomes of a generation).
     :param top_fraction: share of the population (best by the first episodes) that runs
@@ -104,7 +116,7 @@ class MENTORConfig:
         given by id or made by ``gymnasium.make`` (it is made again with ``scenarios``
         replaced).
 
-    Dual-stage schedule (SPEC 8)
+    Dual-stage schedule
     :param stage1_fraction: share of the generation budget spent in stage 1.
     :param stage2_seed_fraction: share of stage 1's final population (best first) that
         seeds stage 2; the rest of stage 2's first population are their mutated children.
@@ -323,210 +335,162 @@ def _check_int(name: str, value: Any, *, minimum: int) -> None:
         raise ValueError(f"{name} must be an integer >= {minimum}, got {value!r}")
 
 
-#: The tuned presets end with the validation pick among the last 12 generations' bests,
-#: 30 episodes each (chosen on Pendulum-v1: the same pick with 30 or 100 episodes, from
-#: the last 6, 12 or 20 champions; docs/results.md).
-_VALIDATION_PICK: dict[str, Any] = dict(validation_champions=12, validation_episodes=30)
+#: The file the presets are read from when this module is imported.
+PRESETS_FILE = Path(__file__).with_name("presets.yaml")
 
-#: The thesis's parameter tables (SPEC 3) as named presets, plus settings tuned here.
-#: Values not in the thesis tables keep the defaults above. "Generations" of the thesis
-#: is a budget, not a hyperparameter: it is given to ``learn(n_generations=...)`` and
-#: recorded in :data:`PRESET_GENERATIONS`.
-PRESETS: dict[str, dict[str, Any]] = {
-    "default": {},
-    "thesis-lunarlander": dict(
-        population_size=500,
-        elite_fraction=0.05,
-        crossover_prob=0.85,
-        weight_mutation_prob=0.085,
-        add_node_prob=0.05,
-        add_edge_prob=0.01,
-        # Not in the thesis table; the value the measured runs used (docs/results.md).
-        weight_mutation_power=0.3,
-        # Not in the thesis table: the tournament size of the measured runs (docs/results.md).
-        tournament_size=3,
-    ),
-    "thesis-pendulum": dict(
-        population_size=400,
-        elite_fraction=0.05,
-        crossover_prob=0.85,
-        weight_mutation_prob=0.085,
-        add_node_prob=0.05,
-        add_edge_prob=0.01,
-        # Not in the thesis table; the value the measured runs used (docs/results.md).
-        weight_mutation_power=0.3,
-        # Not in the thesis table: the tournament size of the measured runs (docs/results.md).
-        tournament_size=3,
-    ),
-    "thesis-ugv": dict(
-        population_size=100,
-        elite_fraction=0.02,
-        crossover_prob=0.85,
-        weight_mutation_prob=0.25,
-        add_node_prob=0.05,
-        add_edge_prob=0.03,
-        # Not in the thesis table; tuned here: 0.1 instead of 0.3 took the Swarm-robot's
-        # unseen success from 0.1 to 0.6 and the UGV's from 0.0 to 0.4 (seed 0).
-        weight_mutation_power=0.1,
-        # 80 training scenarios: every genome runs 20, the best fifth the other 60 too.
-        episodes_per_genome=20,
-        top_fraction=0.2,
-        top_extra_episodes=60,
-        # Not in the thesis table: the tournament size of the measured runs (docs/results.md).
-        tournament_size=3,
-        # Not in the thesis: sensors (0-4 m), signal (0-10) and gradients (-1..1) mapped to
-        # [-1, 1], so one mutation power suits every input (docs/results.md).
-        observation_scaling="bounds",
-    ),
-    "thesis-swarm": dict(
-        population_size=100,
-        elite_fraction=0.02,
-        crossover_prob=0.85,
-        weight_mutation_prob=0.25,
-        add_node_prob=0.08,
-        add_edge_prob=0.5,
-        # Not in the thesis table; tuned here: 0.1 instead of 0.3 took the Swarm-robot's
-        # unseen success from 0.1 to 0.6 and the UGV's from 0.0 to 0.4 (seed 0).
-        weight_mutation_power=0.1,
-        # 20 training scenarios: every genome runs 10, the best fifth the other 10 too.
-        episodes_per_genome=10,
-        top_fraction=0.2,
-        top_extra_episodes=10,
-        # Not in the thesis table: the tournament size of the measured runs (docs/results.md).
-        tournament_size=3,
-        # Not in the thesis: sensors (0-0.5 m), signal (0-25) and gradients mapped to [-1, 1].
-        observation_scaling="bounds",
-    ),
-    # Settings measured here for the Gymnasium benchmarks (benchmarks/gym_quality.py,
-    # docs/results.md); ``preset="tuned"`` picks the one of the env.
-    "tuned-lunarlander": dict(
-        # NEAT's minimal start: a linear policy that grows hidden nodes by mutation. In
-        # 3 minutes it beat the prescribed hidden layer on every seed measured.
-        initial_topology="minimal",
-        **_VALIDATION_PICK,
-    ),
-    "tuned-lunarlander-continuous": dict(
-        # The minimal start again, and a small population: 90 s hold 30-47 generations of
-        # 30 (fresh-seed means, seeds 0-1: 232.5 / 219.4 with 30 genomes, 203.8 / 224.4
-        # with 60, 170.6 / 110.3 with 150; the prescribed layer at 150: 80.5 for seed 0).
-        initial_topology="minimal",
-        population_size=30,
-        tournament_size=3,
-        # Outputs clipped to the bounds, as the env itself does, instead of tanh-squashed:
-        # seeds 0-4 in 90 s, mean 244.9 against 228.3 (seed 3: 276.1).
-        action_squashing="clip",
-        **_VALIDATION_PICK,
-    ),
-    "tuned-pendulum": dict(
-        # Random starts make 3 episodes a noisy fitness (seed 0, 40 generations: fresh-seed
-        # mean -274 with 3, -236 with 6); the prescribed layer of round(sqrt(3 * 1)) = 2
-        # neurons swings up less well than 5 (seed 0, 420 s: -200.7 vs -189.0); the last
-        # generation's best alone scored -280.0 in one 420 s run, the pick -200.7.
-        episodes_per_genome=6,
-        hidden_alpha=3.0,
-        **_VALIDATION_PICK,
-    ),
-}
+#: ``preset="thesis"`` / ``preset="tuned"`` name the preset of that family made for the env.
+PRESET_FAMILIES: tuple[str, ...] = ("thesis", "tuned")
 
-# The tuned navigation presets: the thesis's hyperparameters, on narrower moves
-# (PRESET_ENV_KWARGS below), ending with the pick on held-out layouts: the 10 best of the
-# top group of each of the last 5 generations, replayed once on every scenario of the
-# env's "validation" suite (new layouts of the training designs; the unseen suites stay
-# the test), the best mean f becomes the model's policy (mentor_trainer.validation). Over
-# 5 seeds it lifted unseen-large success from 0.39 / 0.44 to 0.48 / 0.48 (UGV single /
-# dual) and from 0.57 / 0.62 to 0.66 / 0.64 (Swarm-robot), for 2-4% more env steps.
-# Actions clipped to the bounds instead of tanh-squashed (a saturated output is exactly
-# a quarter turn, the direction a side sensor measured, or the shortest move): with the
-# pick, 5 seeds, unseen-large 0.56 / 0.49 (UGV) and 0.72 / 0.66 (Swarm-robot).
-# Sensor readings fed as proximities 2 exp(-d / (range/8)) - 1 instead of linearly
-# scaled distances (mentor_trainer.spaces), so that the near field where collisions are
-# decided spans the input range: 5 seeds, unseen / unseen-large success 0.80 / 0.74
-# (UGV single, from 0.56 / 0.56) and 0.66 / 0.62 (dual, from 0.52 / 0.49).
-_NAVIGATION_PICK: dict[str, Any] = dict(validation_champions=5, validation_per_generation=10,
-                                        validation_scenarios="validation")
-# The UGV's stage 2 selects parents by tournament (as the single stage does) instead of the
-# thesis's rank-proportionate selection: with proximities, 5 seeds, dual-stage unseen /
-# unseen-large success 0.76 / 0.74 against 0.66 / 0.62 (not measured on the Swarm-robot,
-# whose dual stage reached 0.88 / 0.94 with the thesis's rule).
-# The UGV's run ends with weight refinement (mentor_trainer.refinement): 50 generations,
-# then CMA-ES for as many env steps as 25 more would have run, leaving the search's final
-# mean. Over ten seeds on one machine, paired with the same runs unrefined: dual stage
-# unseen / unseen-large 0.71 / 0.79 against 0.68 / 0.70 (higher on the 50 pairs on nine
-# seeds of ten), single stage 0.74 / 0.75 against 0.72 / 0.74 (level). Not on the
-# Swarm-robot, whose genetic search already fits its training suite (0.95-1.00): level.
-# Those were single streams: over four / three refinement streams a seed the preset's
-# refinement gives 0.70 / 0.75 (dual) and 0.71 / 0.77 (single). The refinement's candidates
-# run on 80 scenarios drawn afresh every iteration from the 800 of "train-large" (the
-# training suite and 144 more layouts of its designs) instead of the 80 training
-# scenarios, which it had fitted ever better as its success on new layouts fell: ten
-# seeds, two streams each, dual 0.75 / 0.78 (+0.05 / +0.03), single 0.79 / 0.79 (+0.08 /
-# +0.02, against the three-stream means), for the same env steps (nineteenth session).
-# Around these settings, 160 or 40 draws a candidate, 24 candidates an iteration or a
-# first step of 0.2 were level or lower (dual stage, ten seeds, two streams each:
-# twenty-third session), and so were refining on f without its time bonus and with a
-# 0.05 m collision margin (twenty-fourth session; docs/results.md also locates the
-# remaining failures: front-corner collisions in a zone no sensor covered). All of these
-# were measured with the UGV's sensor pairs along their edges' normals; with the pairs
-# fanned out (twenty-fifth session, mentor_envs/robots.py) the dual stage reached 0.85 /
-# 0.86 over ten seeds, two streams each.
-PRESETS["tuned-ugv"] = dict(PRESETS["thesis-ugv"], action_squashing="clip", sensor_encoding="proximity",
-                            stage2_selection="tournament", validation_episodes=80, **_NAVIGATION_PICK,
-                            refinement_fraction=1 / 3, refinement_result="mean",
-                            refinement_scenarios="train-large", refinement_episodes=80)
-# The Swarm-robot's preset keeps the thesis's stage 2 and no refinement. Over twenty seeds
-# its dual stage is below its single stage (unseen / unseen-large 0.84 / 0.86 against
-# 0.92 / 0.91, twenty-sixth session), as the thesis found ("single safer"); stage 2 by
-# tournament (ten seeds) was level, and the UGV's refinement on draws from train-large
-# (20 a candidate; seeds 10-19) lifted both schedules, the single stage more (dual 0.83 /
-# 0.83 -> 0.86 / 0.87, single 0.90 / 0.90 -> 0.96 / 0.98; the single stage on seeds 0-9
-# +-0.01 / +0.03): a lead for this preset, the dual stage not yet run on seeds 0-9.
-PRESETS["tuned-swarm"] = dict(PRESETS["thesis-swarm"], action_squashing="clip", sensor_encoding="proximity",
-                              validation_episodes=40, **_NAVIGATION_PICK)
 
-#: Env keyword arguments a preset implies when the env is given by id (user
-#: ``env_kwargs`` win). The navigation presets feed the thesis's network inputs (11 for
-#: the UGV, 6 for the Swarm-robot): no pose. With the pose, 8 generations of dual-stage
-#: evolution on the Swarm-robot reached a best f of 0.51, without it 0.84. The tuned ones
-#: also narrow the moves to a quarter turn either way and half the thesis's longest
-#: translation (UGV 2.0 -> 1.0 m, Swarm-robot 0.08 -> 0.04 m): a shorter move sweeps the
-#: body through less space its sensors did not see, and turning round takes two moves.
-#: Over 5 seeds (``benchmarks/generalization.py --preset tuned``) the UGV's unseen-large
-#: success rose from 0.34 / 0.27 (single / dual) to 0.39 / 0.44 (docs/results.md).
-PRESET_ENV_KWARGS: dict[str, dict[str, Any]] = {
-    "thesis-ugv": {"include_pose": False},
-    "thesis-swarm": {"include_pose": False},
-    "tuned-ugv": {"include_pose": False, "rotate_range": [-math.pi / 2, math.pi / 2], "translate_range": [0.1, 1.0]},
-    "tuned-swarm": {"include_pose": False, "rotate_range": [-math.pi / 2, math.pi / 2], "translate_range": [0.01, 0.04]},
-}
+@dataclass(frozen=True)
+class Preset:
+    """One record of a presets file (``presets.yaml`` describes the fields).
 
-PRESET_GENERATIONS: dict[str, int] = {
-    "thesis-lunarlander": 100,
-    "thesis-pendulum": 100,
-    "thesis-ugv": 50,
-    "thesis-swarm": 50,
-    # 50 generations and the refinement's third (the preset's refinement_fraction).
-    "tuned-ugv": 75,
-    "tuned-swarm": 50,
+    ``env``, ``family``, ``env_kwargs`` and ``generations`` are None where the record has
+    none; ``hyperparameters`` holds only the fields of :class:`MENTORConfig` it sets.
+    """
+
+    name: str
+    description: str
+    hyperparameters: dict[str, Any]
+    env: str | None = None
+    family: str | None = None
+    env_kwargs: dict[str, Any] | None = None
+    generations: int | None = None
+
+
+_REQUIRED_FIELDS = ("description", "hyperparameters")
+_RECORD_FIELDS = tuple(f.name for f in dataclasses.fields(Preset) if f.name != "name")
+#: Per MENTORConfig field: (accepted types, what to call them in an error, None allowed).
+_KINDS = {"int": ((int,), "an integer"), "float": ((int, float), "a number (with a decimal point, e.g. 1.0e-3)"),
+          "str": ((str,), "a string"), "tuple[str, ...]": ((list,), "a list of strings")}
+_HYPERPARAMETER_KINDS = {
+    f.name: (*_KINDS[str(f.type).removesuffix(" | None")], str(f.type).endswith(" | None"))
+    for f in dataclasses.fields(MENTORConfig)
 }
 
 
+def _checked_hyperparameter(where: str, name: str, value: Any) -> Any:
+    """``value`` if its type fits field ``name`` (an integer for a float field becomes
+    that float), else a ValueError naming ``where`` and the field."""
+    types, wanted, optional = _HYPERPARAMETER_KINDS[name]
+    if value is None and optional:
+        return None
+    if (isinstance(value, bool) or not isinstance(value, types)
+            or (isinstance(value, list) and not all(isinstance(v, str) for v in value))):
+        raise ValueError(f"{where}: hyperparameter {name!r} must be {wanted}{' or null' if optional else ''}, "
+                         f"got {value!r}")
+    return float(value) if float in types else value
+
+
+def _checked_record(source: str, name: Any, record: Any) -> Preset:
+    if not isinstance(name, str) or not name or name in PRESET_FAMILIES:
+        raise ValueError(f"{source}: preset names must be non-empty strings other than {PRESET_FAMILIES}, "
+                         f"got {name!r}")
+    where = f"{source}: preset {name!r}"
+
+    def refuse(field_name: str, allowed: str, value: Any) -> ValueError:
+        return ValueError(f"{where}: field {field_name!r} must be {allowed}, got {value!r}")
+
+    if not isinstance(record, dict):
+        raise ValueError(f"{where} must be a mapping of the fields {list(_RECORD_FIELDS)}, got {record!r}")
+    for key in record:
+        if key not in _RECORD_FIELDS:
+            raise ValueError(f"{where}: unknown field {key!r}; allowed: {list(_RECORD_FIELDS)}")
+    for key in _REQUIRED_FIELDS:
+        if key not in record:
+            raise ValueError(f"{where}: missing field {key!r}")
+    values = {key: record.get(key) for key in _RECORD_FIELDS}
+    if not isinstance(values["description"], str) or not values["description"].strip():
+        raise refuse("description", "a non-empty string", values["description"])
+    if values["env"] is not None and (not isinstance(values["env"], str) or not values["env"]):
+        raise refuse("env", "an env id", values["env"])
+    if values["family"] is not None and (values["family"] not in PRESET_FAMILIES or values["env"] is None):
+        raise refuse("family", f"one of {list(PRESET_FAMILIES)}, with the field 'env'", values["family"])
+    generations = values["generations"]
+    if generations is not None and (isinstance(generations, bool) or not isinstance(generations, int)
+                                    or generations < 1):
+        raise refuse("generations", "an integer >= 1", generations)
+    env_kwargs = values["env_kwargs"]
+    if env_kwargs is not None and (not isinstance(env_kwargs, dict)
+                                   or not all(isinstance(k, str) and k for k in env_kwargs)):
+        raise refuse("env_kwargs", "a mapping of argument names", env_kwargs)
+    hyperparameters = values["hyperparameters"]
+    if not isinstance(hyperparameters, dict):
+        raise refuse("hyperparameters", "a mapping", hyperparameters)
+    for key in hyperparameters:
+        if key not in _HYPERPARAMETER_KINDS:
+            raise ValueError(f"{where}: unknown hyperparameter {key!r}; allowed: {sorted(_HYPERPARAMETER_KINDS)}")
+    hyperparameters = {key: _checked_hyperparameter(where, key, value) for key, value in hyperparameters.items()}
+    try:
+        MENTORConfig.from_dict(hyperparameters)
+    except ValueError as error:
+        raise ValueError(f"{where}: {error}") from None
+    return Preset(**{**values, "name": name, "description": " ".join(values["description"].split()),
+                     "hyperparameters": hyperparameters})
+
+
+def load_presets(path: str | Path = PRESETS_FILE) -> dict[str, Preset]:
+    """The presets of a YAML file (``presets.yaml`` describes its fields), by name, in file order.
+
+    Read with ``yaml.safe_load`` (loading runs no code) and checked whole: an unknown field
+    or hyperparameter, a value of the wrong type or one :class:`MENTORConfig` refuses, or two
+    presets of one family for one env, is a ValueError naming the file, the preset and the
+    field. The file must have a preset ``"default"`` (what ``preset=None`` means).
+    """
+    path = Path(path)
+    with open(path, encoding="utf-8") as handle:
+        data = yaml.safe_load(handle)
+    if not isinstance(data, dict) or "default" not in data:
+        raise ValueError(f"{path}: a presets file maps preset names, 'default' among them, to records")
+    presets = {name: _checked_record(str(path), name, record) for name, record in data.items()}
+    of_env: dict[tuple[str | None, str | None], str] = {}
+    for preset in presets.values():
+        key = (preset.family, preset.env)
+        if preset.family is not None and of_env.setdefault(key, preset.name) != preset.name:
+            raise ValueError(f"{path}: preset {preset.name!r}: field 'family': {of_env[key]!r} is already "
+                             f"the {preset.family!r} preset of {preset.env!r}")
+    return presets
+
+
+class _ReadOnlyTable(Mapping[str, dict[str, Any]]):
+    """A name -> dict table whose lookups return copies, so no caller can change it."""
+
+    def __init__(self, entries: dict[str, dict[str, Any]]) -> None:
+        self._entries = entries
+
+    def __getitem__(self, name: str) -> dict[str, Any]:
+        return copy.deepcopy(self._entries[name])
+
+    def __iter__(self) -> Iterator[str]:
+        return iter(self._entries)
+
+    def __len__(self) -> int:
+        return len(self._entries)
+
+    def __repr__(self) -> str:
+        return repr(self._entries)
+
+
+_RECORDS: dict[str, Preset] = load_presets()
+
+#: Hyperparameters of every preset by name (the other fields keep the defaults). A
+#: preset's generations are a budget, not a hyperparameter: :data:`PRESET_GENERATIONS`.
+PRESETS: Mapping[str, dict[str, Any]] = _ReadOnlyTable({n: p.hyperparameters for n, p in _RECORDS.items()})
+#: Env keyword arguments a preset implies when the env is given by id (user ``env_kwargs`` win).
+PRESET_ENV_KWARGS: Mapping[str, dict[str, Any]] = _ReadOnlyTable(
+    {n: p.env_kwargs for n, p in _RECORDS.items() if p.env_kwargs is not None})
+#: A preset's generation budget for ``learn(n_generations=...)``, where it has one.
+PRESET_GENERATIONS: Mapping[str, int] = MappingProxyType(
+    {n: p.generations for n, p in _RECORDS.items() if p.generations is not None})
+#: Why each preset is as it is.
+PRESET_DESCRIPTIONS: Mapping[str, str] = MappingProxyType({n: p.description for n, p in _RECORDS.items()})
 #: What ``preset="thesis"`` means for each env of the thesis.
-THESIS_PRESET_OF_ENV: dict[str, str] = {
-    "LunarLander-v3": "thesis-lunarlander",
-    "Pendulum-v1": "thesis-pendulum",
-    "mentor/UGVNavigation-v0": "thesis-ugv",
-    "mentor/SwarmNavigation-v0": "thesis-swarm",
-}
-
-
-#: What ``preset="tuned"`` means for each env with settings measured here.
-TUNED_PRESET_OF_ENV: dict[str, str] = {
-    "LunarLander-v3": "tuned-lunarlander",
-    "LunarLanderContinuous-v3": "tuned-lunarlander-continuous",
-    "Pendulum-v1": "tuned-pendulum",
-    "mentor/UGVNavigation-v0": "tuned-ugv",
-    "mentor/SwarmNavigation-v0": "tuned-swarm",
-}
+THESIS_PRESET_OF_ENV: Mapping[str, str] = MappingProxyType(
+    {p.env: n for n, p in _RECORDS.items() if p.family == "thesis"})
+#: What ``preset="tuned"`` means for each env with tuned settings.
+TUNED_PRESET_OF_ENV: Mapping[str, str] = MappingProxyType(
+    {p.env: n for n, p in _RECORDS.items() if p.family == "tuned"})
 
 _PRESET_FAMILIES = {"thesis": THESIS_PRESET_OF_ENV, "tuned": TUNED_PRESET_OF_ENV}
 
