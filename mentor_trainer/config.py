@@ -425,7 +425,7 @@ def _checked_record(source: str, name: Any, record: Any) -> Preset:
     try:
         MENTORConfig.from_dict(hyperparameters)
     except ValueError as error:
-        raise ValueError(f"{where}: {error}") from None
+        raise ValueError(f"{where}: hyperparameter {error}") from None
     return Preset(**{**values, "name": name, "description": " ".join(values["description"].split()),
                      "hyperparameters": hyperparameters})
 
