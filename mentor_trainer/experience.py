@@ -1,12 +1,13 @@
 """Core of the experience-gain objective: length of the Euclidean minimum spanning tree.
 
-A genome's experience points (``[U(t), A(t), U(t+1)]`` rows, see SPEC section 7) form
+A genome's experience points (``[U(t), A(t), U(t+1)]`` rows, thesis eq. 4.5) form
 a point set; its experience gain is the total edge length of the minimum spanning tree
-(MST) of the complete graph over the set with Euclidean edge lengths.
+(MST) of the complete graph over the set with Euclidean edge lengths (thesis eq. 4.6;
+docs/method.md, "Experience gain").
 
 Duplicated points are removed first. Their edges have length 0, so this does not change
 the exact MST length, but scipy's dense ``csgraph`` treats a zero in a distance matrix
-as a missing edge and over-counts (30% duplicates made it 42% too high), and fewer
+as a missing edge and over-counts the length, and fewer
 points are cheaper. Only exactly equal rows are merged.
 
 MST length grows with the number of points, so compare genomes whose sets were capped
@@ -24,8 +25,8 @@ import torch
 __all__ = ["unique_points", "mst_length", "batched_mst_lengths", "subsample_points"]
 
 _DEFAULT_MATRIX_BYTES = 256 * 2**20
-# On the CPU a step of the batched Prim costs about 25 torch calls of ~6 us whatever the
-# group size, so a group of fewer sets than this runs faster as separate mst_length calls.
+# On the CPU a step of the batched Prim costs a fixed number of small torch calls whatever
+# the group size, so a group of fewer sets than this runs faster as separate mst_length calls.
 _MIN_CPU_GROUP = 8
 
 
@@ -49,8 +50,8 @@ def unique_points(points: np.ndarray) -> np.ndarray:
 def mst_length(points: np.ndarray) -> float:
     """Exact total edge length of the Euclidean MST over the distinct rows of ``points``.
 
-    Prim's algorithm without a distance matrix: O(n^2 d) time, O(n d) memory (about
-    0.04 s for 1,000 points in 18-D on one core). Fewer than two distinct points give 0.
+    Prim's algorithm without a distance matrix: O(n^2 d) time, O(n d) memory. Fewer than
+    two distinct points give 0.
 
     Args:
         points: ``[n, d]`` finite coordinates.

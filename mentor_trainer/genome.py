@@ -1,4 +1,4 @@
-"""Genes, genomes and the innovation registry (SPEC section 1).
+"""Genes, genomes and the innovation registry (docs/method.md, "Genome"; thesis section 2.2).
 
 A genome is a direct encoding of a feed-forward network: node genes (kind and
 activation function) and connection genes (``in -> out``, weight, enabled flag,
@@ -23,7 +23,7 @@ ACTIVATIONS: tuple[str, ...] = ("linear", "sigmoid", "tanh", "relu", "sin", "gau
 ACTIVATION_IDS: dict[str, int] = {name: i for i, name in enumerate(ACTIVATIONS)}
 
 #: Estimated floating-point operations of one activation evaluation (for the
-#: complexity measure of SPEC 7). Rough, conventional counts: exp costs ~10 flops.
+#: complexity measure, thesis section 4.1.1.5). Rough, conventional counts: exp costs ~10 flops.
 ACTIVATION_FLOPS: dict[str, int] = {
     "linear": 0,
     "sigmoid": 12,
@@ -288,7 +288,7 @@ class GenomeLayout:
         return self.n_inputs + 1 + self.n_outputs
 
     def prescribed_hidden_size(self, alpha: float = 1.0) -> int:
-        """SPEC 2: ``round(alpha * sqrt(N_i * N_o))`` hidden neurons (at least 1)."""
+        """Thesis eq. 2.3: ``round(alpha * sqrt(N_i * N_o))`` hidden neurons (at least 1)."""
         return max(1, int(round(alpha * np.sqrt(self.n_inputs * self.n_outputs))))
 
 
@@ -303,7 +303,7 @@ def initial_genome(
     output_activation: int,
     weight_init_std: float,
 ) -> Genome:
-    """A genome of the initial population (SPEC 2).
+    """A genome of the initial population (thesis section 2.4; docs/method.md, "Initial population").
 
     With ``hidden_ids`` non-empty: one hidden layer, fully connected input+bias ->
     hidden -> output (the prescribed topology). With ``hidden_ids`` empty: NEAT's

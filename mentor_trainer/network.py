@@ -4,7 +4,7 @@ A population of P genomes becomes a weight tensor ``W [P, M, M]`` (``W[p, j, i]`
 weight of the enabled edge ``i -> j`` of genome p) and per-node activation ids. Slots
 are the same for every genome: inputs ``0..n_in-1``, bias ``n_in``, outputs next, hidden
 nodes after them in id order. A feed-forward DAG of depth D is evaluated exactly by D
-synchronous updates ``h <- act(W h) + clamp`` (DESIGN.md): after k updates every node
+synchronous updates ``h <- act(W h) + clamp`` (docs/architecture.md): after k updates every node
 whose longest incoming path has k edges holds its final value.
 
 Inputs and the bias node have linear activation and no incoming edges, so ``act(W h)``
@@ -25,19 +25,19 @@ from mentor_trainer.genome import ACTIVATION_FLOPS, ACTIVATION_IDS, ACTIVATIONS,
 
 def _sigmoid(z: torch.Tensor) -> torch.Tensor:
     # The same function as torch.sigmoid, written through tanh: torch.sigmoid's SIMD and
-    # scalar kernels round differently (1 float32 ulp for about 3% of inputs in the tail
-    # of a tensor), so a network's output depended on where its row fell in the batch,
+    # scalar kernels round differently (by a float32 ulp for some inputs in the tail of a
+    # tensor), so a network's output depended on where its row fell in the batch,
     # and an episode on which other episodes ran beside it. tanh rounds alike on both paths.
     return 0.5 * torch.tanh(0.5 * z) + 0.5
 
 
 #: Compiled networks have a multiple of this many slots (the spare ones stay 0). Why: with
 #: rows of any other length, torch.bmm's kernel sums in an order that depends on where a
-#: row lies in memory (3-4 different float32 results for copies of one network at 21
-#: slots), so a network's output depended on its row in the batch, and a run on how its
-#: episodes were split between worker processes. With 64-byte rows every row is summed
-#: alike (tests/test_network.py). Padding 21 slots to 32 costs 232 instead of 132 us per
-#: layer for 1,000 networks, less than a product-and-sum (447 us) that would also be exact.
+#: row lies in memory (copies of one network gave different float32 results), so a
+#: network's output depended on its row in the batch, and a run on how its episodes were
+#: split between worker processes. With 64-byte rows every row is summed alike
+#: (tests/test_network.py). The padding costs less than a product-and-sum that would
+#: also be exact.
 SLOT_ALIGNMENT = 16
 
 _NUMPY_DTYPES = {torch.float32: np.float32, torch.float64: np.float64}
@@ -93,8 +93,8 @@ class BatchedNetwork:
         if obs.ndim != 2 or obs.shape != (b, n_in):
             raise ValueError(f"observations must have shape ({b}, {n_in}), got {tuple(obs.shape)}")
         # The clamped values (observations, bias 1, zeros elsewhere) are written in numpy:
-        # two indexed writes into a torch tensor cost about 30 us, a quarter of a small
-        # batch's forward pass, and the tail of a generation runs small batches.
+        # two indexed writes into a torch tensor cost a large share of a small batch's
+        # forward pass, and the tail of a generation runs small batches.
         clamp_np = np.zeros((b, m), dtype=_NUMPY_DTYPES[self.weights.dtype])
         clamp_np[:, :n_in] = obs
         clamp_np[:, n_in] = 1.0
@@ -166,7 +166,7 @@ def compile_population(
 
 
 def forward_flops(genome: Genome) -> int:
-    """Estimated floating-point operations of one forward pass (SPEC 7):
+    """Estimated floating-point operations of one forward pass (thesis section 4.1.1.5):
     a multiply and an add per enabled edge, plus the cost of each node's activation
     (hidden and output nodes)."""
     edges = sum(1 for c in genome.connections.values() if c.enabled)
@@ -184,5 +184,5 @@ def minimal_flops(layout: GenomeLayout, output_activation: int) -> int:
 
 
 def complexity(genome: Genome, layout: GenomeLayout, output_activation: int) -> float:
-    """The complexity measure of SPEC 7: :func:`forward_flops` over :func:`minimal_flops`."""
+    """The complexity measure (thesis section 4.1.1.5): :func:`forward_flops` over :func:`minimal_flops`."""
     return forward_flops(genome) / minimal_flops(layout, output_activation)

@@ -1,4 +1,4 @@
-"""Compatibility distance, niche assignment and offspring quotas (SPEC 4).
+"""Compatibility distance, niche assignment and offspring quotas (docs/method.md, "Niching").
 
 How niches feed selection, which the thesis leaves open, is decided here:
 
@@ -12,7 +12,8 @@ How niches feed selection, which the thesis leaves open, is decided here:
   offspring is proportional to the *mean* score of its members, so a big niche cannot
   take over by size alone; counts are rounded by largest remainder to sum exactly.
 * **Mating.** Parents are chosen by tournament inside the niche (another niche for the
-  second parent with a small probability), see ``algorithm.py``.
+  second parent with a small probability) by the trainer's reproduction step, see
+  docs/method.md, "Niching".
 """
 
 from __future__ import annotations
@@ -32,7 +33,7 @@ def compatibility_distance(
     disjoint_coefficient: float = 1.0,
     weight_coefficient: float = 0.5,
 ) -> float:
-    """``delta = c1 * E / N + c2 * D / N + c3 * W`` (SPEC 4).
+    """``delta = c1 * E / N + c2 * D / N + c3 * W`` (thesis eq. 2.1).
 
     ``E``: excess genes (innovations beyond the other genome's largest), ``D``: disjoint
     genes, ``W``: mean absolute weight difference of matching genes, ``N``: the

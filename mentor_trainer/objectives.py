@@ -11,9 +11,10 @@ into one value per genome. The protocol is small so users can add their own::
         def __call__(self, record: GenerationRecord) -> np.ndarray:   # shape [P]
             return record.per_genome_mean(record.lengths)
 
-Built in: ``"return"`` (:class:`EpisodeReturn`, the mean episode return, SPEC 6),
+Built in: ``"return"`` (:class:`EpisodeReturn`, the mean episode return, thesis eqs. 3.2-3.3),
 ``"performance"`` (:class:`NavigationPerformance`, the thesis's ``f_i`` averaged over the
-scenarios, SPEC 7) and ``"experience"`` (:class:`ExperienceGain`, SPEC 7).
+scenarios, thesis eqs. 4.1-4.2) and ``"experience"`` (:class:`ExperienceGain`, thesis eqs. 4.3-4.6).
+Each is described in docs/method.md, "Objectives".
 
 An objective may also define ``setup(model)``; MENTOR calls it once at construction
 (before training), so an objective can read the env's spaces or robot.
@@ -54,7 +55,7 @@ class GenerationRecord:
     rng: np.random.Generator | None = None
 
     def per_genome_mean(self, values: np.ndarray) -> np.ndarray:
-        """Mean of a per-episode quantity over each genome's episodes (SPEC 6)."""
+        """Mean of a per-episode quantity over each genome's episodes (thesis eq. 3.3)."""
         sums = np.bincount(self.genome_index, weights=values, minlength=self.n_genomes)
         counts = np.bincount(self.genome_index, minlength=self.n_genomes)
         return sums / np.maximum(counts, 1)
@@ -87,7 +88,7 @@ class EpisodeReturn:
 
 
 class NavigationPerformance:
-    """The thesis's performance ``F = mean_i f_i`` (SPEC 7) over the genome's scenarios.
+    """The thesis's performance ``F = mean_i f_i`` (thesis eqs. 4.1-4.2) over the genome's scenarios.
 
     Reads ``info["performance"]`` at each episode's end (the navigation envs report it).
     """
@@ -107,7 +108,7 @@ class NavigationPerformance:
 
 
 class ExperienceGain:
-    """Experience gain (SPEC 7): length of the minimum spanning tree of the genome's
+    """Experience gain (thesis eqs. 4.3-4.6): length of the minimum spanning tree of the genome's
     experience points ``[U(t), A(t), U(t+1)]`` over all its scenarios.
 
     * ``U`` are the sensor readings: the first ``robot.n_sensors`` observation entries

@@ -21,7 +21,7 @@
   ``(-1, 1]``: 1 at contact, 0 at ``c ln 2``, -1 at the range. A linear map gives the
   near field, where a collision is decided, a small share of the input range (0.2 and
   0.4 m differ by 0.1 of 2 on the UGV's 4 m sensors, 0.44 under the proximity map); the
-  other entries keep ``scaling``. Measured on both robots: ``docs/results.md``.
+  other entries keep ``scaling``. Results on both robots: ``docs/results.md``.
 """
 
 from __future__ import annotations

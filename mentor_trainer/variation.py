@@ -1,4 +1,4 @@
-"""Crossover and per-gene mutation (SPEC 3): functions that take an explicit Generator.
+"""Crossover and per-gene mutation (docs/method.md, "Variation"): functions taking a Generator.
 
 Invariant kept by every operator: the graph of *all* connection genes (enabled or
 disabled) is acyclic and no edge ends in an input or the bias node. Because of it,

@@ -108,8 +108,8 @@ def test_a_network_gives_the_same_float32_output_at_every_row_of_a_batch():
 
 
 def test_activations_round_alike_whatever_the_tensor_length():
-    # torch.sigmoid's SIMD and scalar paths differ by an ulp on about 3% of inputs: the
-    # compiled networks use a sigmoid through tanh, which does not.
+    # torch.sigmoid's SIMD and scalar paths differ by an ulp on some inputs: the compiled
+    # networks use a sigmoid through tanh, which does not.
     from mentor_trainer.network import _TORCH_ACTIVATIONS
 
     x = torch.randn(2000, generator=torch.Generator().manual_seed(0)) * 4
