@@ -55,7 +55,7 @@ def is_navigation(env_id: str) -> bool:
 
 #: Observation of the navigation tasks for every algorithm: the thesis's network inputs
 #: (SPEC 9: sensors, signal, signal gradients; 11 for the UGV, 6 for the Swarm-robot), no
-#: pose. MENTOR's navigation presets imply the same (mentor_trainer.config.PRESET_ENV_KWARGS),
+#: pose. MENTOR's navigation presets imply the same (mentor_trainer.presets.PRESET_ENV_KWARGS),
 #: so all algorithms see the same observation; a preset that implies more (the tuned ones'
 #: narrower moves) is refused by the comparison: pass those as ``--env-kwargs``, for all.
 NAVIGATION_ENV_KWARGS: dict[str, Any] = {"include_pose": False}

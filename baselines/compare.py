@@ -110,7 +110,7 @@ def train_mentor(
     training when ``budget_seconds`` is given) and evaluate it; ``env_kwargs`` go to every env."""
     from mentor_trainer import MENTOR
 
-    from mentor_trainer.config import PRESET_ENV_KWARGS, resolve_preset
+    from mentor_trainer.presets import PRESET_ENV_KWARGS, resolve_preset
 
     schedule, objectives = mentor_schedule(algo, env_id)
     settings = load_hyperparameters("mentor", env_id, hyperparams)

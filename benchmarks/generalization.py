@@ -16,7 +16,7 @@ and selection + variation.
     python benchmarks/generalization.py --schedules dual   # one schedule only
 
 ``--preset tuned`` runs each robot's tuned preset instead of the thesis's: the same
-hyperparameters on narrower moves (``mentor_trainer.config.PRESET_ENV_KWARGS``), ending
+hyperparameters on narrower moves (``mentor_trainer.presets.PRESET_ENV_KWARGS``), ending
 with the pick on held-out layouts; a second table then compares the picked genome with
 the last generation's best of the same run. ``--env-kwargs JSON`` passes more keyword
 arguments to both robots' envs (training and every suite: the model keeps them);
@@ -54,7 +54,7 @@ import mentor_envs  # noqa: F401
 import mentor_trainer
 from mentor_trainer import MENTOR
 from mentor_trainer.cli import assess, parse_env_kwargs
-from mentor_trainer.config import PRESET_GENERATIONS, resolve_preset
+from mentor_trainer.presets import PRESET_GENERATIONS, resolve_preset
 
 ROBOTS = {"ugv": "mentor/UGVNavigation-v0", "swarm": "mentor/SwarmNavigation-v0"}
 SCHEDULES = {"single": ["performance"], "dual": ["performance", "experience"]}

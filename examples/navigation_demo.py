@@ -9,7 +9,7 @@ Used by ``ugv_single_vs_dual.py`` and ``swarm_single_vs_dual.py``; run either of
 Each run writes ``runs/<robot>-<schedule>/`` (model.zip, generations.jsonl, TensorBoard
 logs, plots/*.png) and the script prints success rate and mean performance on the
 train and unseen suites. The tuned preset is the thesis's hyperparameters on narrower
-moves (``mentor_trainer.config.PRESET_ENV_KWARGS``).
+moves (``mentor_trainer.presets.PRESET_ENV_KWARGS``).
 """
 
 from __future__ import annotations
@@ -21,7 +21,7 @@ from pathlib import Path
 import mentor_envs  # noqa: F401  (registers mentor/... envs)
 from mentor_trainer import MENTOR
 from mentor_trainer.cli import assess
-from mentor_trainer.config import PRESET_GENERATIONS, resolve_preset
+from mentor_trainer.presets import PRESET_GENERATIONS, resolve_preset
 from mentor_trainer.plotting import plot_run
 
 

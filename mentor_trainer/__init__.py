@@ -5,7 +5,8 @@
 """
 
 from mentor_trainer.algorithm import MENTOR, GenerationStats
-from mentor_trainer.config import PRESETS, MENTORConfig, make_config
+from mentor_trainer.config import MENTORConfig
+from mentor_trainer.presets import PRESETS, make_config
 from mentor_trainer.genome import ACTIVATIONS, ConnectionGene, Genome, InnovationRegistry, NodeGene, NodeKind
 
 __all__ = [

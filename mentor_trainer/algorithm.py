@@ -28,7 +28,8 @@ from stable_baselines3.common.callbacks import BaseCallback, CallbackList, Conve
 from stable_baselines3.common.logger import Logger
 from stable_baselines3.common.utils import configure_logger
 
-from mentor_trainer.config import PRESET_ENV_KWARGS, MENTORConfig, make_config, resolve_preset
+from mentor_trainer.config import MENTORConfig
+from mentor_trainer.presets import PRESET_ENV_KWARGS, make_config, resolve_preset
 from mentor_trainer.evaluation import EpisodeResults, Runner, make_runner
 from mentor_trainer.genome import ACTIVATION_IDS, Genome, GenomeLayout, InnovationRegistry, initial_genome
 from mentor_trainer.network import BatchedNetwork, compile_population, complexity
@@ -92,7 +93,7 @@ class MENTOR:
 
     :param env: a Gymnasium env id or an env instance (made by ``gymnasium.make`` to run
         on several processes; an instance without a spec runs in this process).
-    :param preset: a named parameter set of :data:`mentor_trainer.config.PRESETS`
+    :param preset: a named parameter set of :data:`mentor_trainer.presets.PRESETS`
         (e.g. ``"thesis-lunarlander"``), or ``"thesis"`` for the thesis preset of the env;
         keyword hyperparameters override it.
     :param objectives: objective names or objects (see :mod:`mentor_trainer.objectives`);
@@ -105,7 +106,7 @@ class MENTOR:
         same episodes per generation, so equal budgets mean equal evaluations.
     :param seed: seeds every random draw of the run (``None``: a fresh random seed).
     :param env_kwargs: keyword arguments for ``gymnasium.make`` of the env id (a preset
-        may imply some, see :data:`mentor_trainer.config.PRESET_ENV_KWARGS`).
+        may imply some, see :data:`mentor_trainer.presets.PRESET_ENV_KWARGS`).
     :param tensorboard_log: folder for TensorBoard logs (``None``: none).
     :param verbose: 0 silent, 1 a table per generation (SB3's stdout logger).
     :param run_dir: folder for ``generations.jsonl`` (every genome's objectives, Pareto

@@ -16,7 +16,7 @@ import time
 from pathlib import Path
 from typing import Any
 
-from mentor_trainer.config import PRESET_GENERATIONS, TUNED_PRESET_OF_ENV, resolve_preset
+from mentor_trainer.presets import PRESET_GENERATIONS, TUNED_PRESET_OF_ENV, resolve_preset
 
 DEFAULT_ENV = "LunarLander-v3"
 DEFAULT_GENERATIONS = 60

@@ -16,7 +16,7 @@ from stable_baselines3.common.callbacks import (
 from stable_baselines3.common.evaluation import evaluate_policy
 
 from mentor_trainer import MENTOR
-from mentor_trainer.config import PRESET_GENERATIONS, resolve_preset
+from mentor_trainer.presets import PRESET_GENERATIONS, resolve_preset
 from mentor_trainer.serialization import FORMAT_VERSION
 
 SMALL = dict(population_size=16, episodes_per_genome=2, top_extra_episodes=2, top_fraction=0.25, n_workers=0)

@@ -3,7 +3,7 @@
 import numpy as np
 import pytest
 
-from mentor_trainer.config import make_config
+from mentor_trainer.presets import make_config
 from mentor_trainer.genome import (
     ACTIVATION_IDS,
     Genome,

@@ -7,7 +7,7 @@ import yaml
 
 import mentor_envs  # noqa: F401  (registers the navigation ids)
 from mentor_trainer import MENTOR
-from mentor_trainer.config import (
+from mentor_trainer.presets import (
     PRESET_DESCRIPTIONS,
     PRESET_ENV_KWARGS,
     PRESET_GENERATIONS,
