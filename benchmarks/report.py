@@ -187,10 +187,18 @@ def goal_rows(sets: list[RowSet]) -> list[tuple[str, str, bool]]:
                     bound = goal["than"] * factor
                     against = _value(bound, key)
                 ok = mine >= bound if rel == ">=" else mine <= bound
+                paired = ""
+                if isinstance(goal["than"], list) and len(goal["than"]) == 1 and statistic == "mean":
+                    seeds, values = s.per_seed(key)
+                    other_seeds, other_values = by_name[goal["than"][0]].per_seed(key)
+                    if seeds == other_seeds and len(seeds) > 1:
+                        diff = values - other_values
+                        error = diff.std(ddof=1) / np.sqrt(len(diff))
+                        paired = f" (by seed {diff.mean():+.{_digits(key)}f} +- {error:.{_digits(key)}f} s.e.)"
                 met = met and ok
                 name = {"wall_seconds": "wall s", "flops": "FLOPs"}.get(key, key.replace("_", "-"))
                 parts.append(f"{name} {statistic + ' ' if statistic != 'mean' else ''}{_value(mine, key)} "
-                             f"{rel if ok else ('<' if rel == '>=' else '>')} {against}")
+                             f"{rel if ok else ('<' if rel == '>=' else '>')} {against}{paired}")
             if goal["columns"] == ["return"] and not isinstance(goal["than"], list):
                 values = s.per_seed("return")[1]
                 hit = int(np.sum(values >= goal["than"]) if rel == ">=" else np.sum(values <= goal["than"]))
@@ -243,7 +251,8 @@ def render(sets: list[RowSet], figure_links: dict[str, str]) -> str:
            "## What the figures mean", "",
            "- Every figure is a mean +- standard deviation over training seeds (population std, numpy's "
            "default), computed from one figure per seed; where a seed has several rows (two refinement "
-           "streams of one genetic stage) their mean is that seed's figure. `rows` counts the stored rows.",
+           "streams of one genetic stage) their mean is that seed's figure. `rows` counts the stored rows. "
+           "A difference by seed (two sets on the same seeds) is given with its standard error (s.e.).",
            "- Every policy is assessed on episodes its training never saw. Navigation: the success rate of "
            "the final policy replayed once on every scenario of a suite: `train` (the training suite: UGV 80 "
            "scenarios, Swarm-robot 20), `unseen` (10 start/goal pairs on a layout of a design never trained "
