@@ -1,6 +1,7 @@
 """The results page is generated from the stored rows: reproducible, checkable, correct."""
 
 import csv
+import re
 import json
 from pathlib import Path
 
@@ -113,3 +114,10 @@ def test_bad_meta_is_refused(tmp_path):
     _write_set(data2 / "y", [{"seed": 0, "fresh_return_mean": 1.0}], columns={"return": "missing_column"})
     with pytest.raises(ValueError, match="missing_column"):
         report.load(data2)
+
+
+def test_every_stored_set_names_a_versioned_env_and_its_commands():
+    for s in report.load(ROOT / "docs" / "results" / "data"):
+        assert re.search(r"-v\d+$", s.meta["env_id"]), s.name
+        assert s.meta["commands"] and all(c.strip() for c in s.meta["commands"]), s.name
+        assert len(s.per_seed(next(iter(s.meta["columns"])))[0]) >= 1, s.name
