@@ -1,8 +1,8 @@
 """The results page is generated from the stored rows: reproducible, checkable, correct."""
 
 import csv
-import re
 import json
+import re
 from pathlib import Path
 
 import numpy as np
