@@ -138,12 +138,14 @@ _PROCESS_WORDS = re.compile(
         r"\(is" + r"sues? \d",
         r"\btrack" + r"ers?\b",
         r"\b(?:" + _ORDINALS + r")\b",
-        r"\bSP" + r"EC\b",
         r"DES" + r"IGN\.md",
         r"STY" + r"LE\.md",
     ]),
     re.IGNORECASE,
 )
+# The method's reconstruction is cited as the thesis or docs/method.md; in capitals only,
+# since "spec" is Gymnasium's word for an env's registration.
+_UPPER_CASE_WORDS = re.compile(r"\bSP" + r"EC\b")
 _TEXT_SUFFIXES = {".py", ".md", ".txt", ".toml", ".yml", ".yaml", ".cfg", ".json", ".csv", ".jsonl", ""}
 
 
@@ -161,7 +163,7 @@ def test_the_project_speaks_only_of_itself():
         except UnicodeDecodeError:
             continue
         for number, line in enumerate(text.splitlines(), 1):
-            match = _PROCESS_WORDS.search(line)
+            match = _PROCESS_WORDS.search(line) or _UPPER_CASE_WORDS.search(line)
             if match:
                 hits.append(f"{rel}:{number}: {match.group(0)!r}")
     assert not hits, "words about how the project was made:\n" + "\n".join(hits[:50])
