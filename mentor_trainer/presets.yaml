@@ -1,6 +1,6 @@
 # MENTOR's named presets: the only place their values are written down.
 #
-# Every preset is one record, read by mentor_trainer.config.load_presets:
+# Every preset is one record, read by mentor_trainer.presets.load_presets:
 #   description      why the preset is as it is (required)
 #   env              the env id the preset was made for (optional)
 #   family           "thesis" or "tuned": what preset="thesis" / preset="tuned" means for
@@ -23,7 +23,7 @@ default:
 thesis-lunarlander:
   description: >-
     The thesis's parameter table for LunarLander; the weight mutation power and the
-    tournament size, which the table leaves open, are those of the runs on the results page.
+    tournament size, which the table leaves open, are set here (0.3 and 3).
   env: LunarLander-v3
   family: thesis
   generations: 100
@@ -40,7 +40,7 @@ thesis-lunarlander:
 thesis-pendulum:
   description: >-
     The thesis's parameter table for Pendulum; the weight mutation power and the
-    tournament size, which the table leaves open, are those of the runs on the results page.
+    tournament size, which the table leaves open, are set here (0.3 and 3).
   env: Pendulum-v1
   family: thesis
   generations: 100
@@ -184,8 +184,7 @@ tuned-swarm:
   description: >-
     The thesis's Swarm-robot hyperparameters on moves narrowed to a quarter turn and half
     the longest translation, with sensor proximities, clipped actions and the pick on
-    held-out layouts; stage 2 stays the thesis's and there is no refinement, as neither
-    change was better on this robot.
+    held-out layouts; stage 2 stays the thesis's and there is no weight refinement.
   env: mentor/SwarmNavigation-v0
   family: tuned
   generations: 50
