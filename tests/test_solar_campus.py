@@ -7,7 +7,13 @@ import json
 import numpy as np
 import pytest
 
-from mentor_envs.solar.campus import BUILTIN_SUITES, Campus, CampusScenario, CampusSuite, generate_campus
+from mentor_envs.solar.campus import (
+    BUILTIN_SUITES,
+    Campus,
+    CampusScenario,
+    CampusSuite,
+    generate_campus,
+)
 from mentor_envs.solar.sun import SunTable
 from mentor_envs.solar.weather import CloudField
 

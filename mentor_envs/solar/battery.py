@@ -32,7 +32,7 @@ from dataclasses import asdict, dataclass
 
 import numpy as np
 
-__all__ = ["BatteryParams", "BatteryBank"]
+__all__ = ["BatteryBank", "BatteryParams"]
 
 SECONDS_PER_HOUR = 3600.0
 
@@ -124,7 +124,7 @@ class BatteryBank:
         self.n = int(n)
         self.params = BatteryParams() if params is None else params
         if not isinstance(self.params, BatteryParams):
-            raise ValueError(f"params must be a BatteryParams, got {type(params).__name__}")
+            raise TypeError(f"params must be a BatteryParams, got {type(params).__name__}")
         self.reset()
 
     def reset(self, mask=None, charge_wh=None) -> None:

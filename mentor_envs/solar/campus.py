@@ -33,9 +33,9 @@ import json
 import math
 import os
 import tempfile
+from collections.abc import Iterator, Sequence
 from dataclasses import dataclass, field
 from functools import lru_cache
-from typing import Iterator, Sequence
 
 import numpy as np
 from scipy.stats import qmc
@@ -44,7 +44,7 @@ from mentor_envs.solar.shadows import validate_buildings
 from mentor_envs.solar.sun import SunTable, validate_location
 from mentor_envs.solar.weather import CloudField
 
-__all__ = ["Campus", "CampusScenario", "CampusSuite", "generate_campus", "BUILTIN_SUITES"]
+__all__ = ["BUILTIN_SUITES", "Campus", "CampusScenario", "CampusSuite", "generate_campus"]
 
 BUILTIN_SUITES = ("train", "unseen")
 FORMAT_NAME = "mentor_envs.solar.CampusSuite"
@@ -129,7 +129,7 @@ class Campus:
                 "longitude": self.longitude, "timezone": self.timezone, "altitude": self.altitude}
 
     @classmethod
-    def from_dict(cls, data: dict) -> "Campus":
+    def from_dict(cls, data: dict) -> Campus:
         return cls(size=tuple(data["size"]), buildings=tuple(tuple(r) for r in data["buildings"]),
                    tasks=tuple(tuple(t) for t in data["tasks"]), latitude=data["latitude"],
                    longitude=data["longitude"], timezone=data["timezone"], altitude=data["altitude"])
@@ -338,7 +338,7 @@ class CampusSuite:
         }
 
     @classmethod
-    def from_dict(cls, data: dict) -> "CampusSuite":
+    def from_dict(cls, data: dict) -> CampusSuite:
         if data.get("format") != FORMAT_NAME:
             raise ValueError(f"data is not a {FORMAT_NAME} (format={data.get('format')!r})")
         if data.get("version") != FORMAT_VERSION:
@@ -362,7 +362,7 @@ class CampusSuite:
             raise
 
     @classmethod
-    def load(cls, path: str | os.PathLike) -> "CampusSuite":
+    def load(cls, path: str | os.PathLike) -> CampusSuite:
         """Read a suite written by :meth:`save`."""
         with open(path, encoding="utf-8") as f:
             return cls.from_dict(json.load(f))
@@ -374,7 +374,7 @@ class CampusSuite:
                  height: tuple[float, float] = (8.0, 30.0), day_of_year: tuple[int, int] = (91, 243),
                  start_hour: tuple[float, float] = (7.0, 10.0), cover: tuple[float, float] = (0.05, 0.45),
                  wind: tuple[float, float] = (1.0, 8.0), cloudy: Sequence[int] = (),
-                 campus_kwargs: dict | None = None) -> "CampusSuite":
+                 campus_kwargs: dict | None = None) -> CampusSuite:
         """Generate a suite by design of experiments (see the module docstring).
 
         :param n_campuses: number of campuses (>= 1).
@@ -411,14 +411,14 @@ class CampusSuite:
         day_design = qmc.LatinHypercube(d=5, rng=rng).random(total)
         scenarios: list[CampusScenario] = []
         for i, u in enumerate(campus_design):
-            n_build = int(round(buildings[0] + u[0] * (buildings[1] - buildings[0])))
+            n_build = round(float(buildings[0] + u[0] * (buildings[1] - buildings[0])))
             factor = scale[0] + u[1] * (scale[1] - scale[0])
             campus = generate_campus(rng, n_buildings=n_build, height=height,
                                      building_size=(factor * base_size[0], factor * base_size[1]), **kwargs)
             for j in range(days):
                 k = i * days + j
                 v = day_design[k]
-                doy = int(round(day_of_year[0] + v[0] * (day_of_year[1] - day_of_year[0])))
+                doy = round(float(day_of_year[0] + v[0] * (day_of_year[1] - day_of_year[0])))
                 date = (_dt.date(YEAR, 1, 1) + _dt.timedelta(days=doy - 1)).isoformat()
                 hour = start_hour[0] + v[1] * (start_hour[1] - start_hour[0])
                 day_cover = _CLOUDY_COVER if k in set(map(int, cloudy)) else cover[0] + v[2] * (cover[1] - cover[0])
@@ -429,7 +429,7 @@ class CampusSuite:
         return cls(name, scenarios, seed=seed)
 
     @classmethod
-    def builtin(cls, name: str) -> "CampusSuite":
+    def builtin(cls, name: str) -> CampusSuite:
         """The built-in suite ``name`` (one of :data:`BUILTIN_SUITES`; fixed seeds)."""
         if name not in BUILTIN_SUITES:
             raise ValueError(f"suite name must be one of {BUILTIN_SUITES} or a CampusSuite, got {name!r}")

@@ -34,7 +34,7 @@ import numpy as np
 import pandas as pd
 import pvlib
 
-__all__ = ["SunTable", "COLUMNS", "validate_location"]
+__all__ = ["COLUMNS", "SunTable", "validate_location"]
 
 #: The table's columns, in order (units: degrees, W/m^2, unit vector components).
 COLUMNS = (

@@ -27,7 +27,7 @@ from __future__ import annotations
 
 import numpy as np
 
-__all__ = ["CloudField", "cloud_factor", "panel_irradiance", "CLOUD_OFFSET"]
+__all__ = ["CLOUD_OFFSET", "CloudField", "cloud_factor", "panel_irradiance"]
 
 #: The share of the clear-sky irradiance that reaches the ground under full overcast in
 #: the linear cloud-cover rule.
@@ -119,7 +119,7 @@ class CloudField:
                 "evolution_s": self.evolution_s, "n_modes": self.n_modes}
 
     @classmethod
-    def from_dict(cls, data: dict) -> "CloudField":
+    def from_dict(cls, data: dict) -> CloudField:
         return cls(**{**data, "wind": tuple(data["wind"])})
 
     def __repr__(self) -> str:
