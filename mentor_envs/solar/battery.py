@@ -42,9 +42,8 @@ class BatteryParams:
     """The battery, panel and loads of a small solar UGV.
 
     :param capacity_wh: usable pack energy, Wh (> 0). Default 100 Wh: a 4-cell Li-ion
-        pack of about 7 Ah at 14.4 V, the largest lithium pack that ships without special
-        handling (the 100 Wh IATA limit), between a TurtleBot3 Waffle's ~20 Wh and
-        Sojourner's 150 Wh.
+        pack of about 7 Ah at 14.4 V, the largest under IATA's lighter rules for lithium
+        batteries (100 Wh), between a TurtleBot3 Waffle's ~20 Wh and Sojourner's 150 Wh.
     :param threshold_wh: the charge the robot must keep, Wh (in ``[0, capacity_wh]``).
         Default 20 Wh: a 20 % reserve, the usual floor that spares a Li-ion pack deep
         discharges.
@@ -54,11 +53,11 @@ class BatteryParams:
         fold-out wings of about 0.4 m x 0.25 m on a 0.4 m body (Sojourner carried
         0.22 m^2 of cells).
     :param panel_efficiency: cell efficiency in (0, 1]. Default 0.18: commercial
-        monocrystalline silicon modules, flexible ones included, are rated 17-22 %.
+        monocrystalline silicon modules are rated 17-22 %, flexible ones at the lower end.
     :param charge_efficiency: share of the panel's output stored, in (0, 1]. Default
         0.95: an MPPT charge controller's conversion efficiency.
     :param driving_w: extra draw at full motion, W (>= 0). Default 10 W: a TurtleBot3
-        Waffle averages about 10 W, Sojourner's drive about 10 W.
+        Waffle averages about 10 W.
     :param sensing_w: proximity sensors and the irradiance sensor, W (>= 0). Default 1 W.
     :param idle_w: the always-on draw (computer, radio, controller), W (>= 0). Default
         2.5 W: a single-board computer at idle.
