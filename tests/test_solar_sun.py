@@ -7,7 +7,7 @@ import pandas as pd
 import pvlib
 import pytest
 
-from mentor_envs.solar.sun import COLUMNS, SunTable
+from mentor_envs.solar.sun import COLUMNS, SunTable, SunTableSet
 
 LAT, LON, TZ, ALT = 43.0, -78.8, "America/New_York", 180.0
 
@@ -87,3 +87,19 @@ def test_times_outside_the_table_are_refused(table):
         table.sample(np.array([-1.0]))
     with pytest.raises(ValueError, match="t must be"):
         table.sample(np.array([2 * 86_400.0 + 1.0]))
+
+
+def test_a_set_of_tables_looks_each_robot_up_in_its_own_day(table):
+    winter = SunTable(date="2026-12-21", days=2)
+    tables = SunTableSet([table, winter])
+    index = np.array([0, 1, 1, 0])
+    t = np.array([12.0, 12.0, 9.5, 30.25]) * 3600.0
+    expected = np.stack([(table, winter)[i].sample(ti) for i, ti in zip(index, t)])
+    np.testing.assert_array_equal(tables.sample(index, t), expected)
+    noon = tables.sample(index, 12 * 3600.0, ("ghi",))[:, 0]
+    days = (table, winter)
+    np.testing.assert_array_equal(noon, [days[i].column("ghi", 12 * 3600.0) for i in index])
+    with pytest.raises(ValueError, match="index"):
+        tables.sample(np.array([2]), 0.0)
+    with pytest.raises(ValueError, match="days"):
+        SunTableSet([table, SunTable(days=1)])

@@ -5,7 +5,12 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-from mentor_envs.solar.weather import CloudField, cloud_factor, panel_irradiance
+from mentor_envs.solar.weather import (
+    CloudField,
+    CloudFieldSet,
+    cloud_factor,
+    panel_irradiance,
+)
 
 
 def test_the_linear_cloud_cover_rule():
@@ -60,3 +65,18 @@ def test_uniform_cover_without_variability_and_round_trip():
 def test_bad_parameters_name_themselves(kwargs, word):
     with pytest.raises(ValueError, match=word):
         CloudField(seed=0, **kwargs)
+
+
+def test_a_set_of_fields_evaluates_each_robot_under_its_own_sky():
+    fields = [CloudField(seed=s, cover=c, variability=0.4) for s, c in ((0, 0.2), (1, 0.6), (2, 0.85))]
+    stack = CloudFieldSet(fields)
+    rng = np.random.default_rng(3)
+    index = rng.integers(0, 3, 40)
+    x, y = rng.uniform(0, 300, (2, 40))
+    t = rng.uniform(0, 86_400, 40)
+    expected = [fields[i].cover_at(x[k], y[k], t[k]) for k, i in enumerate(index)]
+    np.testing.assert_allclose(stack.cover_at(index, x, y, t), expected, rtol=1e-12, atol=1e-12)
+    with pytest.raises(ValueError, match="index"):
+        stack.cover_at(np.array([3]), 0.0, 0.0, 0.0)
+    with pytest.raises(ValueError, match="n_modes"):
+        CloudFieldSet([CloudField(0), CloudField(1, n_modes=4)])

@@ -34,7 +34,7 @@ import numpy as np
 import pandas as pd
 import pvlib
 
-__all__ = ["COLUMNS", "SunTable", "validate_location"]
+__all__ = ["COLUMNS", "SunTable", "SunTableSet", "validate_location"]
 
 #: The table's columns, in order (units: degrees, W/m^2, unit vector components).
 COLUMNS = (
@@ -204,3 +204,39 @@ class SunTable:
     def __repr__(self) -> str:
         return (f"SunTable(latitude={self.latitude}, longitude={self.longitude}, date={self.date.isoformat()!r}, "
                 f"timezone={self.timezone!r}, days={self.days}, resolution_s={self.resolution_s:g})")
+
+
+class SunTableSet:
+    """Several scenario-days' tables stacked, for robots on different days in one batch.
+
+    :param tables: :class:`SunTable` objects of the same ``resolution_s`` and ``days``.
+
+    ``sample(index, t)`` looks robot ``i`` up in table ``index[i]`` at time ``t[i]``; it
+    equals ``tables[index[i]].sample(t[i])``.
+    """
+
+    def __init__(self, tables) -> None:
+        self.tables = tuple(tables)
+        if not self.tables or not all(isinstance(t, SunTable) for t in self.tables):
+            raise ValueError("tables must hold at least one SunTable, and only those")
+        first = self.tables[0]
+        if any(t.resolution_s != first.resolution_s or t.days != first.days for t in self.tables):
+            raise ValueError("tables must share resolution_s and days")
+        self.resolution_s, self.duration_s = first.resolution_s, first.duration_s
+        #: ``(S, rows, len(COLUMNS))``: the tables, stacked.
+        self.values = np.stack([t.values for t in self.tables])
+        self.values.setflags(write=False)
+
+    def __len__(self) -> int:
+        return len(self.tables)
+
+    def sample(self, index, t, columns: tuple[str, ...] | None = None) -> np.ndarray:
+        """Table ``index`` interpolated at ``t`` (broadcast together): shape
+        ``broadcast + (len(columns),)``."""
+        index = np.asarray(index, dtype=np.int64)
+        if index.size and (index.min() < 0 or index.max() >= len(self.tables)):
+            raise ValueError(f"index must be in [0, {len(self.tables)}), got values in [{index.min()}, {index.max()}]")
+        i0, i1, w = self.tables[0]._weights(t)
+        index, i0, i1 = np.broadcast_arrays(index, i0, i1)
+        values = self.values if columns is None else self.values[:, :, [_INDEX[c] for c in columns]]
+        return values[index, i0] * (1.0 - w) + values[index, i1] * w

@@ -27,7 +27,7 @@ from __future__ import annotations
 
 import numpy as np
 
-__all__ = ["CLOUD_OFFSET", "CloudField", "cloud_factor", "panel_irradiance"]
+__all__ = ["CLOUD_OFFSET", "CloudField", "CloudFieldSet", "cloud_factor", "panel_irradiance"]
 
 #: The share of the clear-sky irradiance that reaches the ground under full overcast in
 #: the linear cloud-cover rule.
@@ -125,3 +125,44 @@ class CloudField:
     def __repr__(self) -> str:
         return (f"CloudField(seed={self.seed}, cover={self.cover}, variability={self.variability}, "
                 f"length_scale={self.length_scale}, wind={tuple(self.wind)})")
+
+
+class CloudFieldSet:
+    """Several cloud fields stacked, for robots under different skies in one batch.
+
+    :param fields: :class:`CloudField` objects with the same ``n_modes``.
+
+    ``cover_at(index, x, y, t)`` evaluates field ``index[i]`` at robot ``i``'s point; it
+    equals ``fields[index[i]].cover_at(x[i], y[i], t[i])``.
+    """
+
+    def __init__(self, fields) -> None:
+        self.fields = tuple(fields)
+        if not self.fields or not all(isinstance(f, CloudField) for f in self.fields):
+            raise ValueError("fields must hold at least one CloudField, and only those")
+        if len({f.n_modes for f in self.fields}) != 1:
+            raise ValueError("fields must share n_modes")
+        self.wave = np.stack([f.wave for f in self.fields])        # (F, K, 2)
+        self.phase = np.stack([f.phase for f in self.fields])      # (F, K)
+        self.rate = np.stack([f._rate for f in self.fields])       # (F, K)
+        self.cover = np.array([f.cover for f in self.fields])
+        self.variability = np.array([f.variability for f in self.fields])
+        self.n_modes = self.fields[0].n_modes
+
+    def __len__(self) -> int:
+        return len(self.fields)
+
+    def cover_at(self, index, x, y, t) -> np.ndarray:
+        """Cloud cover of field ``index`` at ``(x, y, t)``, all broadcast together."""
+        index = np.asarray(index, dtype=np.int64)
+        if index.size and (index.min() < 0 or index.max() >= len(self.fields)):
+            raise ValueError(f"index must be in [0, {len(self.fields)}), got values in [{index.min()}, {index.max()}]")
+        index, x, y, t = np.broadcast_arrays(index, *(np.asarray(v, dtype=np.float64) for v in (x, y, t)))
+        wave = self.wave[index]
+        arg = x[..., None] * wave[..., 0] + y[..., None] * wave[..., 1] + t[..., None] * self.rate[index] + self.phase[index]
+        z = np.sqrt(2.0 / self.n_modes) * np.cos(arg).sum(axis=-1)
+        return np.clip(self.cover[index] + self.variability[index] * z, 0.0, 1.0)
+
+    def factor_at(self, index, x, y, t) -> np.ndarray:
+        """:func:`cloud_factor` of :meth:`cover_at`."""
+        return cloud_factor(self.cover_at(index, x, y, t))
