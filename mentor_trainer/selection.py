@@ -9,6 +9,14 @@ Conventions shared by every function here:
   (or those scores) can be used directly.
 - Ties are broken by the lower index, so every result is reproducible; the only
   randomness comes from the ``rng`` argument (a ``numpy.random.Generator``).
+- Constraints: ``violation`` is an optional ``[n]`` array of total constraint violations,
+  ``>= 0``, ``0`` for a feasible genome. With it, sorting uses Deb's constrained
+  domination (Deb 2000; NSGA-II's constraint handling): a feasible genome dominates an
+  infeasible one, of two infeasible genomes the smaller violation dominates, and genomes
+  of equal violation (two feasible ones, say) compare by Pareto dominance, as pymoo's
+  ``Dominator.get_relation`` does. Scores put every feasible genome first (by rank and
+  crowding) and the infeasible ones after, by violation, as pymoo's constrained
+  ``RankAndCrowding`` survival does.
 """
 
 from __future__ import annotations
@@ -35,6 +43,17 @@ def _check_objectives(objectives: np.ndarray) -> np.ndarray:
     if not np.all(np.isfinite(F)):
         raise ValueError("objectives must be finite (no NaN or inf)")
     return F
+
+
+def _check_violation(violation: np.ndarray | None, n: int) -> np.ndarray | None:
+    if violation is None:
+        return None
+    v = np.asarray(violation, dtype=float)
+    if v.shape != (n,):
+        raise ValueError(f"violation must be a 1-D array with one entry per row of objectives ({n}), got shape {v.shape}")
+    if not np.all(np.isfinite(v)) or np.any(v < 0):
+        raise ValueError("violation must be finite and >= 0 (0 for a feasible genome)")
+    return v
 
 
 def _check_scores(scores: np.ndarray) -> np.ndarray:
@@ -74,14 +93,17 @@ def _best_first_order(scores: np.ndarray) -> np.ndarray:
     return np.argsort(-scores, kind="stable")
 
 
-def non_dominated_ranks(objectives: np.ndarray) -> np.ndarray:
+def non_dominated_ranks(objectives: np.ndarray, violation: np.ndarray | None = None) -> np.ndarray:
     """Pareto rank of every row of a maximised objective matrix (NSGA-II fast sort).
 
     Row ``i`` dominates row ``j`` when it is ``>=`` in every objective and ``>`` in at
-    least one; equal rows do not dominate each other and share a rank.
+    least one; equal rows do not dominate each other and share a rank. With
+    ``violation``, domination is Deb's constrained domination (module docstring): every
+    feasible row ranks before every infeasible one.
 
     Args:
         objectives: ``[n, k]`` finite values, maximised.
+        violation: ``[n]`` total constraint violations (``>= 0``), or ``None``.
 
     Returns:
         ``int64 [n]``: 0 for the first (non-dominated) front, 1 for the front that is
@@ -91,6 +113,7 @@ def non_dominated_ranks(objectives: np.ndarray) -> np.ndarray:
     """
     F = _check_objectives(objectives)
     n = F.shape[0]
+    v = _check_violation(violation, n)
     # dominates[i, j]: row i dominates row j. Built one objective at a time so memory
     # stays [n, n] whatever k is.
     all_geq = np.ones((n, n), dtype=bool)
@@ -99,6 +122,9 @@ def non_dominated_ranks(objectives: np.ndarray) -> np.ndarray:
         all_geq &= column[:, None] >= column[None, :]
         any_gt |= column[:, None] > column[None, :]
     dominates = all_geq & any_gt
+    if v is not None:
+        # A smaller violation dominates; at equal violation, Pareto dominance decides.
+        dominates = (v[:, None] < v[None, :]) | ((v[:, None] == v[None, :]) & dominates)
 
     ranks = np.full(n, -1, dtype=np.int64)
     dominated_by = dominates.sum(axis=0)  # how many rows dominate each row
@@ -161,7 +187,7 @@ def _front_crowding(F: np.ndarray) -> np.ndarray:
     return distance
 
 
-def multi_objective_scores(objectives: np.ndarray) -> np.ndarray:
+def multi_objective_scores(objectives: np.ndarray, violation: np.ndarray | None = None) -> np.ndarray:
     """One score per genome, higher is better, ordering by (rank, crowding).
 
     Genomes are ordered by Pareto rank ascending, then crowding distance descending
@@ -171,24 +197,43 @@ def multi_objective_scores(objectives: np.ndarray) -> np.ndarray:
     sort. Feed the scores to :func:`tournament_select`, :func:`elite_indices` or
     :func:`rank_proportionate_select`.
 
+    With ``violation``, the feasible genomes (violation 0) come first, in the order
+    above computed among them alone, and the infeasible ones after them, by violation
+    ascending (ties by index): pymoo's constrained rank-and-crowding survival order.
+
     Args:
         objectives: ``[n, k]`` finite values, maximised.
+        violation: ``[n]`` total constraint violations (``>= 0``), or ``None``.
 
     Returns:
         ``float64 [n]``, a permutation of ``0 .. n-1``.
     """
     F = _check_objectives(objectives)
     n = F.shape[0]
-    if F.shape[1] == 1:
-        order = _best_first_order(F[:, 0])
+    v = _check_violation(violation, n)
+    if v is not None and np.any(v > 0):
+        feasible = np.flatnonzero(v == 0)
+        infeasible = np.flatnonzero(v > 0)
+        order = np.concatenate([
+            feasible[_unconstrained_order(F[feasible])] if feasible.size else feasible,
+            infeasible[np.argsort(v[infeasible], kind="stable")],
+        ])
     else:
-        ranks = non_dominated_ranks(F)
-        crowding = crowding_distance(F, ranks)
-        # lexsort uses the last key first: rank, then -crowding, then index.
-        order = np.lexsort((np.arange(n), -crowding, ranks))
+        order = _unconstrained_order(F)
     scores = np.empty(n)
     scores[order] = np.arange(n - 1, -1, -1, dtype=float)
     return scores
+
+
+def _unconstrained_order(F: np.ndarray) -> np.ndarray:
+    """Best-first order of the rows of ``F`` by (rank, crowding, index)."""
+    n = F.shape[0]
+    if F.shape[1] == 1:
+        return _best_first_order(F[:, 0])
+    ranks = non_dominated_ranks(F)
+    crowding = crowding_distance(F, ranks)
+    # lexsort uses the last key first: rank, then -crowding, then index.
+    return np.lexsort((np.arange(n), -crowding, ranks))
 
 
 def tournament_select(
