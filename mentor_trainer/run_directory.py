@@ -1,0 +1,67 @@
+"""What a run writes to its ``run_dir`` (``MENTOR(run_dir=...)``; read back by
+:mod:`mentor_trainer.run_files`):
+
+* ``generations.jsonl``: one JSON object a generation, its statistics and every genome's
+  key, objectives, non-dominated rank, niche, complexity and episode count.
+* ``refinement.json``: the weight refinement's report, when the run has one.
+* ``model.zip``: the model, when the user saves it there (the command line does).
+"""
+
+from __future__ import annotations
+
+import json
+import os
+import time
+from collections.abc import Sequence
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+
+GENERATIONS_FILE = "generations.jsonl"
+REFINEMENT_FILE = "refinement.json"
+MODEL_FILE = "model.zip"
+
+
+def append_generation(
+    run_dir: Path,
+    stats: dict[str, Any],
+    *,
+    schedule: str,
+    stage1_generations: int | None,
+    objective_names: Sequence[str],
+    keys: np.ndarray,
+    fitness: np.ndarray,
+    ranks: np.ndarray,
+    niche_of: np.ndarray,
+    complexity: np.ndarray,
+    episodes: np.ndarray,
+) -> None:
+    """Append one generation's line to ``run_dir/generations.jsonl``: ``stats`` (a
+    ``GenerationStats.to_dict()``), the schedule, and the per-genome arrays (aligned
+    with the generation's population; ``fitness`` ``[P, K]``)."""
+    line = {
+        **stats,
+        "schedule": schedule,
+        "stage1_generations": stage1_generations,
+        "objective_names": list(objective_names),
+        "genome_keys": keys.tolist(),
+        "genome_objectives": fitness.tolist(),
+        "genome_ranks": ranks.tolist(),
+        "pareto_front": np.flatnonzero(ranks == 0).tolist(),
+        "genome_niches": niche_of.tolist(),
+        "genome_complexity": complexity.tolist(),
+        "genome_episodes": episodes.tolist(),
+        "wall_time": time.time(),
+    }
+    run_dir.mkdir(parents=True, exist_ok=True)
+    with open(run_dir / GENERATIONS_FILE, "a", encoding="utf-8") as handle:
+        handle.write(json.dumps(line) + "\n")
+
+
+def write_refinement(run_dir: Path, report: dict[str, Any]) -> None:
+    """Write ``run_dir/refinement.json`` whole, then rename: a reader never sees half a file."""
+    run_dir.mkdir(parents=True, exist_ok=True)
+    partial = run_dir / f".{REFINEMENT_FILE}.tmp"
+    partial.write_text(json.dumps(report, indent=1), encoding="utf-8")
+    os.replace(partial, run_dir / REFINEMENT_FILE)
