@@ -1,29 +1,34 @@
 """Weight refinement: CMA-ES on the weights of one genome, after the generations.
 
-Not in the thesis. Measured here (docs/results.md, issue-4 section, sixteenth session):
-on the UGV the genetic search's fit stops at 0.8 train success at any setting probed,
-while CMA-ES started from the evolved policy's weights lifts it within some thirty
-iterations. ``MENTOR(refinement_fraction=...)`` spends that share of ``learn``'s budget
-on it (see :meth:`mentor_trainer.MENTOR.learn`); the topology stays the start genome's,
-only the weights of its enabled connections move.
+Not in the thesis (docs/method.md, weight refinement; docs/results.md for what it
+measured on the navigation tasks). ``MENTOR(refinement_fraction=...)`` spends that share
+of ``learn``'s budget on it (see :meth:`mentor_trainer.MENTOR.learn`); the topology stays
+the start genome's, only the weights of its enabled connections move.
 
-The search is pycma's ``CMAEvolutionStrategy`` (the reference implementation), with its
-normal samples drawn from the run's own generator so that a seed reproduces a run and
-numpy's global random state is never touched. Candidates are ranked on common episodes
-(every scenario of a suite once, or the same fresh seeds for all); what the run keeps
-is a short list of candidates for the validation pick: the start, the distribution's
-mean every :data:`SNAPSHOT_EVERY` iterations and at the end, and the best candidate
-evaluated.
+The search (:class:`WeightSearch`) is pycma's ``CMAEvolutionStrategy`` (the reference
+implementation), with its normal samples drawn from the run's own generator so that a
+seed reproduces a run and numpy's global random state is never touched. Candidates are
+ranked on common episodes (every scenario of a suite once, or the same fresh seeds for
+all); what the run keeps is a short list of candidates for the validation pick: the
+start, the distribution's mean every :data:`SNAPSHOT_EVERY` iterations and at the end,
+and the best candidate evaluated. :func:`refine` runs the whole loop.
 """
 
 from __future__ import annotations
 
+import time
+from collections.abc import Callable
 from dataclasses import dataclass, field
+from typing import Any
 
 import cma
 import numpy as np
 
+from mentor_trainer.config import MENTORConfig
 from mentor_trainer.genome import Genome
+from mentor_trainer.objectives import Objective
+from mentor_trainer.scoring import Evaluator, Suite, episode_plan
+from mentor_trainer.validation import pick_champion
 
 #: The mean of the search distribution joins the pick's candidates every this many
 #: iterations (and after the last).
@@ -122,3 +127,137 @@ class WeightSearch:
         if self.best_weights is not None:
             out.append(("best", self.best_weights.copy()))
         return out
+
+
+@dataclass(frozen=True)
+class RefinementSetup:
+    """What a refinement reads.
+
+    :param config: the hyperparameters (``refinement_*``, ``weight_limit``, episodes).
+    :param objective: the objective candidates are ranked on (the first one).
+    :param evaluator: runs the candidates.
+    :param suite: where they run (``refinement_scenarios``' suite or the training one).
+    :param rng: the run's generator (CMA-ES's samples and the episode plans).
+    :param new_key: the key of a picked genome that is not the start.
+    :param validate: the validation means of a list of genomes and the env steps they
+        took (:func:`mentor_trainer.validation.validation_means`); ``None``: no pick.
+    """
+
+    config: MENTORConfig
+    objective: Objective
+    evaluator: Evaluator
+    suite: Suite
+    rng: np.random.Generator
+    new_key: Callable[[], int]
+    validate: Callable[[list[Genome]], tuple[np.ndarray, int]] | None = None
+
+
+@dataclass(frozen=True)
+class RefinementResult:
+    """The refined policy and the counters after the refinement.
+
+    :param report: what the model keeps as ``model.refinement``.
+    """
+
+    genome: Genome
+    fitness: float
+    report: dict[str, Any]
+    num_timesteps: int
+    train_seconds: float
+    validation_steps: int
+
+
+def refine(
+    setup: RefinementSetup,
+    start: Genome,
+    generation: int,
+    num_timesteps: int,
+    train_seconds: float,
+    step_budget: int | None,
+    seconds_until: float | None,
+    on_iteration: Callable[[WeightSearch, np.ndarray, int, int], None] | None = None,
+) -> RefinementResult:
+    """CMA-ES on the weights of ``start`` until ``step_budget`` env steps or the training
+    seconds reach ``seconds_until`` (the first; at least one iteration), then the
+    validation pick among its candidates, or without a pick the best candidate evaluated
+    (the start included); ``refinement_result="mean"`` takes the final mean instead.
+
+    :param generation: the generations run before (for the report).
+    :param num_timesteps: env steps and ``train_seconds`` training seconds before; the
+        result carries both on, the refinement's included.
+    :param on_iteration: called after every iteration with the search, the candidates'
+        fitness, the iteration's env steps and the env steps so far (to log).
+    """
+    cfg = setup.config
+    start = start.copy()
+    search = WeightSearch(start, cfg.refinement_sigma, cfg.refinement_popsize, setup.rng, cfg.weight_limit)
+    count = setup.suite.scenario_count
+    # Every candidate runs the whole suite once (a deterministic ranking), or
+    # refinement_episodes scenarios drawn afresh every iteration, or, without a suite,
+    # as many common fresh episodes as the best genomes got.
+    n_episodes = cfg.refinement_episodes or count or cfg.episodes_per_genome + cfg.top_extra_episodes
+    used_steps = 0
+    started = time.perf_counter()
+    start_fitness = None
+    history = []
+    with setup.evaluator.suite_runner(setup.suite) as runner:
+        while True:
+            t0 = time.perf_counter()
+            seeds, scenarios = episode_plan(setup.rng, n_episodes, count)
+            if count and cfg.refinement_episodes is None:
+                scenarios = np.arange(count)
+            # Every candidate of the iteration (and the start after them, the first time).
+            genomes = [search.genome(x, key=i) for i, x in enumerate(search.ask())]
+            if start_fitness is None:
+                genomes.append(start.copy(len(genomes)))
+            fitness, steps = setup.evaluator.score(genomes, setup.objective, seeds, scenarios, setup.rng, runner)
+            if start_fitness is None:
+                start_fitness, fitness = float(fitness[-1]), fitness[:-1]
+            search.tell(fitness)
+            used_steps += steps
+            num_timesteps += steps
+            elapsed = time.perf_counter() - t0
+            train_seconds += elapsed
+            history.append({"iteration": search.iterations, "best": float(fitness.max()),
+                            "mean": float(fitness.mean()), "step_size": search.step_size, "env_steps": steps})
+            if on_iteration is not None:
+                on_iteration(search, fitness, steps, num_timesteps)
+            # Stop before an iteration that would overrun the budget by more than half.
+            if step_budget is not None and used_steps + 0.5 * steps >= step_budget:
+                break
+            if seconds_until is not None and train_seconds + 0.5 * elapsed >= seconds_until:
+                break
+
+    labelled = search.candidates()
+    labels = [label for label, _ in labelled]
+    picked_means = None
+    validation_steps = 0
+    final_mean = labels.index(f"mean@{search.iterations}")
+    if setup.validate is not None:
+        picked_means, validation_steps = setup.validate([search.genome(x, key=start.key) for _, x in labelled])
+        chosen = final_mean if cfg.refinement_result == "mean" else pick_champion(picked_means)
+        fitness_kept = float(picked_means[chosen])
+    elif cfg.refinement_result == "mean":
+        chosen = final_mean
+        fitness_kept = float("nan")  # the mean itself is never evaluated without a pick
+    else:
+        chosen = 0 if start_fitness >= search.best_fitness else labels.index("best")
+        fitness_kept = max(start_fitness, search.best_fitness)
+    genome = search.genome(labelled[chosen][1], key=start.key if chosen == 0 else setup.new_key())
+    report = {
+        "after_generation": generation,
+        "iterations": search.iterations,
+        "popsize": cfg.refinement_popsize,
+        "n_weights": search.n_weights,
+        "episodes_per_candidate": int(n_episodes),
+        "scenarios": setup.suite.name,
+        "env_steps": used_steps,
+        "seconds": time.perf_counter() - started,
+        "start_fitness": start_fitness,
+        "best_fitness": search.best_fitness,
+        "candidates": labels,
+        "validation_means": None if picked_means is None else picked_means.tolist(),
+        "picked": labelled[chosen][0],
+        "history": history,
+    }
+    return RefinementResult(genome, fitness_kept, report, num_timesteps, train_seconds, validation_steps)

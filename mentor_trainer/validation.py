@@ -2,9 +2,8 @@
 
 During training the best genome of a generation is the best of its most-evaluated
 group: the least noisy estimate within that generation, but still an estimate on the
-episodes it was selected on. Its score on fresh episodes swings from one generation to
-the next (Pendulum-v1, seed 0, 93 generations: the last generation's best scored -280.0
-on 100 fresh seeds, the best of the last 12 generations -200.7; docs/results.md).
+episodes it was selected on, and its score on fresh episodes swings from one generation
+to the next.
 
 With ``validation_champions = K > 0`` the trainer keeps the best genomes of the last K
 generations (a :class:`ChampionArchive`, saved in checkpoints; the best
@@ -13,18 +12,14 @@ When ``learn`` ends it replays every archived champion on ``validation_episodes`
 episodes common to all of them, drawn by a generator of their own
 (:func:`validation_generator`, from the run's seed and the generation count, never from
 the run's generator), and the champion with the best mean first objective becomes
-``best_genome`` (:func:`pick_champion`).
+``best_genome`` (:func:`pick_champion`, :func:`validation_pick`).
 
 On an env with a scenario suite the episodes are scenarios of that suite, so replaying
 champions on the training suite only re-ranks them on what they were selected on. With
 ``validation_scenarios`` (the navigation envs' ``"validation"``: new layouts of the
 training designs) the pick is model selection on held-out layouts, as a validation set
-is in supervised learning; the unseen suites stay untouched for the final test. With the
-tuned navigation presets (5 seeds per robot and schedule, docs/results.md) the genome
-picked this way scored higher on ``unseen-large`` than the last generation's best of the
-same run on average in every cell: by 0.01-0.09 with tanh-squashed actions (12 runs of
-20 higher, 7 lower), by 0.02-0.09 with the clipped actions the presets now use (10
-higher, 6 lower).
+is in supervised learning; the unseen suites stay untouched for the final test.
+docs/method.md describes the pick and docs/results.md what it measured.
 
 Because the pick touches neither the run's generator nor the population, a run stopped
 and resumed evolves exactly as an unbroken one and, given the same archive at the same
@@ -35,10 +30,13 @@ steps (``MENTOR.validation_timesteps``), so ``num_timesteps`` stays the training
 from __future__ import annotations
 
 from dataclasses import dataclass, field
+from typing import Any
 
 import numpy as np
 
 from mentor_trainer.genome import Genome
+from mentor_trainer.objectives import Objective
+from mentor_trainer.scoring import Evaluator, Suite, episode_plan
 
 #: Mixed into the validation generator's seed so that its stream never equals the run's.
 _VALIDATION_STREAM = 0x56414C  # "VAL"
@@ -85,3 +83,41 @@ def pick_champion(means: np.ndarray) -> int:
     if means.ndim != 1 or len(means) == 0:
         raise ValueError("pick_champion needs one validation mean per champion")
     return int(len(means) - 1 - np.argmax(means[::-1]))
+
+
+def validation_means(
+    evaluator: Evaluator, genomes: list[Genome], objective: Objective, seed: int, generation: int,
+    n_episodes: int, suite: Suite,
+) -> tuple[np.ndarray, int]:
+    """``objective`` of every genome over the same ``n_episodes`` validation episodes on
+    ``suite``, drawn by :func:`validation_generator` (``seed``, ``generation``): a second
+    pick in the same generation replays the episodes of the first. Also the env steps
+    that took."""
+    rng = validation_generator(seed, generation)
+    seeds, scenarios = episode_plan(rng, n_episodes, suite.scenario_count)
+    with evaluator.suite_runner(suite) as runner:
+        return evaluator.score(genomes, objective, seeds, scenarios, rng, runner=runner)
+
+
+def validation_pick(
+    evaluator: Evaluator, archive: ChampionArchive, objective: Objective, seed: int, generation: int,
+    n_episodes: int, suite: Suite,
+) -> tuple[int, np.ndarray, dict[str, Any]]:
+    """Replay the archived champions (:func:`validation_means`) and pick the best.
+
+    :returns: the picked champion's index in ``archive``, every champion's mean, and
+        the report the model keeps as ``model.validation``.
+    """
+    means, steps = validation_means(evaluator, archive.genomes, objective, seed, generation, n_episodes, suite)
+    chosen = pick_champion(means)
+    report = {
+        "after_generation": generation,
+        "episodes_per_champion": n_episodes,
+        "champion_generations": list(archive.generations),
+        "means": means.tolist(),
+        "picked_generation": archive.generations[chosen],
+        "picked_index": chosen,
+        "scenarios": suite.name,
+        "env_steps": steps,
+    }
+    return chosen, means, report

@@ -1,0 +1,253 @@
+"""One generation of MENTOR (docs/method.md, one generation; docs/architecture.md)::
+
+    compile the population -> run episodes (every genome on the same fresh episodes,
+    then the top genomes' extra episodes) -> objectives F [P, K] -> niches ->
+    elitism + per-niche selection + crossover + mutation -> the next population
+
+:func:`run_generation` does all of it for the state it is given and returns what
+changed; the model keeps the state between generations.
+"""
+
+from __future__ import annotations
+
+import time
+from dataclasses import dataclass
+from typing import Any
+
+import numpy as np
+
+from mentor_trainer.config import MENTORConfig
+from mentor_trainer.genome import Genome
+from mentor_trainer.network import complexity
+from mentor_trainer.niching import (
+    NicheState,
+    assign_niches,
+    niche_sizes,
+    update_niche_state,
+)
+from mentor_trainer.objectives import GenerationRecord, Objective
+from mentor_trainer.reproduction import (
+    OUTPUT_ACTIVATION,
+    Breeding,
+    reproduce,
+    seed_stage2,
+)
+from mentor_trainer.schedule import StageSchedule
+from mentor_trainer.scoring import (
+    Evaluator,
+    episode_plan,
+    merge_records,
+    one_torch_thread,
+)
+from mentor_trainer.selection import (
+    elite_indices,
+    multi_objective_scores,
+    non_dominated_ranks,
+)
+from mentor_trainer.validation import ChampionArchive
+
+
+@dataclass
+class GenerationStats:
+    """What one generation measured (also one row of ``model.history``)."""
+
+    generation: int
+    num_timesteps: int
+    episodes: int
+    env_steps: int
+    objectives: dict[str, dict[str, float]]
+    n_niches: int
+    largest_niche_share: float
+    niche_sizes: dict[int, int]
+    mean_complexity: float
+    mean_nodes: float
+    mean_connections: float
+    best_key: int
+    ep_rew_mean: float
+    ep_len_mean: float
+    eval_seconds: float
+    generation_seconds: float
+    steps_per_second: float
+    stage: int
+    time_split: dict[str, float]
+
+    def to_dict(self) -> dict[str, Any]:
+        data = dict(self.__dict__)
+        data["niche_sizes"] = {str(k): v for k, v in self.niche_sizes.items()}
+        return data
+
+
+@dataclass(frozen=True)
+class GenomeMeasures:
+    """Every genome's measures in one generation, aligned with its population."""
+
+    keys: np.ndarray
+    fitness: np.ndarray  # [P, K] objectives
+    ranks: np.ndarray  # non-dominated rank, 0 = the Pareto front
+    niche_of: np.ndarray
+    complexity: np.ndarray
+    episodes: np.ndarray
+
+
+@dataclass(frozen=True)
+class GenerationSetup:
+    """What a generation reads and never changes."""
+
+    config: MENTORConfig
+    objectives: list[Objective]
+    evaluator: Evaluator
+    scenario_count: int
+
+
+@dataclass(frozen=True)
+class GenerationResult:
+    """What a generation changed: the next population and niche state, the counters,
+    the generation's best genome (a copy) and its first objective, the measures."""
+
+    population: list[Genome]
+    niche_state: NicheState
+    stats: GenerationStats
+    best_genome: Genome
+    best_fitness: float
+    measures: GenomeMeasures
+
+
+def evaluate_population(setup: GenerationSetup, network: Any, n: int, rng: np.random.Generator) -> GenerationRecord:
+    """Every genome runs ``episodes_per_genome`` common episodes; the best
+    ``top_fraction`` by the first objective run ``top_extra_episodes`` more, on
+    scenarios the common episodes did not use (docs/method.md, evaluation)."""
+    cfg = setup.config
+    seeds, scenarios = episode_plan(rng, cfg.episodes_per_genome, setup.scenario_count)
+    record = setup.evaluator.run(network, np.arange(n), seeds, scenarios, setup.objectives, rng)
+    n_top = int(np.ceil(cfg.top_fraction * n)) if cfg.top_extra_episodes > 0 else 0
+    if n_top > 0:
+        # The top group is chosen by the performance objective alone: the others may
+        # be costly (experience gain) and only the first one decides the best genome.
+        provisional = setup.objectives[0](record)
+        top = np.sort(elite_indices(multi_objective_scores(provisional[:, None]), n_top))
+        seeds2, scenarios2 = episode_plan(rng, cfg.top_extra_episodes, setup.scenario_count, exclude=scenarios)
+        extra = setup.evaluator.run(network, top, seeds2, scenarios2, setup.objectives, rng, phase=1)
+        record = merge_records(record, extra)
+    return record
+
+
+def run_generation(
+    setup: GenerationSetup,
+    breeding: Breeding,
+    population: list[Genome],
+    niche_state: NicheState,
+    schedule: StageSchedule,
+    champions: ChampionArchive,
+    generation: int,
+    num_timesteps: int,
+) -> GenerationResult:
+    """Generation ``generation + 1`` of ``population``, which had taken ``num_timesteps``
+    env steps so far.
+
+    Changes ``schedule`` (its stage at the switch, its training seconds), ``champions``
+    (this generation's best are archived) and, through ``breeding``, the generator and
+    the innovation registry.
+    """
+    with one_torch_thread():
+        return _run_generation(setup, breeding, population, niche_state, schedule, champions, generation,
+                               num_timesteps)
+
+
+def _run_generation(setup: GenerationSetup, breeding: Breeding, population: list[Genome], niche_state: NicheState,
+                    schedule: StageSchedule, champions: ChampionArchive, generation: int,
+                    num_timesteps: int) -> GenerationResult:
+    started = time.perf_counter()
+    cfg = setup.config
+    n = len(population)
+    stage = schedule.stage
+    network = setup.evaluator.compile(population)
+
+    record = evaluate_population(setup, network, n, breeding.rng)
+    eval_seconds = time.perf_counter() - started
+    objective_seconds = {}
+    columns = []
+    for objective in setup.objectives:
+        t0 = time.perf_counter()
+        columns.append(np.asarray(objective(record), dtype=np.float64))
+        objective_seconds[objective.name] = time.perf_counter() - t0
+    fitness = np.stack(columns, axis=1)
+    if not np.all(np.isfinite(fitness)):
+        raise ValueError("an objective returned NaN or inf; objectives must be finite")
+    # Single stage and dual stage 2 select on the performance objective alone; dual
+    # stage 1 on all objectives (non-dominated rank, then crowding).
+    scores = multi_objective_scores(fitness if schedule.multi_objective else fitness[:, :1])
+    ranks = non_dominated_ranks(fitness)
+    num_timesteps += int(record.lengths.sum())
+
+    # The best genome is chosen among the most-evaluated ones (the top group), whose
+    # mean is the least noisy estimate.
+    most = record.episodes_per_genome == record.episodes_per_genome.max()
+    candidates = np.flatnonzero(most)
+    best = int(candidates[np.argmax(fitness[candidates, 0])])
+
+    t0 = time.perf_counter()
+    niche_of = assign_niches(population, niche_state, {
+        "excess_coefficient": cfg.compatibility_excess_coefficient,
+        "disjoint_coefficient": cfg.compatibility_disjoint_coefficient,
+        "weight_coefficient": cfg.compatibility_weight_coefficient,
+    })
+    sizes = niche_sizes(niche_of)
+    complexities = np.array([complexity(g, setup.evaluator.layout, OUTPUT_ACTIVATION) for g in population])
+    objectives_summary = {
+        o.name: {
+            "best": float(fitness[best, k]) if k == 0 else float(fitness[:, k].max()),
+            "mean": float(fitness[:, k].mean()),
+            "median": float(np.median(fitness[:, k])),
+        }
+        for k, o in enumerate(setup.objectives)
+    }
+    generation += 1
+    # The archive keeps the best of the top group (best first; ``best`` is its first).
+    ranked = candidates[np.argsort(-fitness[candidates, 0], kind="stable")]
+    champions.add(generation, [population[i] for i in ranked[: cfg.validation_per_generation]])
+    # Seconds so far include this generation's, up to the moment of the check.
+    trained = schedule.train_seconds + (time.perf_counter() - started)
+    if schedule.switch_due(generation, num_timesteps, trained):
+        next_population = seed_stage2(breeding, population, scores, fitness[:, 0])
+        schedule.stage = 2
+    else:
+        next_population = reproduce(breeding, population, scores, niche_of, schedule.selection(cfg.stage2_selection))
+    next_niche_state = update_niche_state(niche_state, population, niche_of, scores, cfg.target_niches)
+    variation_seconds = time.perf_counter() - t0
+    elapsed = time.perf_counter() - started
+    schedule.train_seconds += elapsed
+    stats = GenerationStats(
+        generation=generation,
+        num_timesteps=int(num_timesteps),
+        episodes=int(len(record.genome_index)),
+        env_steps=int(record.lengths.sum()),
+        objectives=objectives_summary,
+        n_niches=len(sizes),
+        largest_niche_share=max(sizes.values()) / n,
+        niche_sizes=sizes,
+        mean_complexity=float(complexities.mean()),
+        mean_nodes=float(np.mean([len(g.nodes) for g in population])),
+        mean_connections=float(np.mean([g.num_enabled_connections for g in population])),
+        best_key=int(population[best].key),
+        ep_rew_mean=float(record.returns.mean()),
+        ep_len_mean=float(record.lengths.mean()),
+        eval_seconds=eval_seconds,
+        generation_seconds=elapsed,
+        steps_per_second=float(record.lengths.sum() / max(eval_seconds, 1e-9)),
+        stage=stage,
+        time_split={
+            "simulation_and_forward": eval_seconds,
+            **{f"objective_{k}": v for k, v in objective_seconds.items()},
+            "niching_selection_variation": variation_seconds,
+        },
+    )
+    measures = GenomeMeasures(
+        keys=np.array([g.key for g in population]),
+        fitness=fitness,
+        ranks=ranks,
+        niche_of=niche_of,
+        complexity=complexities,
+        episodes=record.episodes_per_genome,
+    )
+    return GenerationResult(next_population, next_niche_state, stats, population[best].copy(),
+                            float(fitness[best, 0]), measures)
