@@ -1,5 +1,8 @@
 """Versioned MENTOR files: one zip for models and checkpoints, no pickle.
 
+:func:`save_state` writes a model's state (the plain dict its ``get_state`` gives) and
+:func:`read_state` reads it back, checked; the model rebuilds itself from it.
+
 Layout of the zip:
 
 * ``mentor.json``: ``format`` (``"mentor-model"``), ``format_version``, the config, the
@@ -23,17 +26,12 @@ import os
 import tempfile
 import zipfile
 from pathlib import Path
-from typing import TYPE_CHECKING, Any
+from typing import Any
 
 import gymnasium as gym
 import numpy as np
 
-from mentor_trainer.config import MENTORConfig
-from mentor_trainer.genome import Genome, GenomeLayout, InnovationRegistry
-from mentor_trainer.niching import NicheState
-
-if TYPE_CHECKING:  # pragma: no cover
-    from mentor_trainer.algorithm import MENTOR
+from mentor_trainer.genome import Genome
 
 FORMAT = "mentor-model"
 FORMAT_VERSION = 1
@@ -125,50 +123,49 @@ def _jsonable_kwargs(kwargs: dict[str, Any]) -> dict[str, Any] | None:
     return kwargs
 
 
-def save_model(model: MENTOR, path: str | Path) -> Path:
-    """Write ``model`` to ``path`` (``.zip`` appended when there is no suffix)."""
+def save_state(state: dict[str, Any], path: str | Path) -> Path:
+    """Write a model's ``state`` (see :func:`read_state` for its keys) to ``path``
+    (``.zip`` appended when there is no suffix), atomically; returns the path written."""
     path = Path(path)
     if path.suffix == "":
         path = path.with_suffix(".zip")
     arrays: dict[str, np.ndarray] = {}
-    _pack_genomes("population", model.population, arrays)
-    _pack_genomes("best", [model.best_genome] if model.best_genome is not None else [], arrays)
-    niche_ids = sorted(model.niche_state.representatives)
-    _pack_genomes("niches", [model.niche_state.representatives[i] for i in niche_ids], arrays)
-    _pack_genomes("champions", model.champions.genomes, arrays)
+    niches = state["niches"]
+    niche_ids = sorted(niches["representatives"])
+    _pack_genomes("population", state["population"], arrays)
+    _pack_genomes("best", [state["best_genome"]] if state["best_genome"] is not None else [], arrays)
+    _pack_genomes("niches", [niches["representatives"][i] for i in niche_ids], arrays)
+    _pack_genomes("champions", state["champions"]["genomes"], arrays)
+    env = state["env"]
     payload = {
         "format": FORMAT,
         "format_version": FORMAT_VERSION,
         "mentor_version": _package_version(),
-        "config": model.config.to_dict(),
-        "preset": model.preset,
-        "schedule": model.schedule,
-        "schedule_state": model._schedule_state(),
-        "objectives": [o.name for o in model.objectives],
-        "seed": model.seed,
+        "config": state["config"],
+        "preset": state["preset"],
+        "schedule": state["schedule"],
+        "schedule_state": state["schedule_state"],
+        "objectives": state["objectives"],
+        "seed": state["seed"],
         "env": {
-            "id": model.env_id,
-            "kwargs": _jsonable_kwargs(model.env_kwargs),
-            "observation_space": _space_to_json(model.observation_space),
-            "action_space": _space_to_json(model.action_space),
+            "id": env["id"],
+            "kwargs": _jsonable_kwargs(env["kwargs"]),
+            "observation_space": _space_to_json(env["observation_space"]),
+            "action_space": _space_to_json(env["action_space"]),
         },
-        "layout": {"n_inputs": model.layout.n_inputs, "n_outputs": model.layout.n_outputs},
-        "generation": model.generation,
-        "num_timesteps": int(model.num_timesteps),
-        "next_key": model._next_key,
-        "best_fitness": None if not np.isfinite(model.best_fitness) else model.best_fitness,
-        "registry": model.registry.state_dict(),
-        "niches": {
-            "threshold": model.niche_state.threshold,
-            "next_niche_id": model.niche_state.next_niche_id,
-            "ids": niche_ids,
-        },
-        "rng_state": model.rng.bit_generator.state,
-        "champion_generations": model.champions.generations,
-        "validation": model.validation,
-        "validation_timesteps": int(model.validation_timesteps),
-        "refinement": model.refinement,
-        "history": model.history,
+        "layout": state["layout"],
+        "generation": state["generation"],
+        "num_timesteps": int(state["num_timesteps"]),
+        "next_key": state["next_key"],
+        "best_fitness": None if not np.isfinite(state["best_fitness"]) else state["best_fitness"],
+        "registry": state["registry"],
+        "niches": {"threshold": niches["threshold"], "next_niche_id": niches["next_niche_id"], "ids": niche_ids},
+        "rng_state": state["rng_state"],
+        "champion_generations": state["champions"]["generations"],
+        "validation": state["validation"],
+        "validation_timesteps": int(state["validation_timesteps"]),
+        "refinement": state["refinement"],
+        "history": state["history"],
     }
     buffer = io.BytesIO()
     np.savez(buffer, **arrays)
@@ -226,100 +223,85 @@ def read_payload(path: str | Path) -> tuple[dict[str, Any], dict[str, np.ndarray
     return payload, arrays
 
 
-def load_model(cls: type[MENTOR], path: str | Path, env: Any = None, **kwargs: Any) -> MENTOR:
-    """Rebuild a :class:`MENTOR` from a file written by :func:`save_model`."""
+def read_state(path: str | Path) -> dict[str, Any]:
+    """The state a MENTOR file holds, checked: the dict :func:`save_state` writes.
+
+    Keys: ``config`` (``MENTORConfig.to_dict()``), ``preset``, ``schedule``,
+    ``schedule_state``, ``objectives`` (names), ``seed``, ``env`` (``id``, ``kwargs``,
+    ``observation_space``, ``action_space`` as Gymnasium spaces), ``layout``
+    (``n_inputs``, ``n_outputs``), ``generation``, ``num_timesteps``, ``next_key``,
+    ``best_fitness`` (``-inf``: none yet), ``registry`` (the innovation registry's state
+    dict), ``niches`` (``threshold``, ``next_niche_id``, ``representatives``: niche id ->
+    genome), ``rng_state`` (the generator's bit-generator state), ``population``,
+    ``best_genome`` (or ``None``), ``champions`` (``generations``, ``genomes``),
+    ``validation``, ``validation_timesteps``, ``refinement`` and ``history``. Files
+    written before some of them existed get their starting values.
+
+    :raises FileNotFoundError: no file at ``path`` (nor ``path.zip``).
+    :raises ValueError: not a MENTOR file, truncated, incomplete, corrupt, or written by
+        a newer version.
+    """
     payload, arrays = read_payload(path)
     try:
-        return _restore(cls, payload, arrays, env, kwargs)
+        return _state_from_payload(payload, arrays)
     except KeyError as error:
         raise ValueError(f"{path} is an incomplete MENTOR model file (missing {error})") from error
 
 
-def _restore(cls: type[MENTOR], payload: dict[str, Any], arrays: dict[str, np.ndarray], env: Any, kwargs: dict) -> MENTOR:
-    allowed = {"tensorboard_log", "verbose", "n_workers", "objectives"}
-    unknown = sorted(set(kwargs) - allowed)
-    if unknown:
-        raise ValueError(f"MENTOR.load: unknown arguments {unknown}; allowed: {sorted(allowed)}")
-    config_data = dict(payload["config"])
-    if "n_workers" in kwargs:
-        config_data["n_workers"] = kwargs.pop("n_workers")
-    config = MENTORConfig.from_dict(config_data)
-    env_info = payload["env"]
-    env_kwargs = env_info.get("kwargs") or {}
-    if env is None:
-        if env_info.get("id") is None:
-            raise ValueError("this model was trained on an env without an id: pass env= to MENTOR.load")
-        env = env_info["id"]
-    objectives = kwargs.pop("objectives", None)
-    if objectives is None:
-        if not _objectives_are_builtin(payload["objectives"]):
-            raise ValueError(
-                f"this model was trained with custom objectives {payload['objectives']}: pass objectives= to MENTOR.load"
-            )
-        objectives = payload["objectives"]
-    model = cls(
-        env,
-        objectives=objectives,
-        schedule=payload["schedule"],
-        seed=payload["seed"],
-        env_kwargs=env_kwargs if isinstance(env, str) else None,
-        _setup_population=False,
-        **config.to_dict(),
-        **kwargs,
-    )
-    model.preset = payload.get("preset")
-    saved_obs = _space_from_json(env_info["observation_space"])
-    saved_act = _space_from_json(env_info["action_space"])
-    if not _same_space(saved_obs, model.observation_space) or not _same_space(saved_act, model.action_space):
-        model.close()
-        raise ValueError(
-            f"env: its spaces ({model.observation_space}, {model.action_space}) differ from the saved model's "
-            f"({saved_obs}, {saved_act})"
-        )
-    layout = GenomeLayout(int(payload["layout"]["n_inputs"]), int(payload["layout"]["n_outputs"]))
-    if layout != model.layout:
-        raise ValueError(f"corrupt MENTOR file: layout {layout} does not match the env's {model.layout}")
-    model.population = _unpack_genomes("population", arrays)
-    best = _unpack_genomes("best", arrays)
-    model.best_genome = best[0] if best else None
-    representatives = _unpack_genomes("niches", arrays)
+def _state_from_payload(payload: dict[str, Any], arrays: dict[str, np.ndarray]) -> dict[str, Any]:
+    env = payload["env"]
     niches = payload["niches"]
+    representatives = _unpack_genomes("niches", arrays)
     if len(niches["ids"]) != len(representatives):
         raise ValueError("corrupt MENTOR file: niche ids and representatives differ in number")
-    model.niche_state = NicheState(
-        threshold=float(niches["threshold"]),
-        representatives={int(i): g for i, g in zip(niches["ids"], representatives, strict=True)},
-        next_niche_id=int(niches["next_niche_id"]),
-    )
-    model.registry = InnovationRegistry.from_state_dict(payload["registry"])
-    model.generation = int(payload["generation"])
-    model.num_timesteps = int(payload["num_timesteps"])
-    model._next_key = int(payload["next_key"])
-    model.best_fitness = -np.inf if payload["best_fitness"] is None else float(payload["best_fitness"])
-    model.rng.bit_generator.state = payload["rng_state"]
-    model.history = list(payload["history"])
-    model._restore_schedule_state(payload.get("schedule_state") or {})
+    best = _unpack_genomes("best", arrays)
     # Files written before the validation pick existed have no archive: it starts empty.
+    champions: dict[str, list] = {"generations": [], "genomes": []}
     if "champions/keys" in arrays:
-        model.champions.genomes = _unpack_genomes("champions", arrays)
-        model.champions.generations = [int(g) for g in payload["champion_generations"]]
-        if len(model.champions.generations) != len(model.champions.genomes):
+        champions["genomes"] = _unpack_genomes("champions", arrays)
+        champions["generations"] = [int(g) for g in payload["champion_generations"]]
+        if len(champions["generations"]) != len(champions["genomes"]):
             raise ValueError("corrupt MENTOR file: champion generations and genomes differ in number")
-    model.validation = payload.get("validation")
-    model.validation_timesteps = int(payload.get("validation_timesteps", 0))
-    model.refinement = payload.get("refinement")
-    for genome in [*model.population, *model.champions.genomes, *([model.best_genome] if model.best_genome else [])]:
+    state = {
+        "config": dict(payload["config"]),
+        "preset": payload.get("preset"),
+        "schedule": payload["schedule"],
+        "schedule_state": payload.get("schedule_state") or {},
+        "objectives": list(payload["objectives"]),
+        "seed": payload["seed"],
+        "env": {
+            "id": env.get("id"),
+            "kwargs": env.get("kwargs") or {},
+            "observation_space": _space_from_json(env["observation_space"]),
+            "action_space": _space_from_json(env["action_space"]),
+        },
+        "layout": {"n_inputs": int(payload["layout"]["n_inputs"]), "n_outputs": int(payload["layout"]["n_outputs"])},
+        "generation": int(payload["generation"]),
+        "num_timesteps": int(payload["num_timesteps"]),
+        "next_key": int(payload["next_key"]),
+        "best_fitness": -np.inf if payload["best_fitness"] is None else float(payload["best_fitness"]),
+        "registry": payload["registry"],
+        "niches": {
+            "threshold": float(niches["threshold"]),
+            "next_niche_id": int(niches["next_niche_id"]),
+            "representatives": {int(i): g for i, g in zip(niches["ids"], representatives, strict=True)},
+        },
+        "rng_state": payload["rng_state"],
+        "population": _unpack_genomes("population", arrays),
+        "best_genome": best[0] if best else None,
+        "champions": champions,
+        "validation": payload.get("validation"),
+        "validation_timesteps": int(payload.get("validation_timesteps", 0)),
+        "refinement": payload.get("refinement"),
+        "history": list(payload["history"]),
+    }
+    for genome in [*state["population"], *champions["genomes"], *best]:
         genome.topological_order()  # raises ValueError on a cyclic (corrupt) genome
-    return model
+    return state
 
 
-def _objectives_are_builtin(names: list[str]) -> bool:
-    from mentor_trainer.objectives import BUILTIN_OBJECTIVES
-
-    return all(name in BUILTIN_OBJECTIVES for name in names)
-
-
-def _same_space(a: gym.Space, b: gym.Space) -> bool:
+def same_space(a: gym.Space, b: gym.Space) -> bool:
+    """Whether ``a`` and ``b`` are the same space (a saved model's and an env's)."""
     if type(a) is not type(b):
         return False
     if isinstance(a, gym.spaces.Discrete):
