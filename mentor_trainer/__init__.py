@@ -4,8 +4,9 @@
 >>> model = MENTOR("CartPole-v1", seed=0).learn(n_generations=5)   # doctest: +SKIP
 """
 
-from mentor_trainer.algorithm import MENTOR, GenerationStats
+from mentor_trainer.algorithm import MENTOR
 from mentor_trainer.config import PRESETS, MENTORConfig, make_config
+from mentor_trainer.generation import GenerationStats
 from mentor_trainer.genome import ACTIVATIONS, ConnectionGene, Genome, InnovationRegistry, NodeGene, NodeKind
 
 __all__ = [

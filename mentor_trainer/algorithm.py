@@ -13,16 +13,13 @@ from __future__ import annotations
 
 import copy
 from collections.abc import Callable
+from functools import partial
 from pathlib import Path
 from typing import Any
 
 import gymnasium as gym
 import numpy as np
-from stable_baselines3.common.callbacks import (
-    BaseCallback,
-    CallbackList,
-    ConvertCallback,
-)
+from stable_baselines3.common.callbacks import BaseCallback, CallbackList, ConvertCallback
 from stable_baselines3.common.logger import Logger
 from stable_baselines3.common.utils import configure_logger
 
@@ -32,20 +29,15 @@ from mentor_trainer.genome import Genome, GenomeLayout
 from mentor_trainer.network import BatchedNetwork
 from mentor_trainer.objectives import Objective, resolve_objectives
 from mentor_trainer.refinement import RefinementSetup, refine
-from mentor_trainer.reports import (
-    RefinementProgress,
-    log_generation,
-    log_validation,
-    new_progress_bar,
-)
+from mentor_trainer.reports import GenerationProgress, RefinementProgress, log_generation, log_validation
 from mentor_trainer.reproduction import OUTPUT_ACTIVATION, Breeding, initial_population
 from mentor_trainer.run_directory import append_generation, write_refinement
 from mentor_trainer.run_state import RunField, RunState, rebuild_arguments, resolve_seed
-from mentor_trainer.schedule import Budget
+from mentor_trainer.schedule import Budget, check_schedule
 from mentor_trainer.serialization import read_state, same_space, save_state
 from mentor_trainer.spaces import ActionAdapter, ObservationAdapter
 from mentor_trainer.training_env import open_training_env, preset_env_kwargs
-from mentor_trainer.validation import validation_means, validation_pick
+from mentor_trainer.validation import ValidationSetup, validation_means, validation_pick
 
 __all__ = ["MENTOR", "GenerationStats"]
 
@@ -61,12 +53,9 @@ class MENTOR:
     :param objectives: objective names or objects (see :mod:`mentor_trainer.objectives`);
         the first one is the performance objective.
     :param schedule: ``"single"``: the first objective only, tournament selection.
-        ``"dual"`` (docs/method.md, the dual-stage schedule): stage 1 selects on all
-        objectives (non-dominated rank and crowding feeding the tournament) for
-        ``stage1_fraction`` of the budget; the best ``stage2_seed_fraction`` of its final
-        population seed stage 2, which selects on the first objective by
-        rank-proportionate selection. Both schedules run the same episodes per
-        generation, so equal budgets mean equal evaluations.
+        ``"dual"``: stage 1 selects on all objectives for ``stage1_fraction`` of the
+        budget, stage 2 on the first one (see :mod:`mentor_trainer.schedule`). Both
+        run the same episodes per generation: equal budgets, equal evaluations.
     :param seed: seeds every random draw of the run (``None``: a fresh random seed).
     :param env_kwargs: keyword arguments for ``gymnasium.make`` of the env id (a preset
         may imply some, see :data:`mentor_trainer.config.PRESET_ENV_KWARGS`).
@@ -96,14 +85,10 @@ class MENTOR:
         preset = resolve_preset(preset, env_name)
         self.config: MENTORConfig = make_config(preset, **hyperparameters)
         self.preset = preset
-        if schedule not in ("single", "dual"):
-            raise ValueError(f"schedule must be 'single' or 'dual', got {schedule!r}")
+        check_schedule(schedule)
         self.schedule = schedule
         self.objectives: list[Objective] = resolve_objectives(objectives)
-        if schedule == "dual" and len(self.objectives) < 2:
-            raise ValueError(
-                "objectives: schedule='dual' needs at least two objectives (e.g. ['performance', 'experience'])"
-            )
+        check_schedule(schedule, len(self.objectives))
         self.seed = resolve_seed(seed)
         if not isinstance(verbose, int) or verbose < 0:
             raise ValueError(f"verbose must be a non-negative integer, got {verbose!r}")
@@ -270,14 +255,11 @@ class MENTOR:
         self._run.stages.plan(self.generation, self.num_timesteps, budget, reset_num_timesteps)
         callback = self._init_callback(callback)
         callback.on_training_start({"total_timesteps": total_timesteps, "n_generations": n_generations}, {})
-        # The bar counts the generations' share; a refinement gets a bar of its own.
-        steps_bar = budget.generation_steps is not None
-        bar = new_progress_bar(progress_bar, budget.generation_steps if steps_bar else budget.generations,
-                            "step" if steps_bar else "gen", "MENTOR")
         start_steps, start_seconds = self.num_timesteps, self._run.stages.train_seconds
         generations_done = 0
         stopped = False
-        try:
+        # The bar counts the generations' share; a refinement gets a bar of its own.
+        with GenerationProgress(progress_bar, budget.generation_steps, budget.generations) as bar:
             while not budget.generations_spent(self.num_timesteps - start_steps, generations_done,
                                                self._run.stages.train_seconds - start_seconds):
                 callback.on_rollout_start()
@@ -285,29 +267,22 @@ class MENTOR:
                 generations_done += 1
                 callback.update_locals({"stats": stats, "generation": stats.generation})
                 callback.on_rollout_end()
-                if bar is not None:
-                    bar.update(min(self.num_timesteps - start_steps, bar.total) - bar.n if steps_bar else 1)
-                    bar.set_postfix(best=f"{stats.objectives[self.objectives[0].name]['best']:.1f}")
+                bar(self.num_timesteps - start_steps, stats.objectives[self.objectives[0].name]["best"])
                 if not callback.on_step():
                     stopped = True
                     break
-        finally:
-            if bar is not None:
-                bar.close()
         if len(self.champions) > 0:  # empty unless validation_champions > 0
             self._validation_pick()
         if self.config.refinement_fraction > 0 and not stopped and generations_done > 0:
             self._refine(budget.refinement_steps(self.num_timesteps - start_steps, generations_done),
-                         None if max_seconds is None else start_seconds + float(max_seconds), progress_bar)
+                         budget.deadline(start_seconds), progress_bar)
         callback.on_training_end()
         return self
 
     def _init_callback(self, callback: Any) -> BaseCallback:
-        if isinstance(callback, list):
-            callback = CallbackList(callback)
-        if callback is None:
-            callback = CallbackList([])
-        if not isinstance(callback, BaseCallback):
+        if callback is None or isinstance(callback, list):
+            callback = CallbackList(callback or [])
+        elif not isinstance(callback, BaseCallback):
             callback = ConvertCallback(callback)
         callback.init_callback(self)  # type: ignore[arg-type]
         return callback
@@ -335,16 +310,14 @@ class MENTOR:
                            figures=self.tensorboard_log is not None)
         return stats
 
-    def _validation_means(self, genomes: list[Genome]) -> tuple[np.ndarray, int]:
-        return validation_means(self._env.evaluator, genomes, self.objectives[0], self.seed, self.generation,
-                                self.config.validation_episodes, self._env.validation_suite)
+    def _validation(self) -> ValidationSetup:
+        return ValidationSetup(self._env.evaluator, self.objectives[0], self.seed, self.config.validation_episodes,
+                               self._env.validation_suite)
 
     def _validation_pick(self) -> None:
         """The archived champion with the best validation mean becomes ``best_genome``."""
         archive = self.champions
-        chosen, means, report = validation_pick(self._env.evaluator, archive, self.objectives[0], self.seed,
-                                                self.generation, self.config.validation_episodes,
-                                                self._env.validation_suite)
+        chosen, means, report = validation_pick(self._validation(), archive, self.generation)
         self.best_genome = archive.genomes[chosen].copy()
         self.best_fitness = float(means[chosen])
         self.validation_timesteps += report["env_steps"]
@@ -355,7 +328,9 @@ class MENTOR:
     def _refine(self, step_budget: int | None, seconds_until: float | None, progress_bar: bool) -> None:
         """Weight refinement of ``best_genome`` (:func:`mentor_trainer.refinement.refine`)."""
         setup = RefinementSetup(self.config, self.objectives[0], self._env.evaluator, self._env.refinement_suite,
-                                self.rng, self._run.keys, self._validation_means if len(self.champions) > 0 else None)
+                                self.rng, self._run.keys,
+                                partial(validation_means, self._validation(), generation=self.generation)
+                                if len(self.champions) > 0 else None)
         with RefinementProgress(self.logger, progress_bar, step_budget) as progress:
             result = refine(setup, self.best_genome, self.generation, self.num_timesteps,
                             self._run.stages.train_seconds, step_budget, seconds_until, progress)

@@ -19,31 +19,12 @@ import numpy as np
 from mentor_trainer.config import MENTORConfig
 from mentor_trainer.genome import Genome
 from mentor_trainer.network import complexity
-from mentor_trainer.niching import (
-    NicheState,
-    assign_niches,
-    niche_sizes,
-    update_niche_state,
-)
+from mentor_trainer.niching import NicheState, assign_niches, niche_sizes, update_niche_state
 from mentor_trainer.objectives import GenerationRecord, Objective
-from mentor_trainer.reproduction import (
-    OUTPUT_ACTIVATION,
-    Breeding,
-    reproduce,
-    seed_stage2,
-)
+from mentor_trainer.reproduction import OUTPUT_ACTIVATION, Breeding, reproduce, seed_stage2
 from mentor_trainer.schedule import StageSchedule
-from mentor_trainer.scoring import (
-    Evaluator,
-    episode_plan,
-    merge_records,
-    one_torch_thread,
-)
-from mentor_trainer.selection import (
-    elite_indices,
-    multi_objective_scores,
-    non_dominated_ranks,
-)
+from mentor_trainer.scoring import Evaluator, episode_plan, merge_records, one_torch_thread
+from mentor_trainer.selection import elite_indices, multi_objective_scores, non_dominated_ranks
 from mentor_trainer.validation import ChampionArchive
 
 

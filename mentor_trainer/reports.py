@@ -79,6 +79,30 @@ def new_progress_bar(enabled: bool, total: int | None, unit: str, desc: str) -> 
     return tqdm(total=total, unit=unit, desc=desc)
 
 
+class GenerationProgress:
+    """When ``enabled``, a bar of the generations' env steps (``steps``, when the budget
+    has them) or of their count (``generations``); called after every generation with the
+    env steps so far and the generation's best first objective; a context manager that
+    closes the bar."""
+
+    def __init__(self, enabled: bool, steps: int | None, generations: int | None) -> None:
+        self.by_steps = steps is not None
+        self.bar = new_progress_bar(enabled, steps if self.by_steps else generations,
+                                    "step" if self.by_steps else "gen", "MENTOR")
+
+    def __call__(self, steps_done: int, best: float) -> None:
+        if self.bar is not None:
+            self.bar.update(min(steps_done, self.bar.total) - self.bar.n if self.by_steps else 1)
+            self.bar.set_postfix(best=f"{best:.1f}")
+
+    def __enter__(self) -> GenerationProgress:
+        return self
+
+    def __exit__(self, *exc_info: Any) -> None:
+        if self.bar is not None:
+            self.bar.close()
+
+
 class RefinementProgress:
     """Reports each weight-refinement iteration (:func:`log_refinement`) and, when
     ``enabled``, counts its env steps up to ``step_budget`` on a bar of its own; a context

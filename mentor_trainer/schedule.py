@@ -15,6 +15,15 @@ from typing import Any
 import numpy as np
 
 
+def check_schedule(schedule: Any, n_objectives: int | None = None) -> None:
+    """:raises ValueError: ``schedule`` is not ``"single"`` or ``"dual"``, or it is
+        ``"dual"`` with fewer than two objectives (when ``n_objectives`` is given)."""
+    if schedule not in ("single", "dual"):
+        raise ValueError(f"schedule must be 'single' or 'dual', got {schedule!r}")
+    if schedule == "dual" and n_objectives is not None and n_objectives < 2:
+        raise ValueError("objectives: schedule='dual' needs at least two objectives (e.g. ['performance', 'experience'])")
+
+
 def _check_budget(total_timesteps: Any, n_generations: Any, max_seconds: Any) -> None:
     if total_timesteps is None and n_generations is None and max_seconds is None:
         raise ValueError("learn needs total_timesteps, n_generations or max_seconds")
@@ -67,6 +76,11 @@ class Budget:
             or (self.generations is not None and generations >= self.generations)
             or (self.generation_seconds is not None and seconds >= self.generation_seconds)
         )
+
+    def deadline(self, start_seconds: float) -> float | None:
+        """The training seconds at which this call's time budget, begun at
+        ``start_seconds``, runs out (``None``: no time budget)."""
+        return None if self.max_seconds is None else start_seconds + float(self.max_seconds)
 
     def refinement_steps(self, steps: int, generations: int) -> int | None:
         """The refinement's env steps after ``generations`` generations that took

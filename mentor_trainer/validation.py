@@ -85,39 +85,52 @@ def pick_champion(means: np.ndarray) -> int:
     return int(len(means) - 1 - np.argmax(means[::-1]))
 
 
-def validation_means(
-    evaluator: Evaluator, genomes: list[Genome], objective: Objective, seed: int, generation: int,
-    n_episodes: int, suite: Suite,
-) -> tuple[np.ndarray, int]:
-    """``objective`` of every genome over the same ``n_episodes`` validation episodes on
-    ``suite``, drawn by :func:`validation_generator` (``seed``, ``generation``): a second
-    pick in the same generation replays the episodes of the first. Also the env steps
-    that took."""
-    rng = validation_generator(seed, generation)
-    seeds, scenarios = episode_plan(rng, n_episodes, suite.scenario_count)
-    with evaluator.suite_runner(suite) as runner:
-        return evaluator.score(genomes, objective, seeds, scenarios, rng, runner=runner)
+@dataclass(frozen=True)
+class ValidationSetup:
+    """What replaying genomes on validation episodes needs.
+
+    :param evaluator: runs them.
+    :param objective: what they are scored on (the first objective).
+    :param seed: the run's seed, which the validation episodes are drawn from.
+    :param n_episodes: episodes per genome (``validation_episodes``).
+    :param suite: where they run (``validation_scenarios``' suite or the training one).
+    """
+
+    evaluator: Evaluator
+    objective: Objective
+    seed: int
+    n_episodes: int
+    suite: Suite
 
 
-def validation_pick(
-    evaluator: Evaluator, archive: ChampionArchive, objective: Objective, seed: int, generation: int,
-    n_episodes: int, suite: Suite,
-) -> tuple[int, np.ndarray, dict[str, Any]]:
-    """Replay the archived champions (:func:`validation_means`) and pick the best.
+def validation_means(setup: ValidationSetup, genomes: list[Genome], generation: int) -> tuple[np.ndarray, int]:
+    """The objective of every genome over the same validation episodes, drawn by
+    :func:`validation_generator` from the seed and ``generation`` (a second pick in the
+    same generation replays the episodes of the first), and the env steps that took."""
+    rng = validation_generator(setup.seed, generation)
+    seeds, scenarios = episode_plan(rng, setup.n_episodes, setup.suite.scenario_count)
+    with setup.evaluator.suite_runner(setup.suite) as runner:
+        return setup.evaluator.score(genomes, setup.objective, seeds, scenarios, rng, runner=runner)
+
+
+def validation_pick(setup: ValidationSetup, archive: ChampionArchive, generation: int
+                    ) -> tuple[int, np.ndarray, dict[str, Any]]:
+    """Replay the archived champions after ``generation`` generations
+    (:func:`validation_means`) and pick the best (:func:`pick_champion`).
 
     :returns: the picked champion's index in ``archive``, every champion's mean, and
         the report the model keeps as ``model.validation``.
     """
-    means, steps = validation_means(evaluator, archive.genomes, objective, seed, generation, n_episodes, suite)
+    means, steps = validation_means(setup, archive.genomes, generation)
     chosen = pick_champion(means)
     report = {
         "after_generation": generation,
-        "episodes_per_champion": n_episodes,
+        "episodes_per_champion": setup.n_episodes,
         "champion_generations": list(archive.generations),
         "means": means.tolist(),
         "picked_generation": archive.generations[chosen],
         "picked_index": chosen,
-        "scenarios": suite.name,
+        "scenarios": setup.suite.name,
         "env_steps": steps,
     }
     return chosen, means, report
