@@ -62,7 +62,7 @@ def test_worker_processes_give_the_same_run_as_in_process():
     sharded = small_model(seed=5, n_workers=2)
     inline.learn(n_generations=2)
     sharded.learn(n_generations=2)
-    assert sharded._runner.n_workers == 2
+    assert sharded._env.runner.n_workers == 2
     assert history_without_times(inline) == history_without_times(sharded)
     sharded.close()
 
@@ -78,8 +78,8 @@ def test_navigation_episodes_split_over_worker_processes_give_the_same_run():
         model.learn(n_generations=4)
         runs.append(model)
     one, two = runs
-    assert isinstance(one._runner, VectorEnvRunner)  # 0 or 1 worker: the native batched env in process
-    assert isinstance(two._runner, ShardedRunner) and two._runner.n_workers == 2
+    assert isinstance(one._env.runner, VectorEnvRunner)  # 0 or 1 worker: the native batched env in process
+    assert isinstance(two._env.runner, ShardedRunner) and two._env.runner.n_workers == 2
     assert history_without_times(one) == history_without_times(two)
     assert genome_arrays(one.best_genome) == genome_arrays(two.best_genome)
     one.close()
@@ -165,7 +165,10 @@ def test_clipped_actions_in_training_predict_and_the_saved_model(tmp_path):
     obs = np.random.default_rng(0).normal(size=(50, 3)).astype(np.float32) * 100
     actions, _ = model.predict(obs)
     assert np.all(np.abs(actions) <= 2.0)
-    raw = model._policy_network().select(np.zeros(50, dtype=np.int64)).forward(model.observation_adapter(obs))
+    from mentor_trainer.network import compile_population
+
+    network = compile_population([model.best_genome], model.layout, max_nodes=model.config.max_nodes)
+    raw = network.select(np.zeros(50, dtype=np.int64)).forward(model.observation_adapter(obs))
     assert np.allclose(actions, np.clip(raw.numpy(), -2.0, 2.0))  # tanh would give 2 tanh(raw)
     model.save(tmp_path / "clip.zip")
     loaded = MENTOR.load(tmp_path / "clip.zip")
@@ -261,7 +264,7 @@ def test_action_squashing_is_used_in_workers_and_the_vector_runner():
     import mentor_envs  # noqa: F401  (registers the navigation ids)
 
     navigation = MENTOR("mentor/SwarmNavigation-v0", action_squashing="clip", population_size=2)
-    assert navigation._runner.action_adapter.squashing == "clip"
+    assert navigation._env.runner.action_adapter.squashing == "clip"
     navigation.close()
 
 

@@ -217,19 +217,19 @@ def test_time_budget_stops_training_and_puts_the_dual_switch_at_its_fraction(mon
     import time
     import types
 
-    import mentor_trainer.algorithm as algorithm
+    import mentor_trainer.generation as generation
 
     # A clock that moves only while a generation is evaluated: one second a generation.
     clock = {"now": 0.0}
-    monkeypatch.setattr(algorithm, "time", types.SimpleNamespace(perf_counter=lambda: clock["now"], time=time.time))
+    monkeypatch.setattr(generation, "time", types.SimpleNamespace(perf_counter=lambda: clock["now"], time=time.time))
     model = MENTOR(SWARM, schedule="dual", objectives=["performance", "experience"], seed=3, **TINY)
-    evaluate = model._evaluate
+    evaluate = generation.evaluate_population
 
     def one_second_evaluation(*args, **kwargs):
         clock["now"] += 1.0
         return evaluate(*args, **kwargs)
 
-    model._evaluate = one_second_evaluation
+    monkeypatch.setattr(generation, "evaluate_population", one_second_evaluation)
     model.learn(total_timesteps=10**9, n_generations=100, max_seconds=4.0)
     # 4 generations of 1 s each; stage 1 for half the seconds, not half the (unreached) step cap
     assert [h["stage"] for h in model.history] == [1, 1, 2, 2]
@@ -244,8 +244,9 @@ def test_a_checkpoint_carries_the_training_seconds_of_a_time_planned_switch(tmp_
     model.learn(n_generations=1, max_seconds=1e6)  # plans the switch at 5e5 training seconds
     model.save(tmp_path / "ckpt.zip")
     loaded = MENTOR.load(tmp_path / "ckpt.zip")
-    assert loaded._switch == model._switch and loaded._switch["seconds"] == pytest.approx(5e5)
-    assert loaded._train_seconds == pytest.approx(model._train_seconds) and loaded._train_seconds > 0
+    saved, restored = model.get_state()["schedule_state"], loaded.get_state()["schedule_state"]
+    assert restored["switch"] == saved["switch"] and restored["switch"]["seconds"] == pytest.approx(5e5)
+    assert restored["train_seconds"] == pytest.approx(saved["train_seconds"]) and restored["train_seconds"] > 0
 
 
 @pytest.mark.parametrize("bad", [0, -1.0, float("nan"), float("inf"), "60", True])
@@ -262,22 +263,23 @@ def test_dual_needs_two_objectives():
 
 @pytest.mark.parametrize("stage2_selection", ["rank_proportionate", "tournament"])
 def test_stage2_selects_parents_as_configured(monkeypatch, stage2_selection):
-    import mentor_trainer.algorithm as algorithm
+    import mentor_trainer.reproduction as reproduction
 
     calls = []
     for name in ("tournament_select", "rank_proportionate_select"):
-        original = getattr(algorithm, name)
+        original = getattr(reproduction, name)
 
         def spy(*args, _original=original, _name=name, **kwargs):
-            calls.append((model.generation, _name))
+            # model.generation counts finished generations: this one is the next.
+            calls.append((model.generation + 1, _name))
             return _original(*args, **kwargs)
 
-        monkeypatch.setattr(algorithm, name, spy)
+        monkeypatch.setattr(reproduction, name, spy)
     model = MENTOR(SWARM, schedule="dual", objectives=["performance", "experience"], seed=3,
                    stage2_selection=stage2_selection, **TINY)
     model.learn(n_generations=4)
-    # generation counts are taken after the increment: reproduction after generation 4
-    # (stage 2, not the switch) is the one to check; stage 1's is always a tournament.
+    # Reproduction after generation 4 (stage 2, not the switch) is the one to check;
+    # stage 1's is always a tournament.
     used_in_stage2 = {name for generation, name in calls if generation == 4}
     used_in_stage1 = {name for generation, name in calls if generation == 1}
     assert used_in_stage1 == {"tournament_select"}

@@ -125,11 +125,15 @@ def test_the_dual_stage_switch_is_planned_on_the_generations_share():
     model.learn(n_generations=8)
     assert [h["stage"] for h in model.history] == [1, 1, 1, 2, 2, 2]
     # On a scenario suite every candidate runs every training scenario once.
-    assert model.refinement["episodes_per_candidate"] == model._scenario_count
+    from mentor_envs.catalog import suite_size
+
+    assert model.refinement["episodes_per_candidate"] == suite_size(model.env_id, **model.env_kwargs) == 20
     model.close()
 
 
-def test_the_refinement_can_draw_its_episodes_afresh_from_another_suite():
+def test_the_refinement_can_draw_its_episodes_afresh_from_another_suite(monkeypatch):
+    import mentor_trainer.scoring as scoring
+
     from mentor_envs.layouts import ScenarioSuite
 
     model = MENTOR("mentor/SwarmNavigation-v0", preset="tuned-swarm", objectives=["performance"], seed=2,
@@ -138,10 +142,10 @@ def test_the_refinement_can_draw_its_episodes_afresh_from_another_suite():
                    refinement_episodes=7)
     large = ScenarioSuite.builtin("train-large", "swarm_robot")
     calls = []
-    original = model._suite_runner
+    original = scoring.make_runner
 
-    def spying(env_kwargs):
-        runner = original(env_kwargs)
+    def spying(env_id, env_kwargs, *args):
+        runner = original(env_id, env_kwargs, *args)
         calls.append(env_kwargs)
         run = runner.run
 
@@ -160,12 +164,11 @@ def test_the_refinement_can_draw_its_episodes_afresh_from_another_suite():
         return runner
 
     plans, closed = [], []
-    model._suite_runner = spying
+    monkeypatch.setattr(scoring, "make_runner", spying)
     model.learn(n_generations=4)
     # The refinement ran on train-large's env (and closed it), the model's kwargs otherwise.
     assert len(calls) == 1 and calls[0] == {**model.env_kwargs, "scenarios": "train-large"}
     assert closed == [True]
-    assert model._refinement_count == len(large) == 200
     report = model.refinement
     assert report["scenarios"] == "train-large" and report["episodes_per_candidate"] == 7
     assert len(plans) == report["iterations"] >= 2
@@ -177,8 +180,10 @@ def test_the_refinement_can_draw_its_episodes_afresh_from_another_suite():
         assert (per_row == per_row[0]).all() and len(set(per_row[0].tolist())) == 7
         assert per_row.max() < len(large)
         drawn.append(tuple(per_row[0].tolist()))
-    # ... drawn afresh every iteration.
+    # ... drawn afresh every iteration, from all 200 of the large suite, not the 20 of the
+    # training one.
     assert len(set(drawn)) == len(drawn)
+    assert len(large) == 200 and max(max(d) for d in drawn) >= 20
     assert sum(h["env_steps"] for h in report["history"]) == report["env_steps"]
     model.close()
 

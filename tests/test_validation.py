@@ -32,7 +32,7 @@ def test_pick_is_the_recent_champion_with_the_best_mean_on_its_own_seeded_episod
     # champion alone, one env per seed, gives them back.
     seeds = validation_generator(2, 5).integers(0, 2**31 - 1, size=4)
     for genome, mean in zip(model.champions.genomes, means, strict=True):
-        model.best_genome, model._best_network = genome, None
+        model.best_genome = genome
         assert evaluate_seeded(model, "Pendulum-v1", seeds).mean_return == pytest.approx(mean, rel=1e-4)
     assert model.validation_timesteps == report["env_steps"] == 3 * 4 * 200
     model.close()
@@ -83,7 +83,7 @@ def test_pick_on_a_scenario_suite_uses_the_performance_objective():
     rng.integers(0, 2**31 - 1, size=5)
     scenarios = rng.choice(20, size=5, replace=False)
     for genome, mean in zip(model.champions.genomes, model.validation["means"], strict=True):
-        model.best_genome, model._best_network = genome, None
+        model.best_genome = genome
         replay = evaluate_seeded(model, "mentor/SwarmNavigation-v0", np.arange(5), env_kwargs=model.env_kwargs,
                                  scenarios=scenarios.tolist(), info_keys=("performance",))
         assert replay.info["performance"].mean() == pytest.approx(mean, rel=1e-5)
@@ -107,7 +107,7 @@ def test_pick_on_held_out_layouts_replays_the_top_genomes_of_each_generation_on_
     # Every one of the 40 validation scenarios once (deterministic envs: the seeds do not
     # matter); each mean is the candidate's mean f there, and the best is the policy.
     for genome, mean in zip(model.champions.genomes, report["means"], strict=True):
-        model.best_genome, model._best_network = genome, None
+        model.best_genome = genome
         replay = evaluate_seeded(model, "mentor/SwarmNavigation-v0", np.arange(40),
                                  env_kwargs={**model.env_kwargs, "scenarios": "validation"},
                                  scenarios=list(range(40)), info_keys=("performance",))
@@ -209,7 +209,9 @@ def test_an_error_during_the_pick_surfaces_as_it_is_and_the_pick_env_is_closed(m
         def close(self):
             BrokenRunner.closed = True
 
-    monkeypatch.setattr(model, "_suite_runner", lambda env_kwargs: BrokenRunner())
+    import mentor_trainer.scoring as scoring
+
+    monkeypatch.setattr(scoring, "make_runner", lambda *args, **kwargs: BrokenRunner())
     with pytest.raises(RuntimeError, match="the validation env broke"):
         model.learn(n_generations=1)
     assert BrokenRunner.closed
