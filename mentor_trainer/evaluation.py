@@ -13,17 +13,16 @@ Two backends, picked by :func:`make_runner`:
   which stops simulating finished sub-envs. With more than one worker the episodes are
   dealt round-robin to W processes, each running its share as one native batched env
   (:class:`ShardedRunner` with ``native_vector=True``): the array simulator runs on one
-  core per process, so W processes step up to W times as many robots per second (on 2
-  cores 1.3-1.4x: each process waits for its longest episode, see docs/trainer.md).
+  core per process, so W processes step up to W times as many robots per second (less in
+  practice: each process waits for its longest episode; docs/architecture.md).
 * :class:`ShardedRunner` -- every other env (LunarLander, Pendulum, ...): the episodes
   are dealt round-robin to W worker processes; each worker receives the compiled
   weights of its genomes once per call and runs its episodes to the end, with one
   batched forward pass over its running episodes per env step. Nothing crosses a
-  process boundary per step: a first version that computed actions in the main
-  process and exchanged observations every step spent most of its time in that
-  exchange once only a few long episodes were left. Gymnasium's ``AsyncVectorEnv``
-  is not used: it runs one process per sub-env (hundreds for a generation on 2
-  cores) and steps finished sub-envs too; ``benchmarks/throughput.py`` measures it.
+  process boundary per step: exchanging observations every step would cost more than
+  the steps themselves once only a few long episodes are left. Gymnasium's
+  ``AsyncVectorEnv`` is not used: it runs one process per sub-env (hundreds for a
+  generation) and steps finished sub-envs too; ``benchmarks/throughput.py`` compares it.
 
 Both produce identical results for the same requests: every episode is seeded, and
 nothing depends on which process ran it. One exception: a native vector env takes one
