@@ -4,10 +4,11 @@
 >>> model = MENTOR("CartPole-v1", seed=0).learn(n_generations=5)   # doctest: +SKIP
 """
 
-from mentor_trainer.algorithm import MENTOR, GenerationStats
+from mentor_trainer.algorithm import MENTOR
 from mentor_trainer.config import MENTORConfig
-from mentor_trainer.presets import PRESETS, make_config
+from mentor_trainer.generation import GenerationStats
 from mentor_trainer.genome import ACTIVATIONS, ConnectionGene, Genome, InnovationRegistry, NodeGene, NodeKind
+from mentor_trainer.presets import PRESETS, make_config
 
 __all__ = [
     "ACTIVATIONS",
