@@ -59,7 +59,7 @@ class MENTOR:
         run the same episodes per generation: equal budgets, equal evaluations.
     :param seed: seeds every random draw of the run (``None``: a fresh random seed).
     :param env_kwargs: keyword arguments for ``gymnasium.make`` of the env id (a preset
-        may imply some, see :data:`mentor_trainer.config.PRESET_ENV_KWARGS`).
+        may imply some, see :data:`mentor_trainer.presets.PRESET_ENV_KWARGS`).
     :param tensorboard_log: folder for TensorBoard logs (``None``: none).
     :param verbose: 0 silent, 1 a table per generation (SB3's stdout logger).
     :param run_dir: folder for ``generations.jsonl`` (every genome's objectives, Pareto
