@@ -27,7 +27,7 @@ from mentor_trainer.config import MENTORConfig
 from mentor_trainer.generation import GenerationSetup, GenerationStats, run_generation
 from mentor_trainer.genome import Genome, GenomeLayout
 from mentor_trainer.network import BatchedNetwork
-from mentor_trainer.objectives import Objective, resolve_objectives
+from mentor_trainer.objectives import InfoConstraint, Objective, resolve_constraints, resolve_objectives
 from mentor_trainer.presets import make_config, resolve_preset
 from mentor_trainer.refinement import RefinementSetup, refine
 from mentor_trainer.reports import GenerationProgress, RefinementProgress, log_generation, log_validation
@@ -53,6 +53,10 @@ class MENTOR:
         keyword hyperparameters override it.
     :param objectives: objective names or objects (see :mod:`mentor_trainer.objectives`);
         the first one is the performance objective.
+    :param constraints: final-info keys (or constraint objects) whose value is an
+        episode's constraint violation, ``>= 0`` (0: held). Selection then uses Deb's
+        constrained domination: feasible genomes before infeasible ones, which are ranked
+        by their total violation (docs/trainer.md, "Constraints").
     :param schedule: ``"single"``: the first objective only, tournament selection.
         ``"dual"``: stage 1 selects on all objectives for ``stage1_fraction`` of the
         budget, stage 2 on the first one (see :mod:`mentor_trainer.schedule`). Both
@@ -73,6 +77,7 @@ class MENTOR:
         *,
         preset: str | None = None,
         objectives: Any = None,
+        constraints: Any = None,
         schedule: str = "single",
         seed: int | None = None,
         env_kwargs: dict[str, Any] | None = None,
@@ -90,6 +95,10 @@ class MENTOR:
         self.schedule = schedule
         self.objectives: list[Objective] = resolve_objectives(objectives)
         check_schedule(schedule, len(self.objectives))
+        self.constraints: list[Objective] = resolve_constraints(constraints)
+        if self.constraints and self.config.refinement_fraction > 0:
+            raise ValueError("refinement_fraction must be 0 with constraints: the weight refinement scores the first "
+                             "objective alone")
         self.seed = resolve_seed(seed)
         if not isinstance(verbose, int) or verbose < 0:
             raise ValueError(f"verbose must be a non-negative integer, got {verbose!r}")
@@ -292,7 +301,7 @@ class MENTOR:
         """One generation (:func:`mentor_trainer.generation.run_generation`), its state
         kept, its line written to ``run_dir`` and, when ``log``, logged."""
         setup = GenerationSetup(self.config, self.objectives, self._env.evaluator,
-                                self._env.training_suite.scenario_count)
+                                self._env.training_suite.scenario_count, tuple(self.constraints))
         result = run_generation(setup, self._breeding(), self.population, self.niche_state, self._run.stages,
                                 self.champions, self.generation, self.num_timesteps)
         stats = result.stats
@@ -313,7 +322,7 @@ class MENTOR:
 
     def _validation(self) -> ValidationSetup:
         return ValidationSetup(self._env.evaluator, self.objectives[0], self.seed, self.config.validation_episodes,
-                               self._env.validation_suite)
+                               self._env.validation_suite, tuple(self.constraints))
 
     def _validation_pick(self) -> None:
         """The archived champion with the best validation mean becomes ``best_genome``."""
@@ -352,6 +361,8 @@ class MENTOR:
             "preset": self.preset,
             "schedule": self.schedule,
             "objectives": [o.name for o in self.objectives],
+            "constraints": [{"name": c.name, "info_key": c.name if isinstance(c, InfoConstraint) else None}
+                            for c in self.constraints],
             "seed": self.seed,
             "env": copy.deepcopy({"id": self.env_id, "kwargs": self.env_kwargs,
                                   "observation_space": self.observation_space, "action_space": self.action_space}),

@@ -11,7 +11,7 @@ changed; the model keeps the state between generations.
 from __future__ import annotations
 
 import time
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 from typing import Any
 
 import numpy as np
@@ -20,7 +20,7 @@ from mentor_trainer.config import MENTORConfig
 from mentor_trainer.genome import Genome
 from mentor_trainer.network import complexity
 from mentor_trainer.niching import NicheState, assign_niches, niche_sizes, update_niche_state
-from mentor_trainer.objectives import GenerationRecord, Objective
+from mentor_trainer.objectives import GenerationRecord, Objective, best_first, total_violation
 from mentor_trainer.reproduction import OUTPUT_ACTIVATION, Breeding, reproduce, seed_stage2
 from mentor_trainer.schedule import StageSchedule
 from mentor_trainer.scoring import Evaluator, episode_plan, merge_records, one_torch_thread
@@ -51,10 +51,14 @@ class GenerationStats:
     steps_per_second: float
     stage: int
     time_split: dict[str, float]
+    #: Per constraint its mean violation, and ``feasible_share``; empty without constraints.
+    constraints: dict[str, float] = field(default_factory=dict)
 
     def to_dict(self) -> dict[str, Any]:
         data = dict(self.__dict__)
         data["niche_sizes"] = {str(k): v for k, v in self.niche_sizes.items()}
+        if not data["constraints"]:
+            del data["constraints"]
         return data
 
 
@@ -64,10 +68,11 @@ class GenomeMeasures:
 
     keys: np.ndarray
     fitness: np.ndarray  # [P, K] objectives
-    ranks: np.ndarray  # non-dominated rank, 0 = the Pareto front
+    ranks: np.ndarray  # non-dominated rank (constrained domination with constraints), 0 = the front
     niche_of: np.ndarray
     complexity: np.ndarray
     episodes: np.ndarray
+    violation: np.ndarray | None = None  # [P] total constraint violation; None without constraints
 
 
 @dataclass(frozen=True)
@@ -78,6 +83,12 @@ class GenerationSetup:
     objectives: list[Objective]
     evaluator: Evaluator
     scenario_count: int
+    constraints: tuple[Objective, ...] = ()
+
+    @property
+    def measured(self) -> list[Objective]:
+        """The objectives and the constraints: what the episodes must collect."""
+        return [*self.objectives, *self.constraints]
 
 
 @dataclass(frozen=True)
@@ -99,15 +110,17 @@ def evaluate_population(setup: GenerationSetup, network: Any, n: int, rng: np.ra
     scenarios the common episodes did not use (docs/method.md, evaluation)."""
     cfg = setup.config
     seeds, scenarios = episode_plan(rng, cfg.episodes_per_genome, setup.scenario_count)
-    record = setup.evaluator.run(network, np.arange(n), seeds, scenarios, setup.objectives, rng)
+    record = setup.evaluator.run(network, np.arange(n), seeds, scenarios, setup.measured, rng)
     n_top = int(np.ceil(cfg.top_fraction * n)) if cfg.top_extra_episodes > 0 else 0
     if n_top > 0:
-        # The top group is chosen by the performance objective alone: the others may
-        # be costly (experience gain) and only the first one decides the best genome.
+        # The top group is chosen by the performance objective alone (feasible genomes
+        # first, with constraints): the others may be costly (experience gain) and only
+        # the first one decides the best genome.
         provisional = setup.objectives[0](record)
-        top = np.sort(elite_indices(multi_objective_scores(provisional[:, None]), n_top))
+        violation = total_violation(list(setup.constraints), record)
+        top = np.sort(elite_indices(multi_objective_scores(provisional[:, None], violation), n_top))
         seeds2, scenarios2 = episode_plan(rng, cfg.top_extra_episodes, setup.scenario_count, exclude=scenarios)
-        extra = setup.evaluator.run(network, top, seeds2, scenarios2, setup.objectives, rng, phase=1)
+        extra = setup.evaluator.run(network, top, seeds2, scenarios2, setup.measured, rng, phase=1)
         record = merge_records(record, extra)
     return record
 
@@ -154,17 +167,20 @@ def _run_generation(setup: GenerationSetup, breeding: Breeding, population: list
     fitness = np.stack(columns, axis=1)
     if not np.all(np.isfinite(fitness)):
         raise ValueError("an objective returned NaN or inf; objectives must be finite")
+    violation = total_violation(list(setup.constraints), record)
     # Single stage and dual stage 2 select on the performance objective alone; dual
-    # stage 1 on all objectives (non-dominated rank, then crowding).
-    scores = multi_objective_scores(fitness if schedule.multi_objective else fitness[:, :1])
-    ranks = non_dominated_ranks(fitness)
+    # stage 1 on all objectives (non-dominated rank, then crowding). Constraints order
+    # feasible genomes before infeasible ones in both (Deb's constrained domination).
+    scores = multi_objective_scores(fitness if schedule.multi_objective else fitness[:, :1], violation)
+    ranks = non_dominated_ranks(fitness, violation)
     num_timesteps += int(record.lengths.sum())
 
     # The best genome is chosen among the most-evaluated ones (the top group), whose
-    # mean is the least noisy estimate.
+    # mean is the least noisy estimate; with constraints, a feasible one if there is one.
     most = record.episodes_per_genome == record.episodes_per_genome.max()
     candidates = np.flatnonzero(most)
-    best = int(candidates[np.argmax(fitness[candidates, 0])])
+    ranked = best_first(fitness[:, 0], violation, candidates)
+    best = int(ranked[0])
 
     t0 = time.perf_counter()
     niche_of = assign_niches(population, niche_state, {
@@ -184,7 +200,6 @@ def _run_generation(setup: GenerationSetup, breeding: Breeding, population: list
     }
     generation += 1
     # The archive keeps the best of the top group (best first; ``best`` is its first).
-    ranked = candidates[np.argsort(-fitness[candidates, 0], kind="stable")]
     champions.add(generation, [population[i] for i in ranked[: cfg.validation_per_generation]])
     # Seconds so far include this generation's, up to the moment of the check.
     trained = schedule.train_seconds + (time.perf_counter() - started)
@@ -221,6 +236,7 @@ def _run_generation(setup: GenerationSetup, breeding: Breeding, population: list
             **{f"objective_{k}": v for k, v in objective_seconds.items()},
             "niching_selection_variation": variation_seconds,
         },
+        constraints=_constraint_summary(setup, record, violation),
     )
     measures = GenomeMeasures(
         keys=np.array([g.key for g in population]),
@@ -229,6 +245,15 @@ def _run_generation(setup: GenerationSetup, breeding: Breeding, population: list
         niche_of=niche_of,
         complexity=complexities,
         episodes=record.episodes_per_genome,
+        violation=violation,
     )
     return GenerationResult(next_population, next_niche_state, stats, population[best].copy(),
                             float(fitness[best, 0]), measures)
+
+
+def _constraint_summary(setup: GenerationSetup, record: GenerationRecord, violation: np.ndarray | None) -> dict[str, float]:
+    if violation is None:
+        return {}
+    summary = {f"{c.name}_mean": float(np.mean(c(record))) for c in setup.constraints}
+    summary["feasible_share"] = float(np.mean(violation == 0))
+    return summary

@@ -228,3 +228,103 @@ def resolve_objectives(objectives: object) -> list[Objective]:
     if len(set(names)) != len(names):
         raise ValueError(f"objectives: names must be unique, got {names}")
     return resolved
+
+
+class InfoMean:
+    """Mean of a value an env reports in each episode's final ``info``, over the genome's
+    episodes: the objective for any env that measures its own score (an energy task's
+    task completion, say).
+
+    :param key: the final-info key.
+    :param name: the objective's name (default: ``key``).
+    """
+
+    needs_transitions = False
+
+    def __init__(self, key: str, name: str | None = None) -> None:
+        if not isinstance(key, str) or not key:
+            raise ValueError(f"key must be a non-empty string naming a final-info value, got {key!r}")
+        self.key = key
+        self.name = key if name is None else name
+        self.info_keys: tuple[str, ...] = (key,)
+
+    def __call__(self, record: GenerationRecord) -> np.ndarray:
+        values = record.info[self.key]
+        if np.isnan(values).any():
+            raise ValueError(f"objective {self.name!r} needs info[{self.key!r}] at every episode end")
+        return record.per_genome_mean(values)
+
+
+class InfoConstraint:
+    """A constraint an env reports in each episode's final ``info``: the value is the
+    episode's violation, ``>= 0`` (0: the constraint held). A genome's violation is the
+    mean over its episodes, so a genome is feasible only when every episode held the
+    constraint (docs/trainer.md, "Constraints").
+
+    :param key: the final-info key (the navigation-free envs of this project report
+        ``"constraint_violation"``).
+    """
+
+    needs_transitions = False
+
+    def __init__(self, key: str) -> None:
+        if not isinstance(key, str) or not key:
+            raise ValueError(f"constraints: a constraint must be a non-empty final-info key, got {key!r}")
+        self.name = key
+        self.info_keys: tuple[str, ...] = (key,)
+
+    def __call__(self, record: GenerationRecord) -> np.ndarray:
+        values = record.info[self.name]
+        if np.isnan(values).any():
+            raise ValueError(f"constraint {self.name!r} needs info[{self.name!r}] at every episode end")
+        if (values < 0).any():
+            raise ValueError(f"constraint {self.name!r}: info[{self.name!r}] is a violation and must be >= 0")
+        return record.per_genome_mean(values)
+
+
+def resolve_constraints(constraints: object) -> list[Objective]:
+    """Constraint objects from final-info keys and/or objects that follow the
+    :class:`Objective` protocol (their value is a per-genome violation ``>= 0``).
+
+    :raises ValueError: for an item that is neither, or repeated names.
+    """
+    if constraints is None:
+        return []
+    if isinstance(constraints, (str, Objective)):
+        constraints = [constraints]
+    resolved: list[Objective] = []
+    for item in constraints:  # type: ignore[union-attr]
+        if isinstance(item, str):
+            resolved.append(InfoConstraint(item))
+        elif isinstance(item, Objective):
+            resolved.append(item)
+        else:
+            raise ValueError(f"constraints: {item!r} is neither a final-info key nor an object with name, info_keys, "
+                             "needs_transitions and __call__(record)")
+    names = [c.name for c in resolved]
+    if len(set(names)) != len(names):
+        raise ValueError(f"constraints: names must be unique, got {names}")
+    return resolved
+
+
+def total_violation(constraints: list[Objective], record: GenerationRecord) -> np.ndarray | None:
+    """Every genome's total violation (the sum over ``constraints``), or ``None`` without constraints."""
+    if not constraints:
+        return None
+    total = np.zeros(record.n_genomes)
+    for constraint in constraints:
+        values = np.asarray(constraint(record), dtype=np.float64)
+        if values.shape != (record.n_genomes,) or not np.all(np.isfinite(values)) or (values < 0).any():
+            raise ValueError(f"constraint {constraint.name!r} must give one finite violation >= 0 per genome")
+        total += values
+    return total
+
+
+def best_first(fitness: np.ndarray, violation: np.ndarray | None, candidates: np.ndarray) -> np.ndarray:
+    """``candidates`` best first: by ``fitness`` descending (ties by position), and with
+    ``violation`` the feasible ones first, then the infeasible ones by violation ascending."""
+    if violation is None:
+        return candidates[np.argsort(-fitness[candidates], kind="stable")]
+    v = violation[candidates]
+    # lexsort's last key first: infeasible after feasible, violation, then -fitness.
+    return candidates[np.lexsort((-fitness[candidates], v, v > 0))]

@@ -30,6 +30,8 @@ def log_generation(logger: Logger, stats: GenerationStats, measures: GenomeMeasu
     for name, summary in stats.objectives.items():
         for key, value in summary.items():
             logger.record(f"objectives/{key}_{name}", value)
+    for key, value in stats.constraints.items():
+        logger.record(f"constraints/{key}", value)
     logger.record("niches/count", stats.n_niches)
     logger.record("niches/largest_share", stats.largest_niche_share)
     logger.record("population/mean_complexity", stats.mean_complexity)

@@ -2,7 +2,8 @@
 :mod:`mentor_trainer.run_files`):
 
 * ``generations.jsonl``: one JSON object a generation, its statistics and every genome's
-  key, objectives, non-dominated rank, niche, complexity and episode count.
+  key, objectives, non-dominated rank, niche, complexity and episode count (and, with
+  constraints, its total violation).
 * ``refinement.json``: the weight refinement's report, when the run has one.
 * ``model.zip``: the model, when the user saves it there (the command line does).
 """
@@ -36,10 +37,12 @@ def append_generation(
     niche_of: np.ndarray,
     complexity: np.ndarray,
     episodes: np.ndarray,
+    violation: np.ndarray | None = None,
 ) -> None:
     """Append one generation's line to ``run_dir/generations.jsonl``: ``stats`` (a
     ``GenerationStats.to_dict()``), the schedule, and the per-genome arrays (aligned
-    with the generation's population; ``fitness`` ``[P, K]``)."""
+    with the generation's population; ``fitness`` ``[P, K]``; ``violation``, each
+    genome's total constraint violation, written only for a run with constraints)."""
     line = {
         **stats,
         "schedule": schedule,
@@ -54,6 +57,8 @@ def append_generation(
         "genome_episodes": episodes.tolist(),
         "wall_time": time.time(),
     }
+    if violation is not None:
+        line["genome_violation"] = violation.tolist()
     run_dir.mkdir(parents=True, exist_ok=True)
     with open(run_dir / GENERATIONS_FILE, "a", encoding="utf-8") as handle:
         handle.write(json.dumps(line) + "\n")

@@ -21,7 +21,7 @@ from mentor_trainer.scoring import SEED_LIMIT
 from mentor_trainer.validation import ChampionArchive
 
 #: What loading a model may set for the loaded run.
-LOAD_ARGUMENTS = ("n_workers", "objectives", "tensorboard_log", "verbose")
+LOAD_ARGUMENTS = ("constraints", "n_workers", "objectives", "tensorboard_log", "verbose")
 
 
 def resolve_seed(seed: Any) -> int:
@@ -140,7 +140,7 @@ def rebuild_arguments(state: dict[str, Any], env: Any, options: dict[str, Any]) 
     ``options`` (any of :data:`LOAD_ARGUMENTS`).
 
     :raises ValueError: an unknown option, a model without an env id and no ``env``, or
-        custom objectives not passed again.
+        custom objectives or constraints not passed again.
     """
     unknown = sorted(set(options) - set(LOAD_ARGUMENTS))
     if unknown:
@@ -161,9 +161,17 @@ def rebuild_arguments(state: dict[str, Any], env: Any, options: dict[str, Any]) 
                 f"this model was trained with custom objectives {state['objectives']}: pass objectives= to MENTOR.load"
             )
         objectives = state["objectives"]
+    constraints = options.pop("constraints", None)
+    if constraints is None:
+        saved = state.get("constraints", [])
+        if any(c.get("info_key") is None for c in saved):
+            raise ValueError(f"this model was trained with custom constraints {[c['name'] for c in saved]}: "
+                             "pass constraints= to MENTOR.load")
+        constraints = [c["info_key"] for c in saved]
     return {
         "env": env,
         "objectives": objectives,
+        "constraints": constraints,
         "schedule": state["schedule"],
         "seed": state["seed"],
         "env_kwargs": saved_env["kwargs"] if isinstance(env, str) else None,

@@ -20,7 +20,7 @@ import torch
 from mentor_trainer.evaluation import Runner, make_runner
 from mentor_trainer.genome import Genome, GenomeLayout
 from mentor_trainer.network import BatchedNetwork, compile_population
-from mentor_trainer.objectives import GenerationRecord, Objective
+from mentor_trainer.objectives import GenerationRecord, Objective, total_violation
 from mentor_trainer.spaces import IOSettings
 
 #: Episode seeds are drawn from ``[0, SEED_LIMIT)``.
@@ -159,11 +159,27 @@ class Evaluator:
         runner: Runner | None = None,
     ) -> tuple[np.ndarray, int]:
         """``objective`` of every genome over the same episodes, and the env steps taken."""
+        fitness, _, steps = self.score_constrained(genomes, objective, (), seeds, scenarios, rng, runner)
+        return fitness, steps
+
+    def score_constrained(
+        self,
+        genomes: Sequence[Genome],
+        objective: Objective,
+        constraints: Sequence[Objective],
+        seeds: np.ndarray,
+        scenarios: np.ndarray | None,
+        rng: np.random.Generator,
+        runner: Runner | None = None,
+    ) -> tuple[np.ndarray, np.ndarray | None, int]:
+        """As :meth:`score`, with every genome's total violation of ``constraints`` over
+        the same episodes (``None`` without constraints)."""
         with one_torch_thread():
-            record = self.run(self.compile(genomes), np.arange(len(genomes)), seeds, scenarios, [objective], rng,
-                              runner=runner)
+            record = self.run(self.compile(genomes), np.arange(len(genomes)), seeds, scenarios,
+                              [objective, *constraints], rng, runner=runner)
             fitness = np.asarray(objective(record), dtype=np.float64)
-        return fitness, int(record.lengths.sum())
+            violation = total_violation(list(constraints), record)
+        return fitness, violation, int(record.lengths.sum())
 
     @contextmanager
     def suite_runner(self, suite: Suite) -> Iterator[Runner]:

@@ -146,6 +146,7 @@ def save_state(state: dict[str, Any], path: str | Path) -> Path:
         "schedule": state["schedule"],
         "schedule_state": state["schedule_state"],
         "objectives": state["objectives"],
+        "constraints": state.get("constraints", []),
         "seed": state["seed"],
         "env": {
             "id": env["id"],
@@ -227,7 +228,8 @@ def read_state(path: str | Path) -> dict[str, Any]:
     """The state a MENTOR file holds, checked: the dict :func:`save_state` writes.
 
     Keys: ``config`` (``MENTORConfig.to_dict()``), ``preset``, ``schedule``,
-    ``schedule_state``, ``objectives`` (names), ``seed``, ``env`` (``id``, ``kwargs``,
+    ``schedule_state``, ``objectives`` (names), ``constraints`` (``name`` and, for a
+    final-info constraint, ``info_key``), ``seed``, ``env`` (``id``, ``kwargs``,
     ``observation_space``, ``action_space`` as Gymnasium spaces), ``layout``
     (``n_inputs``, ``n_outputs``), ``generation``, ``num_timesteps``, ``next_key``,
     ``best_fitness`` (``-inf``: none yet), ``registry`` (the innovation registry's state
@@ -268,6 +270,7 @@ def _state_from_payload(payload: dict[str, Any], arrays: dict[str, np.ndarray]) 
         "schedule": payload["schedule"],
         "schedule_state": payload.get("schedule_state") or {},
         "objectives": list(payload["objectives"]),
+        "constraints": list(payload.get("constraints", [])),
         "seed": payload["seed"],
         "env": {
             "id": env.get("id"),

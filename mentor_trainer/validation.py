@@ -77,12 +77,22 @@ def validation_generator(seed: int, generation: int) -> np.random.Generator:
     return np.random.default_rng([int(seed), int(generation), _VALIDATION_STREAM])
 
 
-def pick_champion(means: np.ndarray) -> int:
-    """Index of the best validation mean; among equal means the last archived champion."""
+def pick_champion(means: np.ndarray, violation: np.ndarray | None = None) -> int:
+    """Index of the best validation mean; among equal means the last archived champion.
+
+    With ``violation`` (each champion's total constraint violation on the validation
+    episodes) the best feasible champion, or if none is feasible the least violating one.
+    """
     means = np.asarray(means, dtype=np.float64)
     if means.ndim != 1 or len(means) == 0:
         raise ValueError("pick_champion needs one validation mean per champion")
-    return int(len(means) - 1 - np.argmax(means[::-1]))
+    if violation is None:
+        return int(len(means) - 1 - np.argmax(means[::-1]))
+    violation = np.asarray(violation, dtype=np.float64)
+    least = violation.min()
+    # Among the least violating (the feasible ones when there are any), the best mean.
+    masked = np.where(violation == least, means, -np.inf)
+    return int(len(means) - 1 - np.argmax(masked[::-1]))
 
 
 @dataclass(frozen=True)
@@ -101,28 +111,36 @@ class ValidationSetup:
     seed: int
     n_episodes: int
     suite: Suite
+    constraints: tuple[Objective, ...] = ()
 
 
 def validation_means(setup: ValidationSetup, genomes: list[Genome], generation: int) -> tuple[np.ndarray, int]:
     """The objective of every genome over the same validation episodes, drawn by
     :func:`validation_generator` from the seed and ``generation`` (a second pick in the
     same generation replays the episodes of the first), and the env steps that took."""
+    means, _, steps = _replay(setup, genomes, generation)
+    return means, steps
+
+
+def _replay(setup: ValidationSetup, genomes: list[Genome], generation: int) -> tuple[np.ndarray, np.ndarray | None, int]:
     rng = validation_generator(setup.seed, generation)
     seeds, scenarios = episode_plan(rng, setup.n_episodes, setup.suite.scenario_count)
     with setup.evaluator.suite_runner(setup.suite) as runner:
-        return setup.evaluator.score(genomes, setup.objective, seeds, scenarios, rng, runner=runner)
+        return setup.evaluator.score_constrained(genomes, setup.objective, setup.constraints, seeds, scenarios, rng,
+                                                 runner=runner)
 
 
 def validation_pick(setup: ValidationSetup, archive: ChampionArchive, generation: int
                     ) -> tuple[int, np.ndarray, dict[str, Any]]:
     """Replay the archived champions after ``generation`` generations
-    (:func:`validation_means`) and pick the best (:func:`pick_champion`).
+    (:func:`validation_means`) and pick the best (:func:`pick_champion`; with
+    constraints, the best feasible one).
 
     :returns: the picked champion's index in ``archive``, every champion's mean, and
         the report the model keeps as ``model.validation``.
     """
-    means, steps = validation_means(setup, archive.genomes, generation)
-    chosen = pick_champion(means)
+    means, violation, steps = _replay(setup, archive.genomes, generation)
+    chosen = pick_champion(means, violation)
     report = {
         "after_generation": generation,
         "episodes_per_champion": setup.n_episodes,
@@ -133,4 +151,6 @@ def validation_pick(setup: ValidationSetup, archive: ChampionArchive, generation
         "scenarios": setup.suite.name,
         "env_steps": steps,
     }
+    if violation is not None:
+        report["violations"] = violation.tolist()
     return chosen, means, report
