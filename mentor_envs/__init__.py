@@ -45,3 +45,8 @@ for _env_id, _robot in ENV_IDS.items():
             max_episode_steps=_backstop_steps(_robot),
             kwargs={"robot": _robot.name},
         )
+
+# The energy-autonomy task (docs/solar.md); its own clock truncates an episode.
+if "mentor/SolarExploration-v0" not in registry:
+    register(id="mentor/SolarExploration-v0", entry_point="mentor_envs.solar.env:SolarExplorationEnv",
+             vector_entry_point="mentor_envs.solar.vector_env:SolarExplorationVectorEnv")

@@ -183,8 +183,8 @@ class BatteryBank:
                 - (self.charge - self.initial_charge))
 
     # -- one step ----------------------------------------------------------------------------
-    def step(self, dt: float, open_command, motion, irradiance, sensing=True) -> np.ndarray:
-        """Advance every robot by ``dt`` seconds.
+    def step(self, dt: float, open_command, motion, irradiance, sensing=True, index=None) -> np.ndarray:
+        """Advance every robot (or the robots ``index``) by ``dt`` seconds.
 
         :param dt: step length, s (> 0).
         :param open_command: ``(n,)`` booleans: True drives the panel open, False closed.
@@ -192,12 +192,18 @@ class BatteryBank:
         :param irradiance: ``(n,)`` irradiance on the open panel during the step, W/m^2
             (>= 0; clouds and shadows already applied).
         :param sensing: whether the sensors draw ``sensing_w`` (bool or ``(n,)``).
-        :returns: the energy stored in the step, Wh (``(n,)``; negative when discharging).
+        :param index: ``None`` (all robots) or a slice / integer array of the robots to
+            step; the other arguments then hold one entry per robot of ``index`` and the
+            other robots are left as they are.
+        :returns: the energy stored in the step, Wh (``(n,)``, or one entry per robot of
+            ``index``; negative when discharging).
         """
         p = self.params
         dt = float(dt)
         if not (np.isfinite(dt) and dt > 0.0):
             raise ValueError(f"dt must be a positive number of seconds, got {dt!r}")
+        if index is not None:
+            return self._step_subset(dt, open_command, motion, irradiance, sensing, index)
         command = np.broadcast_to(np.asarray(open_command, dtype=bool), (self.n,))
         motion = np.broadcast_to(np.asarray(motion, dtype=np.float64), (self.n,))
         irradiance = np.broadcast_to(np.asarray(irradiance, dtype=np.float64), (self.n,))
@@ -237,3 +243,18 @@ class BatteryBank:
         self.unmet = self.unmet + unmet
         self.min_charge = np.minimum(self.min_charge, after)
         return after - before
+
+    def _step_subset(self, dt, open_command, motion, irradiance, sensing, index) -> np.ndarray:
+        # The same step on a bank of the selected robots, written back into this one.
+        sub = BatteryBank.__new__(BatteryBank)
+        sub.params = self.params
+        names = ("charge", "panel", "initial_charge", "min_charge") + _BOOKS
+        for name in names:
+            setattr(sub, name, getattr(self, name)[index])
+        sub.n = len(sub.charge)
+        stored = sub.step(dt, open_command, motion, irradiance, sensing)
+        for name in names:
+            values = getattr(self, name).copy()
+            values[index] = getattr(sub, name)
+            setattr(self, name, values)
+        return stored

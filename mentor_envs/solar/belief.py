@@ -90,6 +90,10 @@ class SolarBelief:
         self.extent = (float(ext[0]), float(ext[1]))
         self.dtype = np.dtype(dtype)
         self.centres = rbf_centres(self.extent, int(basis_per_side))
+        # The centres' coordinates along each axis (the grid is separable: centre
+        # iy * nx + ix sits at (axis_x[ix], axis_y[iy])).
+        self._axis_x = (np.arange(int(basis_per_side)) + 0.5) * self.extent[0] / int(basis_per_side)
+        self._axis_y = (np.arange(int(basis_per_side)) + 0.5) * self.extent[1] / int(basis_per_side)
         spacing = max(self.extent[0], self.extent[1]) / int(basis_per_side)
         if length_scale is None:
             length_scale = spacing
@@ -189,6 +193,60 @@ class SolarBelief:
         if q:
             idx = np.arange(self.n_basis)
             self.cov[:, idx, idx] += self.dtype.type(q)
+
+    # -- the same equations on precomputed features, for a subset of robots --------------------
+    def separable_features(self, points) -> np.ndarray:
+        """``phi(p)`` as :meth:`features` (equal up to float rounding), from the grid's
+        separable form ``phi_j(p) = exp(-dx^2 / 2l^2) exp(-dy^2 / 2l^2)``: ``2 sqrt(B)``
+        exponentials a point instead of ``B``. ``(..., 2)`` points in, ``(..., B)`` out."""
+        p = np.asarray(points, dtype=np.float64)
+        if p.shape[-1:] != (2,):
+            raise ValueError(f"points must have shape (..., 2), got {p.shape}")
+        scale = -0.5 / self.length_scale ** 2
+        ex = np.exp(scale * (p[..., 0, None] - self._axis_x) ** 2)
+        ey = np.exp(scale * (p[..., 1, None] - self._axis_y) ** 2)
+        phi = (ey[..., :, None] * ex[..., None, :]).reshape(*p.shape[:-1], self.n_basis)
+        phi[phi < _CUTOFF] = 0.0
+        return phi.astype(self.dtype)
+
+    def update_features(self, phi, values, index=slice(None), mask=None) -> np.ndarray:
+        """:meth:`update` for the robots ``index`` (a slice or an integer array) with their
+        features ``phi`` ``(b, B)`` already evaluated; returns the drop of ``U``, ``(b,)``."""
+        view = isinstance(index, slice)
+        cov, mean = self.cov[index], self.mean[index]
+        u = np.matmul(cov, phi[:, :, None])[:, :, 0]
+        s = np.einsum("ni,ni->n", phi, u) + self.dtype.type(self.noise_var)
+        k = u / s[:, None]
+        if mask is not None:
+            k = k * np.asarray(mask, dtype=bool)[:, None]
+        residual = (np.asarray(values, dtype=np.float64) - self.prior_mean).astype(self.dtype)
+        residual = residual - np.einsum("ni,ni->n", phi, mean)
+        mean += k * residual[:, None]
+        for i in range(0, len(cov), _BLOCK):
+            block = cov[i:i + _BLOCK]
+            block -= k[i:i + _BLOCK, :, None] * u[i:i + _BLOCK, None, :]
+        if not view:
+            self.cov[index], self.mean[index] = cov, mean
+        return np.einsum("ni,ni->n", k, np.matmul(u[:, None, :], self.gram)[:, 0])
+
+    def predict_at(self, q, index=slice(None)) -> None:
+        """:meth:`predict` for the robots ``index``; ``q`` a number or one per robot (>= 0)."""
+        q = np.asarray(q, dtype=self.dtype)
+        if not (np.all(np.isfinite(q)) and np.all(q >= 0.0)):
+            raise ValueError(f"q must be finite numbers >= 0, got {q!r}")
+        cov = self.cov[index]
+        diagonal = cov.reshape(len(cov), -1)[:, ::self.n_basis + 1]
+        diagonal += q[..., None] if q.ndim else q
+        if not isinstance(index, slice):
+            self.cov[index] = cov
+
+    def mean_std_features(self, phi, index=slice(None)) -> tuple[np.ndarray, np.ndarray]:
+        """:meth:`mean_std` for the robots ``index`` with features ``phi`` ``(b, P, B)``
+        already evaluated: ``(mean, std)``, each ``(b, P)``."""
+        cov, mean = self.cov[index], self.mean[index]
+        m = self.prior_mean + np.matmul(phi, mean[:, :, None])[:, :, 0]
+        var = np.einsum("npi,npi->np", np.matmul(phi, cov), phi)
+        return m, np.sqrt(np.maximum(var, 0.0))
 
     # -- reading the map ------------------------------------------------------------------------
     def mean_std(self, points) -> tuple[np.ndarray, np.ndarray]:

@@ -1,0 +1,367 @@
+"""Batched core of the solar exploration task, shared by the single and the vector env.
+
+:class:`SolarSimulator` keeps ``N`` robots as arrays with a leading robot axis and
+advances any subset of them; the single env is this at ``N = 1``, the vector env at
+``N = num_envs``, so both compute the same floats. One step of ``decision_s`` seconds:
+
+1. The action: a panel command > 0 opens the panel (or keeps it open) and the robot
+   stands still; otherwise the panel folds first (``panel * transition_s`` seconds of
+   the step), then the robot turns (refused if the turned body would touch a building
+   or leave the campus) and drives straight (moves shorter than the robot's shortest
+   are not made), both cut to the time left. A straight move stops ``BACKOFF_M`` short
+   of the first contact of the swept body (:func:`mentor_envs.geometry.sweep_collisions`).
+2. The sensors at the new pose and time: rangefinders (:func:`cast_rays`), the sun
+   (:class:`SunTableSet`), the building shadows, the clouds, the irradiance on the panel.
+3. The battery (:class:`BatteryBank`) with the step's panel command, motion fraction and
+   the mean of the irradiance at the step's start and end (the robot harvests only
+   standing still, where both are at its position).
+4. The belief (:class:`SolarBelief`): process noise while the sun is up, then one
+   measurement of the clear-sky fraction where the robot stands (noise drawn at reset).
+5. Task regions: coverage cells passed along the path; completion per region.
+6. Books: reward, constraint violation, termination (empty battery), truncation (clock).
+"""
+
+from __future__ import annotations
+
+import math
+from functools import lru_cache
+
+import numpy as np
+
+from mentor_envs.geometry import PAD_RECT, cast_rays, sensor_origins, sweep_collisions
+from mentor_envs.robots import RobotSpec
+from mentor_envs.solar.battery import BatteryBank
+from mentor_envs.solar.belief import SolarBelief
+from mentor_envs.solar.campus import CampusScenario, CampusSuite
+from mentor_envs.solar.shadows import shaded
+from mentor_envs.solar.sun import COLUMNS, SECONDS_PER_DAY, SunTable, SunTableSet
+from mentor_envs.solar.task import (BELIEF_MEAN_RANGE, BELIEF_STD_MAX, IRRADIANCE_MAX, IRRADIANCE_SCALE,
+                                    PATTERN, SolarParams, observation_space, scale_actions)
+from mentor_envs.solar.weather import CloudFieldSet, cloud_factor
+
+__all__ = ["SolarSimulator", "BACKOFF_M", "LOOKAHEAD_S", "SUN_UP_WM2", "sun_table"]
+
+#: A straight move stops this far (m, along the move) short of the first contact.
+BACKOFF_M = 0.05
+#: How far ahead the clear-sky term of the observation looks, s.
+LOOKAHEAD_S = 3600.0
+#: Clear-sky panel irradiance above which the sun counts as up: the robot measures the
+#: clear-sky fraction and the map ages; below it the fraction is undefined.
+SUN_UP_WM2 = 10.0
+_COL = {name: i for i, name in enumerate(COLUMNS)}
+
+
+@lru_cache(maxsize=256)
+def sun_table(scenario: CampusScenario, days: int) -> SunTable:
+    """The scenario-day's sun table, computed once per process and shared."""
+    return scenario.sun_table(days=days)
+
+
+class SolarSimulator:
+    """``num`` solar UGVs on the scenarios of one campus suite.
+
+    :param robot: the robot (:data:`~mentor_envs.solar.robot.SOLAR_UGV`).
+    :param suite: the campuses and days robots are reset to (one campus size).
+    :param num: number of robots.
+    :param params: the task's parameters.
+    """
+
+    def __init__(self, robot: RobotSpec, suite: CampusSuite, num: int, params: SolarParams) -> None:
+        self.robot, self.suite, self.num, self.params = robot, suite, int(num), params
+        p, n = params, self.num
+        self.dt = p.decision_s
+        self.n_steps = p.episode_steps
+        self.obs_space = observation_space(robot, p.battery)
+        campuses = suite.campuses
+        self.extent = campuses[0].size
+        self.diagonal = math.hypot(*self.extent)
+        k = max(1, max(len(c.buildings) for c in campuses))
+        self._rects = np.tile(np.array(PAD_RECT, dtype=np.float64), (len(campuses), k, 1))
+        self._buildings = np.concatenate([self._rects, np.zeros((len(campuses), k, 1))], axis=2)
+        t = max(1, max(len(c.tasks) for c in campuses))
+        self._tasks = np.zeros((len(campuses), t, 3))
+        self._task_valid = np.zeros((len(campuses), t), dtype=bool)
+        for i, c in enumerate(campuses):
+            b = c.building_array
+            self._buildings[i, :len(b)] = b
+            self._rects[i, :len(b)] = b[:, :4]
+            self._tasks[i, :len(c.tasks)] = c.task_array
+            self._task_valid[i, :len(c.tasks)] = True
+        self._build_cells()
+        self._scenario_campus = suite.campus_index
+        self._start = np.array([s.start for s in suite], dtype=np.float64)
+        self._start_s = np.array([s.start_seconds for s in suite], dtype=np.float64)
+        days = math.ceil((self._start_s.max() + self.n_steps * self.dt + LOOKAHEAD_S) / SECONDS_PER_DAY)
+        self.sun = SunTableSet([sun_table(s, days) for s in suite])
+        self.clouds = CloudFieldSet([s.cloud_field() for s in suite])
+
+        self.battery = BatteryBank(n, p.battery)
+        self.belief = SolarBelief(n, self.extent, **p.belief)
+        self.u0 = self.belief.prior_uncertainty()
+        self._gram_trace = float(np.trace(self.belief.gram.astype(np.float64)))
+        self._q = self.belief.weight_var * self.dt / p.belief_memory_s
+        self._noise_std = float(p.belief.get("noise_std", 0.05))
+        self.scenario = np.zeros(n, dtype=np.int64)
+        self.campus = np.zeros(n, dtype=np.int64)
+        self.x, self.y, self.heading = np.zeros(n), np.zeros(n), np.zeros(n)
+        self.clock = np.zeros(n)       # seconds since local midnight of the scenario's date
+        self.end_clock = np.zeros(n)
+        self.steps = np.zeros(n, dtype=np.int64)
+        self.readings = np.zeros((n, robot.n_sensors))
+        self.irradiance = np.zeros(n)  # actual panel-plane irradiance at the robot now, W/m^2
+        self.measured = np.zeros(n)    # the measured clear-sky fraction now
+        self.clear_now, self.clear_ahead = np.zeros(n), np.zeros(n)
+        self.sun_up = np.zeros(n, dtype=bool)
+        self.covered = np.zeros((n, self._cells_max), dtype=bool)
+        self.task_cells = np.zeros((n, t), dtype=np.int64)
+        self.completion = np.zeros(n)
+        self.uncertainty = np.zeros(n)  # U / U0
+        self.gained = np.zeros(n)       # sum of the measurements' drops of U, / U0
+        self.violation = np.zeros(n)
+        self.violation_time = np.zeros(n)
+        self.collisions = np.zeros(n, dtype=np.int64)
+        self.distance = np.zeros(n)
+        self._noise = np.zeros((n, self.n_steps + 1))
+
+    # -- coverage cells of the task regions ----------------------------------------------------
+    def _build_cells(self) -> None:
+        cell = self.params.task_cell_m
+        self._gx, self._gy = math.ceil(self.extent[0] / cell), math.ceil(self.extent[1] / cell)
+        xs, ys = (np.arange(self._gx) + 0.5) * cell, (np.arange(self._gy) + 0.5) * cell
+        cx, cy = np.meshgrid(xs, ys, indexing="xy")
+        cx, cy = cx.ravel(), cy.ravel()
+        owners = []
+        for tasks, valid in zip(self._tasks, self._task_valid):
+            inside = np.hypot(cx[:, None] - tasks[:, 0], cy[:, None] - tasks[:, 1]) <= tasks[:, 2]
+            inside &= valid
+            owners.append(np.where(inside.any(axis=1), inside.argmax(axis=1), -1))
+        self._cells_max = max(1, max(int((o >= 0).sum()) for o in owners))
+        # cell -> compact index of a task cell (-1: no task); compact index -> its task.
+        self._cell_index = np.full((len(owners), self._gx * self._gy), -1, dtype=np.int64)
+        self._cell_task = np.zeros((len(owners), self._cells_max), dtype=np.int64)
+        self._task_size = np.ones(self._tasks.shape[:2], dtype=np.int64)
+        for i, owner in enumerate(owners):
+            cells = np.flatnonzero(owner >= 0)
+            self._cell_index[i, cells] = np.arange(len(cells))
+            self._cell_task[i, :len(cells)] = owner[cells]
+            counts = np.bincount(owner[cells], minlength=self._tasks.shape[1])
+            self._task_size[i] = np.maximum(counts, 1)
+            if np.any(counts[self._task_valid[i]] == 0):
+                raise ValueError(f"task_cell_m={cell} is too coarse: a task region holds no cell centre")
+        self._samples = math.ceil(self.robot.translate_range[1] / cell) + 1
+
+    def _cover(self, rows: np.ndarray, x0, y0, x1, y1) -> None:
+        """Mark the coverage cells at points spaced at most a cell apart along the moves."""
+        cell = self.params.task_cell_m
+        f = np.linspace(0.0, 1.0, self._samples)
+        px = x0[:, None] + (x1 - x0)[:, None] * f
+        py = y0[:, None] + (y1 - y0)[:, None] * f
+        ix = np.clip((px / cell).astype(np.int64), 0, self._gx - 1)
+        iy = np.clip((py / cell).astype(np.int64), 0, self._gy - 1)
+        campus = self.campus[rows][:, None]
+        compact = self._cell_index[campus, iy * self._gx + ix]
+        # A straight path leaves a cell once: repeats are consecutive samples.
+        fresh = compact >= 0
+        fresh[:, 1:] &= compact[:, 1:] != compact[:, :-1]
+        r = np.broadcast_to(rows[:, None], compact.shape)
+        fresh &= ~self.covered[r, np.maximum(compact, 0)]
+        if not fresh.any():
+            return
+        rr, cc = r[fresh], compact[fresh]
+        self.covered[rr, cc] = True
+        task = self._cell_task[self.campus[rr], cc]
+        t = self.task_cells.shape[1]
+        self.task_cells += np.bincount(rr * t + task, minlength=self.num * t).reshape(self.num, t)
+
+    def task_progress(self, idx) -> np.ndarray:
+        """``(b, T)`` completion of each task region (coverage share; 0 for padding)."""
+        campus = self.campus[idx]
+        return self.task_cells[idx] / self._task_size[campus] * self._task_valid[campus]
+
+    def _completion(self, idx) -> np.ndarray:
+        campus = self.campus[idx]
+        valid = self._task_valid[campus]
+        count = valid.sum(axis=1)
+        total = self.task_progress(idx).sum(axis=1)
+        return np.where(count > 0, total / np.maximum(count, 1), 1.0)
+
+    # -- state --------------------------------------------------------------------------------
+    def reset(self, idx, scenario_ids, noise: np.ndarray) -> None:
+        """Put robots ``idx`` (slice or index array) at the start of ``scenario_ids``;
+        ``noise`` ``(b, episode_steps + 1)``: the standard-normal draws of their
+        measurements (row ``k`` for the observation after step ``k``)."""
+        rows = np.arange(self.num)[idx]
+        sid = np.asarray(scenario_ids, dtype=np.int64)
+        mask = np.zeros(self.num, dtype=bool)
+        mask[rows] = True
+        self.scenario[idx] = sid
+        self.campus[idx] = self._scenario_campus[sid]
+        start = self._start[sid]
+        self.x[idx], self.y[idx], self.heading[idx] = start[:, 0], start[:, 1], start[:, 2]
+        self.clock[idx] = self._start_s[sid]
+        self.end_clock[idx] = self._start_s[sid] + self.n_steps * self.dt
+        self.steps[idx] = 0
+        self._noise[idx] = noise * self._noise_std
+        self.battery.reset(mask)
+        self.belief.reset(mask)
+        self.covered[idx] = False
+        self.task_cells[idx] = 0
+        for name in ("uncertainty",):
+            getattr(self, name)[idx] = 1.0
+        for name in ("gained", "violation", "violation_time", "distance"):
+            getattr(self, name)[idx] = 0.0
+        self.collisions[idx] = 0
+        self._cover(rows, self.x[idx], self.y[idx], self.x[idx], self.y[idx])
+        self.completion[idx] = self._completion(idx)
+        self._sense(idx, rows)
+
+    def _sense(self, idx, rows) -> None:
+        """Sensors, sun, shadows, clouds and the measurement at the robots' pose and clock."""
+        x, y, t, h = self.x[idx], self.y[idx], self.clock[idx], self.heading[idx]
+        campus, sid = self.campus[idx], self.scenario[idx]
+        rects = tuple(np.ascontiguousarray(self._rects[campus, :, j]) for j in range(4))
+        w, hh = np.full(len(x), self.extent[0]), np.full(len(x), self.extent[1])
+        cos_h, sin_h = np.cos(h), np.sin(h)
+        ox, oy, dx, dy = sensor_origins(x, y, cos_h, sin_h, self.robot.mounts, self.robot.directions)
+        self.readings[idx] = cast_rays(ox, oy, dx, dy, rects, w, hh, self.robot.sensor_range)
+        sun = self.sun.sample(sid, t)
+        direct, diffuse = sun[:, _COL["poa_direct"]], sun[:, _COL["poa_diffuse"]]
+        azimuth = np.degrees(np.arctan2(sun[:, _COL["sun_x"]], sun[:, _COL["sun_y"]]))
+        lit = ~shaded(x, y, self._buildings[campus], sun[:, _COL["elevation"]], azimuth)
+        factor = cloud_factor(self.clouds.cover_at(sid, x, y, t))
+        clear = direct + diffuse
+        actual = factor * (lit * direct + diffuse)
+        up = clear > SUN_UP_WM2
+        truth = np.where(up, actual / np.where(up, clear, 1.0), 0.0)
+        self.measured[idx] = np.where(up, truth + self._noise[rows, self.steps[idx]], 0.0)
+        self.irradiance[idx] = actual
+        self.clear_now[idx] = clear
+        self.clear_ahead[idx] = self.sun.sample(sid, t + LOOKAHEAD_S, ("poa_global",))[:, 0]
+        self.sun_up[idx] = up
+
+    # -- observation ------------------------------------------------------------------------
+    def observe(self, idx) -> np.ndarray:
+        """float32 observations of robots ``idx`` (terms of :data:`OBSERVATION_TERMS`)."""
+        p = self.params.battery
+        b = self.battery
+        x, y, h = self.x[idx], self.y[idx], self.heading[idx]
+        cos_h, sin_h = np.cos(h), np.sin(h)
+        day = 2.0 * np.pi * np.mod(self.clock[idx], SECONDS_PER_DAY) / SECONDS_PER_DAY
+        measured = np.maximum(self.measured[idx], 0.0) * self.clear_now[idx] / IRRADIANCE_SCALE
+        cols = [b.charge[idx] / p.capacity_wh, (b.charge[idx] - p.threshold_wh) / p.capacity_wh, b.panel[idx],
+                np.sin(day), np.cos(day), measured, self.clear_now[idx] / IRRADIANCE_SCALE,
+                self.clear_ahead[idx] / IRRADIANCE_SCALE, x / self.extent[0], y / self.extent[1], cos_h, sin_h]
+        parts = [np.stack(cols, axis=1), self.readings[idx] / self.robot.sensor_range, self._task_terms(idx, x, y, h)]
+        px = x[:, None] + cos_h[:, None] * PATTERN[:, 0] - sin_h[:, None] * PATTERN[:, 1]
+        py = y[:, None] + sin_h[:, None] * PATTERN[:, 0] + cos_h[:, None] * PATTERN[:, 1]
+        phi = self.belief.separable_features(np.stack([px, py], axis=-1))
+        mean, std = self.belief.mean_std_features(phi, idx)
+        parts += [np.clip(mean, *BELIEF_MEAN_RANGE), np.minimum(std, BELIEF_STD_MAX)]
+        obs = np.concatenate(parts, axis=1).astype(np.float32)
+        return np.clip(obs, self.obs_space.low, self.obs_space.high)
+
+    def _task_terms(self, idx, x, y, h) -> np.ndarray:
+        tasks = self._tasks[self.campus[idx]]
+        progress = self.task_progress(idx)
+        open_ = self._task_valid[self.campus[idx]] & (progress < self.params.task_done)
+        gap = np.maximum(np.hypot(tasks[:, :, 0] - x[:, None], tasks[:, :, 1] - y[:, None]) - tasks[:, :, 2], 0.0)
+        j = np.argmin(np.where(open_, gap, np.inf), axis=1)
+        rows = np.arange(len(j))
+        any_open = open_.any(axis=1)
+        bearing = np.arctan2(tasks[rows, j, 1] - y, tasks[rows, j, 0] - x) - h
+        return np.stack([np.where(any_open, np.cos(bearing), 0.0), np.where(any_open, np.sin(bearing), 0.0),
+                         np.where(any_open, np.minimum(gap[rows, j] / self.diagonal, 1.0), 1.0),
+                         np.where(any_open, progress[rows, j], 1.0)], axis=1)
+
+    # -- one step -------------------------------------------------------------------------------
+    def step(self, idx, actions: np.ndarray) -> dict[str, np.ndarray]:
+        """Advance robots ``idx`` by one decision; ``actions`` ``(b, 3)`` normalised (see
+        :func:`~mentor_envs.solar.task.action_space`). Returns per-robot
+        arrays ``reward``, ``terminated``, ``truncated``."""
+        robot, p, dt = self.robot, self.params, self.dt
+        rows = np.arange(self.num)[idx]
+        rotate, translate, charge = scale_actions(robot, actions)
+        rotate = np.where(charge, 0.0, rotate)
+        translate = np.where(charge | (translate < robot.translate_range[0]), 0.0, translate)
+        # Copies: with a slice ``idx`` these would be views that the update overwrites.
+        x, y, h = self.x[idx].copy(), self.y[idx].copy(), self.heading[idx].copy()
+        campus = self.campus[idx]
+        rects = tuple(np.ascontiguousarray(self._rects[campus, :, j]) for j in range(4))
+        w, hh = np.full(len(x), self.extent[0]), np.full(len(x), self.extent[1])
+        hl, hw = 0.5 * robot.length, 0.5 * robot.width
+
+        time_left = np.where(charge, 0.0, np.maximum(dt - self.battery.panel[idx] * p.battery.transition_s, 0.0))
+        turn_time = np.minimum(np.abs(rotate) / robot.angular_speed, time_left)
+        rotate = np.sign(rotate) * turn_time * robot.angular_speed
+        turned_h = np.mod(h + rotate + math.pi, 2.0 * math.pi) - math.pi
+        touching, _ = sweep_collisions(x, y, np.cos(turned_h), np.sin(turned_h), np.zeros(len(x)), hl, hw,
+                                       rects, w, hh)
+        turned = (rotate != 0.0) & ~touching
+        h1 = np.where(turned, turned_h, h)
+        turn_time = np.where(turned, turn_time, 0.0)
+        cos_h, sin_h = np.cos(h1), np.sin(h1)
+        translate = np.minimum(translate, (time_left - turn_time) * robot.linear_speed)
+        collided, free = sweep_collisions(x, y, cos_h, sin_h, translate, hl, hw, rects, w, hh)
+        moved = np.where(collided, np.maximum(free - BACKOFF_M, 0.0), translate)
+        x1, y1 = x + moved * cos_h, y + moved * sin_h
+        motion = np.minimum((turn_time + moved / robot.linear_speed) / dt, 1.0)
+
+        before_irradiance = self.irradiance[idx].copy()
+        self.x[idx], self.y[idx], self.heading[idx] = x1, y1, h1
+        self.clock[idx] += dt
+        self.steps[idx] += 1
+        self.collisions[idx] += collided & (translate > 0.0)
+        self.distance[idx] += moved
+        self._sense(idx, rows)
+        harvest_irradiance = 0.5 * (before_irradiance + self.irradiance[idx])
+        self.battery.step(dt, charge, motion, harvest_irradiance,
+                          index=None if isinstance(idx, slice) and len(rows) == self.num else rows)
+
+        # The belief: the map ages while the sun is up, then one measurement.
+        up = self.sun_up[idx]
+        q = np.where(up, self._q, 0.0)
+        self.belief.predict_at(q, idx)
+        phi = self.belief.separable_features(np.stack([x1, y1], axis=1))
+        drop = self.belief.update_features(phi, self.measured[idx], idx, mask=up).astype(np.float64)
+        self.uncertainty[idx] += (q * self._gram_trace - drop) / self.u0
+        self.gained[idx] += drop / self.u0
+
+        moving = rows[moved > 0.0]
+        if len(moving):
+            m = moved > 0.0
+            self._cover(moving, x[m], y[m], x1[m], y1[m])
+        completion = self._completion(idx)
+        reward = p.k_task * (completion - self.completion[idx]) + p.k_map * drop / self.u0
+        self.completion[idx] = completion
+
+        bp = p.battery
+        level = self.battery.charge[idx]
+        deficit = np.maximum(bp.threshold_wh - level, 0.0) / bp.capacity_wh
+        empty = level <= 0.0
+        remaining = np.where(empty, np.maximum(self.end_clock[idx] - self.clock[idx], 0.0), 0.0)
+        self.violation[idx] += deficit * dt / 3600.0 + bp.threshold_wh / bp.capacity_wh * remaining / 3600.0
+        self.violation_time[idx] += np.where(level < bp.threshold_wh, dt, 0.0) + remaining
+        truncated = ~empty & (self.steps[idx] >= self.n_steps)
+        return {"reward": reward, "terminated": empty, "truncated": truncated}
+
+    # -- books ----------------------------------------------------------------------------------
+    def info(self, idx) -> dict[str, np.ndarray]:
+        """Per-robot arrays of :data:`~mentor_envs.solar.task.INFO_KEYS`."""
+        b, bp = self.battery, self.params.battery
+        violation = self.violation[idx]
+        completion = self.completion[idx]
+        finished = (self.task_progress(idx) >= self.params.task_done) & self._task_valid[self.campus[idx]]
+        return {
+            "task_completion": completion, "tasks_finished": finished.sum(axis=1),
+            "uncertainty_reduction": self.gained[idx], "map_uncertainty": self.uncertainty[idx],
+            "charge_wh": b.charge[idx], "soc": b.charge[idx] / bp.capacity_wh, "min_charge_wh": b.min_charge[idx],
+            "constraint_violation": violation, "violation_time_s": self.violation_time[idx],
+            "violation_depth_wh": np.maximum(bp.threshold_wh - b.min_charge[idx], 0.0),
+            "energy_harvested_wh": b.harvested[idx], "energy_consumed_wh": b.consumed[idx],
+            "energy_loss_wh": b.conversion_loss[idx], "energy_spilled_wh": b.spilled[idx],
+            "energy_unmet_wh": b.unmet[idx], "energy_initial_wh": b.initial_charge[idx],
+            "panel": b.panel[idx], "irradiance": self.irradiance[idx], "clock_s": self.clock[idx],
+            "collisions": self.collisions[idx], "distance_m": self.distance[idx],
+            "battery_empty": b.charge[idx] <= 0.0,
+            "is_success": (violation <= 0.0) & (completion >= self.params.success_completion),
+        }

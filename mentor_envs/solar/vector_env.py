@@ -1,0 +1,194 @@
+"""The solar exploration task for N robots in lockstep, one array simulator for all."""
+
+from __future__ import annotations
+
+from typing import Any
+
+import numpy as np
+from gymnasium.utils import seeding
+from gymnasium.vector import AutoresetMode, VectorEnv
+from gymnasium.vector.utils import batch_space
+
+from mentor_envs.navigation import scenario_option
+from mentor_envs.solar.campus import CampusSuite
+from mentor_envs.solar.env import RENDER_FPS, draw_noise, make_params
+from mentor_envs.solar.rendering import SolarRenderer
+from mentor_envs.solar.robot import SOLAR_UGV
+from mentor_envs.solar.simulation import SolarSimulator
+from mentor_envs.solar.task import INFO_KEYS, action_space, resolve_campus_suite
+
+__all__ = ["SolarExplorationVectorEnv"]
+
+
+class SolarExplorationVectorEnv(VectorEnv):
+    """``num_envs`` copies of :class:`~mentor_envs.solar.env.SolarExplorationEnv` as one batch.
+
+    Sub-env ``i`` computes exactly what a single env computes when seeded as Gymnasium's
+    ``SyncVectorEnv`` seeds its sub-envs: ``reset(seed=s)`` seeds sub-env ``i`` with
+    ``s + i``, and each sub-env keeps its own generator for its scenario draws and its
+    measurement noise. Spaces, rewards, episode end and ``info`` keys are the single
+    env's; ``info`` is Gymnasium's dict of ``(N,)`` arrays, ``info["_" + key]`` marking the
+    sub-envs that were simulated (or reset) on this call.
+
+    ``reset`` options: ``"scenario"`` (``(N,)`` integer array) and ``"reset_mask"``
+    (``(N,)`` bool array, reset only these sub-envs). Autoreset modes: ``NEXT_STEP``
+    (default) and ``DISABLED`` (an ended sub-env is frozen and not simulated until reset
+    through ``reset_mask``), as in the navigation vector env.
+
+    :param num_envs: number of sub-envs ``N``.
+    :param render_mode: ``None`` or ``"rgb_array"`` (``render()`` returns one frame per
+        sub-env in ``render_envs``).
+    :param render_envs: the sub-envs drawn, default the first.
+
+    The other keyword arguments are the single env's.
+    """
+
+    metadata = {"render_modes": ["rgb_array"], "render_fps": RENDER_FPS, "autoreset_mode": AutoresetMode.NEXT_STEP}
+
+    def __init__(self, num_envs: int = 1, scenarios: CampusSuite | str = "train", decision_s: float = 120.0,
+                 episode_hours: float = 24.0, k_task: float = 1.0, k_map: float = 1.0,
+                 success_completion: float = 0.5, task_cell_m: float = 2.0, task_done: float = 0.9,
+                 belief_memory_s: float = 3600.0, battery=None, belief: dict | None = None,
+                 autoreset_mode: AutoresetMode | str = AutoresetMode.NEXT_STEP, render_mode: str | None = None,
+                 render_envs: tuple[int, ...] = (0,), max_episode_steps: int | None = None) -> None:
+        if isinstance(num_envs, bool) or int(num_envs) != num_envs or num_envs < 1:
+            raise ValueError(f"num_envs must be a positive integer, got {num_envs!r}")
+        try:
+            mode = AutoresetMode(autoreset_mode)
+        except ValueError:
+            mode = None
+        if mode not in (AutoresetMode.NEXT_STEP, AutoresetMode.DISABLED):
+            raise ValueError(f"autoreset_mode must be AutoresetMode.NEXT_STEP or DISABLED, got {autoreset_mode!r}")
+        if render_mode is not None and render_mode not in self.metadata["render_modes"]:
+            raise ValueError(f"render_mode must be None or 'rgb_array', got {render_mode!r}")
+        if max_episode_steps is not None:
+            raise ValueError("max_episode_steps must be None: the env's own clock ends episodes (episode_hours)")
+        self.params = make_params(decision_s=decision_s, episode_hours=episode_hours, k_task=k_task, k_map=k_map,
+                                  success_completion=success_completion, task_cell_m=task_cell_m,
+                                  task_done=task_done, belief_memory_s=belief_memory_s,
+                                  **({} if battery is None else {"battery": battery}), belief=belief or {})
+        self.num_envs = int(num_envs)
+        self.robot = SOLAR_UGV
+        self.scenarios = resolve_campus_suite(scenarios)
+        self.autoreset_mode = mode
+        self.metadata = {**self.metadata, "autoreset_mode": mode}
+        self.render_mode = render_mode
+        self.render_envs = tuple(int(i) for i in render_envs)
+        n = self.num_envs
+        self._sim = SolarSimulator(self.robot, self.scenarios, n, self.params)
+        self.single_observation_space = self._sim.obs_space
+        self.single_action_space = action_space(self.robot)
+        self.observation_space = batch_space(self.single_observation_space, n)
+        self.action_space = batch_space(self.single_action_space, n)
+        self._rngs: list[np.random.Generator] | None = None
+        self._obs = np.zeros((n, self.single_observation_space.shape[0]), dtype=np.float32)
+        self._terminated = np.zeros(n, dtype=bool)
+        self._truncated = np.zeros(n, dtype=bool)
+        self._ended = np.ones(n, dtype=bool)
+        self._paths: dict[int, list[tuple[float, float]]] = {}
+        self._renderer: SolarRenderer | None = None
+
+    @property
+    def episode_steps(self) -> int:
+        return self._sim.n_steps
+
+    # -- reset -------------------------------------------------------------------------------
+    def reset(self, *, seed: int | list[int] | None = None, options: dict[str, Any] | None = None):
+        super().reset(seed=seed if isinstance(seed, int) else None)
+        n = self.num_envs
+        if seed is not None:
+            seeds = [seed + i for i in range(n)] if isinstance(seed, int) else list(seed)
+            if len(seeds) != n:
+                raise ValueError(f"seed must be an int or a list of {n} ints, got {seed!r}")
+            self._rngs = [seeding.np_random(int(s))[0] for s in seeds]
+        elif self._rngs is None:
+            self._rngs = [seeding.np_random(None)[0] for _ in range(n)]
+        options = options or {}
+        mask = options.get("reset_mask")
+        if mask is None:
+            mask = np.ones(n, dtype=bool)
+        else:
+            mask = np.asarray(mask)
+            if mask.shape != (n,) or mask.dtype != np.bool_:
+                raise ValueError(f"options['reset_mask'] must be a bool array of shape ({n},), got {options['reset_mask']!r}")
+        scenario = None
+        if options.get("scenario") is not None:
+            scenario = scenario_option(options["scenario"], len(self.scenarios), (n,))
+        self._reset_envs(mask, scenario)
+        info = self._info(mask)
+        info["scenario"], info["_scenario"] = np.where(mask, self._sim.scenario, 0), mask.copy()
+        return self._obs.copy(), info
+
+    def _reset_envs(self, mask: np.ndarray, scenario: np.ndarray | None) -> None:
+        rows = np.flatnonzero(mask)
+        if len(rows) == 0:
+            return
+        chosen = np.empty(len(rows), dtype=np.int64)
+        noise = np.empty((len(rows), self._sim.n_steps + 1))
+        for k, i in enumerate(rows):  # each sub-env draws from its own generator, as a single env
+            rng = self._rngs[i]
+            chosen[k] = int(rng.integers(len(self.scenarios))) if scenario is None else int(scenario[i])
+            noise[k] = draw_noise(rng, self._sim.n_steps)
+        idx = slice(None) if len(rows) == self.num_envs else rows
+        self._sim.reset(idx, chosen, noise)
+        self._obs[idx] = self._sim.observe(idx)
+        self._terminated[idx] = False
+        self._truncated[idx] = False
+        self._ended[idx] = False
+        for i in self.render_envs if self.render_mode else ():
+            if mask[i]:
+                self._paths[i] = [(float(self._sim.x[i]), float(self._sim.y[i]))]
+
+    def _info(self, mask: np.ndarray) -> dict[str, Any]:
+        values = self._sim.info(slice(None))
+        info: dict[str, Any] = {}
+        for key in INFO_KEYS:
+            v = values[key]
+            info[key] = np.where(mask, v, np.zeros((), dtype=v.dtype))
+            info["_" + key] = mask.copy()
+        return info
+
+    # -- step --------------------------------------------------------------------------------
+    def step(self, actions):
+        n = self.num_envs
+        actions = np.asarray(actions, dtype=np.float64).reshape(n, 3)
+        rewards = np.zeros(n, dtype=np.float64)
+        again = np.zeros(n, dtype=bool)
+        if self.autoreset_mode == AutoresetMode.NEXT_STEP and self._ended.any():
+            again = self._ended.copy()
+            self._reset_envs(again, None)
+        active = ~self._ended & ~again
+        if active.any():
+            idx = slice(None) if active.all() else np.flatnonzero(active)
+            out = self._sim.step(idx, actions[idx])
+            self._obs[idx] = self._sim.observe(idx)
+            rewards[idx] = out["reward"]
+            self._terminated[idx], self._truncated[idx] = out["terminated"], out["truncated"]
+            self._ended[idx] = out["terminated"] | out["truncated"]
+        for i in self.render_envs if self.render_mode else ():
+            if active[i] and i in self._paths:
+                self._paths[i].append((float(self._sim.x[i]), float(self._sim.y[i])))
+        info = self._info(active | again)
+        if again.any():
+            info["scenario"], info["_scenario"] = np.where(again, self._sim.scenario, 0), again
+        if self.autoreset_mode == AutoresetMode.NEXT_STEP:
+            return self._obs.copy(), rewards, self._terminated & active, self._truncated & active, info
+        return self._obs.copy(), rewards, self._terminated.copy(), self._truncated.copy(), info
+
+    # -- rendering ------------------------------------------------------------------------
+    def render(self):
+        if self.render_mode is None:
+            return None
+        if self._renderer is None:
+            self._renderer = SolarRenderer(self.render_mode, self.metadata["render_fps"])
+        return tuple(self._renderer.draw(self._sim, i, self._paths.get(i, [])) for i in self.render_envs)
+
+    def close_extras(self, **kwargs: Any) -> None:
+        if self._renderer is not None:
+            self._renderer.close()
+            self._renderer = None
+
+    def __getstate__(self) -> dict:
+        state = self.__dict__.copy()
+        state["_renderer"] = None
+        return state
