@@ -196,18 +196,18 @@ class SolarBelief:
 
     # -- the same equations on precomputed features, for a subset of robots --------------------
     def separable_features(self, points) -> np.ndarray:
-        """``phi(p)`` as :meth:`features` (equal up to float rounding), from the grid's
+        """``phi(p)`` as :meth:`features` (equal up to the dtype's rounding), from the grid's
         separable form ``phi_j(p) = exp(-dx^2 / 2l^2) exp(-dy^2 / 2l^2)``: ``2 sqrt(B)``
         exponentials a point instead of ``B``. ``(..., 2)`` points in, ``(..., B)`` out."""
         p = np.asarray(points, dtype=np.float64)
         if p.shape[-1:] != (2,):
             raise ValueError(f"points must have shape (..., 2), got {p.shape}")
         scale = -0.5 / self.length_scale ** 2
-        ex = np.exp(scale * (p[..., 0, None] - self._axis_x) ** 2)
-        ey = np.exp(scale * (p[..., 1, None] - self._axis_y) ** 2)
+        ex = np.exp(scale * (p[..., 0, None] - self._axis_x) ** 2).astype(self.dtype)
+        ey = np.exp(scale * (p[..., 1, None] - self._axis_y) ** 2).astype(self.dtype)
         phi = (ey[..., :, None] * ex[..., None, :]).reshape(*p.shape[:-1], self.n_basis)
-        phi[phi < _CUTOFF] = 0.0
-        return phi.astype(self.dtype)
+        phi *= phi >= self.dtype.type(_CUTOFF)
+        return phi
 
     def update_features(self, phi, values, index=slice(None), mask=None) -> np.ndarray:
         """:meth:`update` for the robots ``index`` (a slice or an integer array) with their

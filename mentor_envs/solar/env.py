@@ -201,7 +201,7 @@ class SolarExplorationEnv(gym.Env):
 
     def step(self, action):
         out = self._sim.step(self._all, np.asarray(action, dtype=np.float64).reshape(1, 3))
-        obs = self._sim.observe(self._all)[0]
+        obs = out["obs"][0]
         self._path.append(self.pose[:2])
         if self.render_mode == "human":
             self.render()

@@ -240,8 +240,18 @@ class SolarSimulator:
         self.sun_up[idx] = up
 
     # -- observation ------------------------------------------------------------------------
-    def observe(self, idx) -> np.ndarray:
-        """float32 observations of robots ``idx`` (terms of :data:`OBSERVATION_TERMS`)."""
+    def pattern_features(self, idx) -> np.ndarray:
+        """``(b, P, B)`` basis values at the observation's pattern around robots ``idx``
+        (its first point is the robot's own, where it measures)."""
+        x, y, h = self.x[idx], self.y[idx], self.heading[idx]
+        cos_h, sin_h = np.cos(h)[:, None], np.sin(h)[:, None]
+        px = x[:, None] + cos_h * PATTERN[:, 0] - sin_h * PATTERN[:, 1]
+        py = y[:, None] + sin_h * PATTERN[:, 0] + cos_h * PATTERN[:, 1]
+        return self.belief.separable_features(np.stack([px, py], axis=-1))
+
+    def observe(self, idx, phi: np.ndarray | None = None) -> np.ndarray:
+        """float32 observations of robots ``idx`` (terms of :data:`OBSERVATION_TERMS`);
+        ``phi`` their :meth:`pattern_features` if already evaluated."""
         p = self.params.battery
         b = self.battery
         x, y, h = self.x[idx], self.y[idx], self.heading[idx]
@@ -252,9 +262,8 @@ class SolarSimulator:
                 np.sin(day), np.cos(day), measured, self.clear_now[idx] / IRRADIANCE_SCALE,
                 self.clear_ahead[idx] / IRRADIANCE_SCALE, x / self.extent[0], y / self.extent[1], cos_h, sin_h]
         parts = [np.stack(cols, axis=1), self.readings[idx] / self.robot.sensor_range, self._task_terms(idx, x, y, h)]
-        px = x[:, None] + cos_h[:, None] * PATTERN[:, 0] - sin_h[:, None] * PATTERN[:, 1]
-        py = y[:, None] + sin_h[:, None] * PATTERN[:, 0] + cos_h[:, None] * PATTERN[:, 1]
-        phi = self.belief.separable_features(np.stack([px, py], axis=-1))
+        if phi is None:
+            phi = self.pattern_features(idx)
         mean, std = self.belief.mean_std_features(phi, idx)
         parts += [np.clip(mean, *BELIEF_MEAN_RANGE), np.minimum(std, BELIEF_STD_MAX)]
         obs = np.concatenate(parts, axis=1).astype(np.float32)
@@ -277,7 +286,7 @@ class SolarSimulator:
     def step(self, idx, actions: np.ndarray) -> dict[str, np.ndarray]:
         """Advance robots ``idx`` by one decision; ``actions`` ``(b, 3)`` normalised (see
         :func:`~mentor_envs.solar.task.action_space`). Returns per-robot
-        arrays ``reward``, ``terminated``, ``truncated``."""
+        arrays ``reward``, ``terminated``, ``truncated`` and ``obs`` (the observations after it)."""
         robot, p, dt = self.robot, self.params, self.dt
         rows = np.arange(self.num)[idx]
         rotate, translate, charge = scale_actions(robot, actions)
@@ -321,8 +330,8 @@ class SolarSimulator:
         up = self.sun_up[idx]
         q = np.where(up, self._q, 0.0)
         self.belief.predict_at(q, idx)
-        phi = self.belief.separable_features(np.stack([x1, y1], axis=1))
-        drop = self.belief.update_features(phi, self.measured[idx], idx, mask=up).astype(np.float64)
+        phi = self.pattern_features(idx)
+        drop = self.belief.update_features(phi[:, 0], self.measured[idx], idx, mask=up).astype(np.float64)
         self.uncertainty[idx] += (q * self._gram_trace - drop) / self.u0
         self.gained[idx] += drop / self.u0
 
@@ -342,7 +351,7 @@ class SolarSimulator:
         self.violation[idx] += deficit * dt / 3600.0 + bp.threshold_wh / bp.capacity_wh * remaining / 3600.0
         self.violation_time[idx] += np.where(level < bp.threshold_wh, dt, 0.0) + remaining
         truncated = ~empty & (self.steps[idx] >= self.n_steps)
-        return {"reward": reward, "terminated": empty, "truncated": truncated}
+        return {"reward": reward, "terminated": empty, "truncated": truncated, "obs": self.observe(idx, phi)}
 
     # -- books ----------------------------------------------------------------------------------
     def info(self, idx) -> dict[str, np.ndarray]:

@@ -161,7 +161,7 @@ class SolarExplorationVectorEnv(VectorEnv):
         if active.any():
             idx = slice(None) if active.all() else np.flatnonzero(active)
             out = self._sim.step(idx, actions[idx])
-            self._obs[idx] = self._sim.observe(idx)
+            self._obs[idx] = out["obs"]
             rewards[idx] = out["reward"]
             self._terminated[idx], self._truncated[idx] = out["terminated"], out["truncated"]
             self._ended[idx] = out["terminated"] | out["truncated"]
