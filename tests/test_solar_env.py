@@ -143,10 +143,10 @@ def test_next_step_autoreset_starts_a_fresh_episode():
 def test_with_the_panels_always_closed_the_battery_empties_and_the_episode_ends():
     env = gym.make(ENV_ID)
     env.reset(seed=0, options={"scenario": 2})
-    for steps in range(1, env.unwrapped.episode_steps + 1):
+    steps, terminated, truncated = 0, False, False
+    while not (terminated or truncated):
         _, _, terminated, truncated, info = env.step(np.array([0.0, -1.0, FOLD], dtype=np.float32))
-        if terminated or truncated:
-            break
+        steps += 1
     assert terminated and not truncated and steps < env.unwrapped.episode_steps
     assert info["battery_empty"] and info["charge_wh"] == 0.0 and info["energy_harvested_wh"] == 0.0
     # Empty before the day's end: the rest of the day counts as a full deficit.

@@ -48,9 +48,9 @@ class SolarExplorationEnv(gym.Env):
 
     | Num | Action    | Maps to | Unit | |
     |-----|-----------|---------|------|-|
-    | 0   | rotate    | ``a0 * pi`` | rad | turn in place first (refused if the turned body would touch a building or the campus edge) |
+    | 0   | rotate    | ``a0 * pi`` | rad | turn in place first (refused if the turned body would touch a building or the edge) |
     | 1   | translate | ``(a1 + 1) / 2 * 50`` | m | then drive straight; below 0.5 m (``a1 < -0.98``) no move is made |
-    | 2   | panel     | ``a2 > 0`` | - | > 0: open the panel (or keep it open) and stand still, the move is ignored; <= 0: fold the panel, then move |
+    | 2   | panel     | ``a2 > 0`` | - | > 0: open the panel (or keep it open) and stand still; <= 0: fold it, then move |
 
     A step lasts ``decision_s`` (120 s) of simulated time whatever is done. A move with
     the panel (partly) open folds it first: ``panel * transition_s`` seconds (30 s from
@@ -78,7 +78,7 @@ class SolarExplorationEnv(gym.Env):
     | 20, 21 | nearest unfinished task region: cos, sin of its centre's bearing from the heading (0, 0 if none) | [-1, 1] | - |
     | 22     | its distance from the robot to its edge / campus diagonal (0 inside, 1 if none) | [0, 1] | - |
     | 23     | its completion (1 if none) | [0, 1] | - |
-    | 24-32  | belief mean of the clear-sky fraction at the pattern (robot; 30 m ahead, left, behind, right; 75 m the same) | [-0.5, 1.5] | - |
+    | 24-32  | belief mean of the clear-sky fraction at the robot and 30 m, 75 m ahead, left, behind, right | [-0.5, 1.5] | - |
     | 33-41  | belief standard deviation at the same points | [0, 2] | - |
 
     The measurement is the clear-sky fraction ``f = I / I_clear`` plus Gaussian noise

@@ -13,7 +13,7 @@ and the episode's figures. pygame is imported only when something is drawn;
 from __future__ import annotations
 
 import math
-from typing import Sequence
+from collections.abc import Sequence
 
 import numpy as np
 from gymnasium.error import DependencyNotInstalled
@@ -93,7 +93,7 @@ class SolarRenderer:
         phi = sim.belief.separable_features(np.stack([gx.ravel(), gy.ravel()], axis=-1))[None]
         mean, _ = sim.belief.mean_std_features(phi, np.array([i]))
         cw, ch = w / _HEAT_CELLS * scale, h / _HEAT_CELLS * scale
-        for (x, y), value in zip(np.column_stack([gx.ravel(), gy.ravel()]), mean[0]):
+        for (x, y), value in zip(np.column_stack([gx.ravel(), gy.ravel()]), mean[0], strict=True):
             left, top = px(x - 0.5 * w / _HEAT_CELLS, y + 0.5 * h / _HEAT_CELLS)
             pygame.draw.rect(surf, _heat(float(value)), pygame.Rect(left, top, math.ceil(cw), math.ceil(ch)))
         overlay = pygame.Surface((MAP_PIXELS, MAP_PIXELS), pygame.SRCALPHA)
@@ -103,7 +103,7 @@ class SolarRenderer:
         cys = (np.arange(_CLOUD_CELLS) + 0.5) * h / _CLOUD_CELLS
         cx, cy = np.meshgrid(cxs, cys, indexing="xy")
         cover = sim.clouds.cover_at(int(sim.scenario[i]), cx.ravel(), cy.ravel(), t)
-        for x, y, c in zip(cx.ravel(), cy.ravel(), cover):
+        for x, y, c in zip(cx.ravel(), cy.ravel(), cover, strict=True):
             left, top = px(x - 0.5 * w / _CLOUD_CELLS, y + 0.5 * h / _CLOUD_CELLS)
             size = math.ceil(w / _CLOUD_CELLS * scale)
             pygame.draw.rect(overlay, (235, 235, 235, int(140 * c)), pygame.Rect(left, top, size, size))
@@ -122,7 +122,7 @@ class SolarRenderer:
             pygame.draw.rect(surf, BUILDING, pygame.Rect(left, top, max(1, round((x1 - x0) * scale)),
                                                           max(1, round((y1 - y0) * scale))))
         progress = sim.task_progress(np.array([i]))[0]
-        for (x, y, r), eta in zip(campus.tasks, progress):
+        for (x, y, r), eta in zip(campus.tasks, progress[:len(campus.tasks)], strict=True):
             radius = max(2, round(r * scale))
             if eta > 0:
                 pygame.draw.circle(surf, (240, 150, 150), px(x, y), max(1, round(radius * math.sqrt(min(eta, 1.0)))))

@@ -35,8 +35,15 @@ from mentor_envs.solar.belief import SolarBelief
 from mentor_envs.solar.campus import CampusScenario, CampusSuite
 from mentor_envs.solar.shadows import shaded
 from mentor_envs.solar.sun import COLUMNS, SECONDS_PER_DAY, SunTable, SunTableSet
-from mentor_envs.solar.task import (BELIEF_MEAN_RANGE, BELIEF_STD_MAX, IRRADIANCE_MAX, IRRADIANCE_SCALE,
-                                    PATTERN, SolarParams, observation_space, scale_actions)
+from mentor_envs.solar.task import (
+    BELIEF_MEAN_RANGE,
+    BELIEF_STD_MAX,
+    IRRADIANCE_SCALE,
+    PATTERN,
+    SolarParams,
+    observation_space,
+    scale_actions,
+)
 from mentor_envs.solar.weather import CloudFieldSet, cloud_factor
 
 __all__ = ["SolarSimulator", "BACKOFF_M", "LOOKAHEAD_S", "SUN_UP_WM2", "sun_table"]
@@ -131,7 +138,7 @@ class SolarSimulator:
         cx, cy = np.meshgrid(xs, ys, indexing="xy")
         cx, cy = cx.ravel(), cy.ravel()
         owners = []
-        for tasks, valid in zip(self._tasks, self._task_valid):
+        for tasks, valid in zip(self._tasks, self._task_valid, strict=True):
             inside = np.hypot(cx[:, None] - tasks[:, 0], cy[:, None] - tasks[:, 1]) <= tasks[:, 2]
             inside &= valid
             owners.append(np.where(inside.any(axis=1), inside.argmax(axis=1), -1))

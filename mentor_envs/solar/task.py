@@ -45,7 +45,7 @@ OBSERVATION_TERMS = (
     ("clear_sky", 2),           # clear-sky irradiance on the open panel now and in an hour, / 1000 W/m^2
     ("pose", 4),                # x / W, y / H, cos(heading), sin(heading)
     ("sensors", 8),             # rangefinder readings / sensor range, [0, 1]
-    ("task", 4),                # nearest unfinished task: cos, sin of its bearing, distance to its edge / diagonal, its completion
+    ("task", 4),                # nearest unfinished task: cos, sin of its bearing, edge distance / diagonal, completion
     ("belief_mean", len(PATTERN)),  # the belief's mean at PATTERN (clear-sky fraction)
     ("belief_std", len(PATTERN)),   # the belief's standard deviation there
 )
