@@ -67,3 +67,28 @@ def test_a_battery_step_on_some_robots_equals_the_step_of_those_robots_alone():
     for name in ("charge", "panel", "min_charge", "harvested", "consumed", "conversion_loss", "spilled", "unmet"):
         np.testing.assert_array_equal(getattr(bank, name)[index], getattr(alone, name))
     assert np.all(bank.harvested[[1, 2, 4]] == 0.0)
+
+
+def test_ageing_in_the_update_pass_equals_relax_then_update_and_relaxes_to_the_prior():
+    rng = np.random.default_rng(3)
+    fused = SolarBelief(4, (300.0, 300.0), dtype=np.float64)
+    split = SolarBelief(4, (300.0, 300.0), dtype=np.float64)
+    decay = np.array([0.9, 1.0, 0.5, 0.97])
+    mask = np.array([True, True, False, True])
+    for _ in range(6):
+        positions, values = rng.uniform(0.0, 300.0, (4, 2)), rng.uniform(0.3, 1.0, 4)
+        phi = fused.features(positions)
+        drop = fused.update_features(phi, values, mask=mask, decay=decay)
+        split.relax(decay)
+        np.testing.assert_allclose(drop, split.update(positions, values, mask=mask), rtol=1e-9, atol=1e-15)
+    np.testing.assert_allclose(fused.cov, split.cov, rtol=1e-9, atol=1e-15)
+    np.testing.assert_allclose(fused.mean, split.mean, rtol=1e-9, atol=1e-15)
+    u0 = fused.prior_uncertainty()
+    before = fused.uncertainty()
+    fused.relax(0.8)
+    np.testing.assert_allclose(fused.uncertainty(), 0.64 * before + 0.36 * u0, rtol=1e-9)
+    for _ in range(200):
+        fused.relax(0.8)
+    np.testing.assert_allclose(fused.cov, np.broadcast_to(fused.prior_covariance(), fused.cov.shape), atol=1e-12)
+    with pytest.raises(ValueError, match="decay"):
+        fused.relax(1.5)

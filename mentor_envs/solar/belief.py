@@ -209,12 +209,22 @@ class SolarBelief:
         phi *= phi >= self.dtype.type(_CUTOFF)
         return phi
 
-    def update_features(self, phi, values, index=slice(None), mask=None) -> np.ndarray:
+    def update_features(self, phi, values, index=slice(None), mask=None, decay=None) -> np.ndarray:
         """:meth:`update` for the robots ``index`` (a slice or an integer array) with their
-        features ``phi`` ``(b, B)`` already evaluated; returns the drop of ``U``, ``(b,)``."""
+        features ``phi`` ``(b, B)`` already evaluated; returns the drop of ``U``, ``(b,)``.
+
+        ``decay`` (``(b,)`` in (0, 1], optional) first ages the belief as a stationary
+        (Ornstein-Uhlenbeck) process that relaxes to the prior, as :meth:`relax` does:
+        ``mu <- a mu``, ``S <- a^2 S + (1 - a^2) S0``, in the same pass over ``S``."""
         view = isinstance(index, slice)
         cov, mean = self.cov[index], self.mean[index]
         u = np.matmul(cov, phi[:, :, None])[:, :, 0]
+        if decay is not None:
+            a = np.asarray(decay, dtype=self.dtype)
+            a2 = a * a
+            relief = (1.0 - a2) * self.dtype.type(self.weight_var)
+            mean *= a[:, None]
+            u = a2[:, None] * u + relief[:, None] * phi
         s = np.einsum("ni,ni->n", phi, u) + self.dtype.type(self.noise_var)
         k = u / s[:, None]
         if mask is not None:
@@ -222,12 +232,32 @@ class SolarBelief:
         residual = (np.asarray(values, dtype=np.float64) - self.prior_mean).astype(self.dtype)
         residual = residual - np.einsum("ni,ni->n", phi, mean)
         mean += k * residual[:, None]
-        for i in range(0, len(cov), _BLOCK):
-            block = cov[i:i + _BLOCK]
-            block -= k[i:i + _BLOCK, :, None] * u[i:i + _BLOCK, None, :]
+        # Blocks of robots small enough that ageing and the rank-1 update share the cache.
+        for i in range(0, len(cov), _BLOCK // 4):
+            block = cov[i:i + _BLOCK // 4]
+            if decay is not None:
+                block *= a2[i:i + _BLOCK // 4, None, None]
+            block -= k[i:i + _BLOCK // 4, :, None] * u[i:i + _BLOCK // 4, None, :]
+        if decay is not None:
+            cov.reshape(len(cov), -1)[:, ::self.n_basis + 1] += relief[:, None]
         if not view:
             self.cov[index], self.mean[index] = cov, mean
         return np.einsum("ni,ni->n", k, np.matmul(u[:, None, :], self.gram)[:, 0])
+
+    def relax(self, decay, index=slice(None)) -> None:
+        """Age the belief of robots ``index`` towards the prior, a stationary process:
+        ``mu <- a mu``, ``S <- a^2 S + (1 - a^2) S0`` with ``a = decay`` in (0, 1] (a
+        number or one per robot); ``U`` becomes ``a^2 U + (1 - a^2) U0``."""
+        a = np.asarray(decay, dtype=self.dtype)
+        if not (np.all(a > 0.0) and np.all(a <= 1.0)):
+            raise ValueError(f"decay must be in (0, 1], got {decay!r}")
+        cov, mean = self.cov[index], self.mean[index]
+        a = np.broadcast_to(a, (len(cov),))
+        mean *= a[:, None]
+        cov *= (a * a)[:, None, None]
+        cov.reshape(len(cov), -1)[:, ::self.n_basis + 1] += ((1.0 - a * a) * self.dtype.type(self.weight_var))[:, None]
+        if not isinstance(index, slice):
+            self.cov[index], self.mean[index] = cov, mean
 
     def predict_at(self, q, index=slice(None)) -> None:
         """:meth:`predict` for the robots ``index``; ``q`` a number or one per robot (>= 0)."""

@@ -92,8 +92,10 @@ class SolarExplorationEnv(gym.Env):
     prior's uncertainty. Task completion is the mean over the campus's task regions of
     their coverage: the share of a region's 2 m cells whose centres lie in the disc that
     the robot's centre has passed through. The map uncertainty ``U`` is the belief's
-    mean predictive variance over the campus; while the sun is up it grows by process
-    noise (moving clouds), so measuring again later is rewarded again.
+    mean predictive variance over the campus; while the sun is up the belief relaxes
+    towards its prior (a stationary process with time constant ``belief_memory_s``,
+    1 h: clouds move and change), so ``U`` creeps back to ``U0`` and measuring again
+    later is rewarded again.
 
     ## Starting State
 
@@ -112,7 +114,7 @@ class SolarExplorationEnv(gym.Env):
     Every step (and at reset) ``info`` holds :data:`~mentor_envs.solar.task.INFO_KEYS`:
     ``task_completion`` (mean coverage in [0, 1]), ``tasks_finished`` (regions at 90 %
     coverage), ``uncertainty_reduction`` (sum of the measurements' drops of U / U0, what
-    the map reward adds up to), ``map_uncertainty`` (U / U0 now), ``charge_wh``, ``soc``,
+    the map reward adds up to), ``map_uncertainty`` (U / U0 now, in (0, 1]), ``charge_wh``, ``soc``,
     ``min_charge_wh``, ``constraint_violation`` (the deficit under the threshold
     integrated over time, ``sum max(0, threshold - charge) / capacity * dt`` in hours,
     an empty battery counting as charge 0 until the episode's end: 0 exactly when the

@@ -15,8 +15,9 @@ advances any subset of them; the single env is this at ``N = 1``, the vector env
 3. The battery (:class:`BatteryBank`) with the step's panel command, motion fraction and
    the mean of the irradiance at the step's start and end (the robot harvests only
    standing still, where both are at its position).
-4. The belief (:class:`SolarBelief`): process noise while the sun is up, then one
-   measurement of the clear-sky fraction where the robot stands (noise drawn at reset).
+4. The belief (:class:`SolarBelief`): while the sun is up it relaxes towards the prior
+   (``a = exp(-decision_s / belief_memory_s)``), then folds in one measurement of the
+   clear-sky fraction where the robot stands (noise drawn at reset).
 5. Task regions: coverage cells passed along the path; completion per region.
 6. Books: reward, constraint violation, termination (empty battery), truncation (clock).
 """
@@ -105,8 +106,7 @@ class SolarSimulator:
         self.battery = BatteryBank(n, p.battery)
         self.belief = SolarBelief(n, self.extent, **p.belief)
         self.u0 = self.belief.prior_uncertainty()
-        self._gram_trace = float(np.trace(self.belief.gram.astype(np.float64)))
-        self._q = self.belief.weight_var * self.dt / p.belief_memory_s
+        self._decay = float(np.float32(math.exp(-self.dt / p.belief_memory_s)))
         self._noise_std = float(p.belief.get("noise_std", 0.05))
         self.scenario = np.zeros(n, dtype=np.int64)
         self.campus = np.zeros(n, dtype=np.int64)
@@ -122,7 +122,7 @@ class SolarSimulator:
         self.covered = np.zeros((n, self._cells_max), dtype=bool)
         self.task_cells = np.zeros((n, t), dtype=np.int64)
         self.completion = np.zeros(n)
-        self.uncertainty = np.zeros(n)  # U / U0
+        self.uncertainty = np.zeros(n)  # U / U0, in (0, 1]
         self.gained = np.zeros(n)       # sum of the measurements' drops of U, / U0
         self.violation = np.zeros(n)
         self.violation_time = np.zeros(n)
@@ -333,13 +333,14 @@ class SolarSimulator:
         self.battery.step(dt, charge, motion, harvest_irradiance,
                           index=None if isinstance(idx, slice) and len(rows) == self.num else rows)
 
-        # The belief: the map ages while the sun is up, then one measurement.
+        # The belief: the map relaxes towards the prior while the sun is up (moving clouds
+        # make old measurements stale), then one measurement where the robot stands.
         up = self.sun_up[idx]
-        q = np.where(up, self._q, 0.0)
-        self.belief.predict_at(q, idx)
+        decay = np.where(up, self._decay, 1.0)
         phi = self.pattern_features(idx)
-        drop = self.belief.update_features(phi[:, 0], self.measured[idx], idx, mask=up).astype(np.float64)
-        self.uncertainty[idx] += (q * self._gram_trace - drop) / self.u0
+        drop = self.belief.update_features(phi[:, 0], self.measured[idx], idx, mask=up,
+                                           decay=decay).astype(np.float64)
+        self.uncertainty[idx] = decay ** 2 * self.uncertainty[idx] + (1.0 - decay ** 2) - drop / self.u0
         self.gained[idx] += drop / self.u0
 
         moving = rows[moved > 0.0]

@@ -77,9 +77,9 @@ class SolarParams:
         episode, makes ``is_success`` (in [0, 1]; default 0.5).
     :param task_cell_m: side of the coverage cells of the task regions, m (> 0; default 2).
     :param task_done: a task region counts as finished at this coverage (in (0, 1]; default 0.9).
-    :param belief_memory_s: process noise of the belief: while the sun is up, every step adds
-        ``decision_s / belief_memory_s`` prior weight variances (> 0; default 3600 s, the
-        clouds' evolution time).
+    :param belief_memory_s: how long a measurement stays fresh: while the sun is up the
+        belief relaxes to the prior by ``a = exp(-decision_s / belief_memory_s)`` a step
+        (> 0; default 3600 s, the clouds' evolution time).
     :param battery: a :class:`BatteryParams` or a dict of its fields.
     :param belief: keyword arguments of :class:`~mentor_envs.solar.belief.SolarBelief`
         (``basis_per_side``, ``length_scale``, ``prior_mean``, ``prior_std``, ``noise_std``,
