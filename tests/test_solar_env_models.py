@@ -92,3 +92,27 @@ def test_ageing_in_the_update_pass_equals_relax_then_update_and_relaxes_to_the_p
     np.testing.assert_allclose(fused.cov, np.broadcast_to(fused.prior_covariance(), fused.cov.shape), atol=1e-12)
     with pytest.raises(ValueError, match="decay"):
         fused.relax(1.5)
+
+
+def test_indexed_paths_over_several_blocks_equal_the_slice_path_exactly():
+    rng = np.random.default_rng(4)
+    n = 150
+    a, b = SolarBelief(n, (300.0, 300.0)), SolarBelief(n, (300.0, 300.0))
+    index = np.sort(rng.choice(n, 140, replace=False))
+    for _ in range(3):
+        positions, values = rng.uniform(0.0, 300.0, (n, 2)), rng.uniform(0.3, 1.0, n)
+        decay = np.where(rng.random(n) < 0.5, 0.95, 1.0)
+        mask = rng.random(n) < 0.8
+        phi = a.separable_features(positions)
+        whole = a.update_features(phi, values, slice(None), mask=mask & np.isin(np.arange(n), index),
+                                  decay=np.where(np.isin(np.arange(n), index), decay, 1.0))
+        part = b.update_features(phi[index], values[index], index, mask=mask[index], decay=decay[index])
+        np.testing.assert_array_equal(part, whole[index])
+    np.testing.assert_array_equal(a.cov, b.cov)
+    np.testing.assert_array_equal(a.mean, b.mean)
+    points = rng.uniform(0.0, 300.0, (n, 9, 2))
+    phi = a.separable_features(points)
+    mean, std = a.mean_std_features(phi)
+    part_mean, part_std = b.mean_std_features(phi[index], index)
+    np.testing.assert_array_equal(part_mean, mean[index])
+    np.testing.assert_array_equal(part_std, std[index])

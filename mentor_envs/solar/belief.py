@@ -216,8 +216,24 @@ class SolarBelief:
         ``decay`` (``(b,)`` in (0, 1], optional) first ages the belief as a stationary
         (Ornstein-Uhlenbeck) process that relaxes to the prior, as :meth:`relax` does:
         ``mu <- a mu``, ``S <- a^2 S + (1 - a^2) S0``, in the same pass over ``S``."""
-        view = isinstance(index, slice)
-        cov, mean = self.cov[index], self.mean[index]
+        values = np.asarray(values, dtype=np.float64)
+        if isinstance(index, slice):
+            return self._update_rows(self.cov[index], self.mean[index], phi, values, mask, decay)
+        # An index array: gathered and written back a block at a time, so that the copies
+        # stay in cache instead of duplicating the whole covariance array.
+        index = np.asarray(index)
+        drops = np.empty(len(index), dtype=self.dtype)
+        for i in range(0, len(index), _BLOCK):
+            rows, part = index[i:i + _BLOCK], slice(i, i + _BLOCK)
+            cov, mean = self.cov[rows], self.mean[rows]
+            drops[part] = self._update_rows(cov, mean, phi[part], values[part],
+                                            None if mask is None else np.asarray(mask)[part],
+                                            None if decay is None else np.asarray(decay)[part])
+            self.cov[rows], self.mean[rows] = cov, mean
+        return drops
+
+    def _update_rows(self, cov, mean, phi, values, mask, decay) -> np.ndarray:
+        """The ageing and rank-1 update of ``cov`` ``(b, B, B)`` and ``mean`` ``(b, B)`` in place."""
         u = np.matmul(cov, phi[:, :, None])[:, :, 0]
         if decay is not None:
             a = np.asarray(decay, dtype=self.dtype)
@@ -229,19 +245,17 @@ class SolarBelief:
         k = u / s[:, None]
         if mask is not None:
             k = k * np.asarray(mask, dtype=bool)[:, None]
-        residual = (np.asarray(values, dtype=np.float64) - self.prior_mean).astype(self.dtype)
-        residual = residual - np.einsum("ni,ni->n", phi, mean)
+        residual = (values - self.prior_mean).astype(self.dtype) - np.einsum("ni,ni->n", phi, mean)
         mean += k * residual[:, None]
         # Blocks of robots small enough that ageing and the rank-1 update share the cache.
-        for i in range(0, len(cov), _BLOCK // 4):
-            block = cov[i:i + _BLOCK // 4]
+        step = _BLOCK // 4
+        for i in range(0, len(cov), step):
+            block = cov[i:i + step]
             if decay is not None:
-                block *= a2[i:i + _BLOCK // 4, None, None]
-            block -= k[i:i + _BLOCK // 4, :, None] * u[i:i + _BLOCK // 4, None, :]
+                block *= a2[i:i + step, None, None]
+            block -= k[i:i + step, :, None] * u[i:i + step, None, :]
         if decay is not None:
             cov.reshape(len(cov), -1)[:, ::self.n_basis + 1] += relief[:, None]
-        if not view:
-            self.cov[index], self.mean[index] = cov, mean
         return np.einsum("ni,ni->n", k, np.matmul(u[:, None, :], self.gram)[:, 0])
 
     def relax(self, decay, index=slice(None)) -> None:
@@ -273,7 +287,17 @@ class SolarBelief:
     def mean_std_features(self, phi, index=slice(None)) -> tuple[np.ndarray, np.ndarray]:
         """:meth:`mean_std` for the robots ``index`` with features ``phi`` ``(b, P, B)``
         already evaluated: ``(mean, std)``, each ``(b, P)``."""
-        cov, mean = self.cov[index], self.mean[index]
+        if isinstance(index, slice):
+            return self._mean_std_rows(self.cov[index], self.mean[index], phi)
+        index = np.asarray(index)
+        m = np.empty(phi.shape[:2], dtype=self.dtype)
+        std = np.empty(phi.shape[:2], dtype=self.dtype)
+        for i in range(0, len(index), _BLOCK):  # blocks, as in update_features
+            rows, part = index[i:i + _BLOCK], slice(i, i + _BLOCK)
+            m[part], std[part] = self._mean_std_rows(self.cov[rows], self.mean[rows], phi[part])
+        return m, std
+
+    def _mean_std_rows(self, cov, mean, phi) -> tuple[np.ndarray, np.ndarray]:
         m = self.prior_mean + np.matmul(phi, mean[:, :, None])[:, :, 0]
         var = np.einsum("npi,npi->np", np.matmul(phi, cov), phi)
         return m, np.sqrt(np.maximum(var, 0.0))
