@@ -238,3 +238,41 @@ def test_human_mode_and_vector_frames():
     venv.step(np.zeros((3, 3), dtype=np.float32))
     frames = venv.render()
     assert len(frames) == 2 and all(f.shape == FRAME_SHAPE for f in frames)
+
+
+def _one_building_suite(size=(100.0, 100.0)):
+    from mentor_envs.solar.campus import Campus, CampusScenario, CampusSuite
+
+    campus = Campus(size=size, buildings=((40.0, 40.0, 60.0, 60.0, 10.0),), tasks=((20.0, 80.0, 6.0),))
+    scenario = CampusScenario(campus, "2026-05-01", 9.0, (30.0, 50.0, 0.0), {"seed": 1, "cover": 0.2})
+    return CampusSuite("hand", [scenario])
+
+
+def test_a_drive_stops_short_of_a_building_and_the_robot_can_turn_away():
+    env = SolarExplorationEnv(scenarios=_one_building_suite())
+    env.reset(seed=0, options={"scenario": 0})
+    _, _, _, _, info = env.step(_move(0.0, 30.0))          # east, into the building's west wall
+    x, y, heading = env.pose
+    assert info["collisions"] == 1 and x == pytest.approx(40.0 - 0.2 - 0.05) and y == 50.0
+    _, _, _, _, info = env.step(_move(0.5 * math.pi, 20.0))  # north, along the wall
+    x2, y2, heading2 = env.pose
+    assert info["collisions"] == 1 and heading2 == pytest.approx(0.5 * math.pi)
+    assert x2 == pytest.approx(x) and y2 == pytest.approx(70.0)
+    assert info["distance_m"] == pytest.approx(9.75 + 20.0)
+
+
+def test_suites_of_mixed_campus_sizes_are_refused_and_envs_pickle():
+    import pickle
+
+    from mentor_envs.solar.campus import CampusSuite
+
+    mixed = CampusSuite("mixed", list(_one_building_suite()) + list(_one_building_suite((120.0, 100.0))))
+    with pytest.raises(ValueError, match="one size"):
+        SolarExplorationEnv(scenarios=mixed)
+    env = gym.make(ENV_ID, render_mode="rgb_array")
+    env.reset(seed=0)
+    env.step(_move(0.0, 5.0))
+    env.render()
+    clone = pickle.loads(pickle.dumps(env.unwrapped))
+    action = _move(0.3, 10.0)
+    np.testing.assert_array_equal(clone.step(action)[0], env.unwrapped.step(action)[0])

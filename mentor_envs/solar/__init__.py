@@ -1,5 +1,8 @@
-"""The energy-autonomy task's models: sun, weather, shadows, battery, belief, campus.
+"""The energy-autonomy task: its models (sun, weather, shadows, battery, belief, campus)
+and the env ``mentor/SolarExploration-v0`` built on them (robot, task, simulation, env,
+vector_env, rendering).
 
-Each module is one model, vectorised over robots with numpy (``docs/solar.md``
-describes them, their parameters and equations). pvlib is imported by :mod:`.sun` only.
+Each model is one module, vectorised over robots with numpy (``docs/solar.md``
+describes them, their parameters and equations, and the env). pvlib is imported by
+:mod:`.sun` only.
 """
