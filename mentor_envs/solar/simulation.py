@@ -107,7 +107,7 @@ class SolarSimulator:
         self.belief = SolarBelief(n, self.extent, **p.belief)
         self.u0 = self.belief.prior_uncertainty()
         self._decay = float(np.float32(math.exp(-self.dt / p.belief_memory_s)))
-        self._noise_std = float(p.belief.get("noise_std", 0.05))
+        self._noise_std = math.sqrt(self.belief.noise_var)  # the belief's noise model is the sensor's
         self.scenario = np.zeros(n, dtype=np.int64)
         self.campus = np.zeros(n, dtype=np.int64)
         self.x, self.y, self.heading = np.zeros(n), np.zeros(n), np.zeros(n)
