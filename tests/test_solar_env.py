@@ -98,12 +98,10 @@ def test_seeded_reset_repeats_and_other_seeds_differ():
     assert not np.array_equal(run(5), run(6))
 
 
-@pytest.mark.parametrize("kwargs", [{"episode_hours": 3.0}, {"battery": {"initial_charge_wh": 1.5}}])
-def test_vector_env_agrees_step_by_step_with_single_envs(kwargs):
-    n = 5
+def _compare_vector_with_singles(kwargs, scenario, steps=120):
+    n = len(scenario)
     venv = gym.make_vec(ENV_ID, num_envs=n, autoreset_mode=DISABLED, **kwargs)
     singles = [gym.make(ENV_ID, **kwargs) for _ in range(n)]
-    scenario = np.array([0, 3, 6, 9, 11])
     obs, info = venv.reset(seed=10, options={"scenario": scenario})
     for i, env in enumerate(singles):
         o, inf = env.reset(seed=10 + i, options={"scenario": int(scenario[i])})
@@ -111,7 +109,7 @@ def test_vector_env_agrees_step_by_step_with_single_envs(kwargs):
         assert all(info[k][i] == inf[k] for k in INFO_KEYS)
     rng = np.random.default_rng(1)
     done = np.zeros(n, dtype=bool)
-    for _ in range(120):
+    for _ in range(steps):
         actions = _random_actions(rng, n)
         obs, rewards, terminated, truncated, info = venv.step(actions)
         for i, env in enumerate(singles):
@@ -125,7 +123,25 @@ def test_vector_env_agrees_step_by_step_with_single_envs(kwargs):
             done[i] = te or tr
         if done.all():
             break
+    return done
+
+
+@pytest.mark.parametrize("kwargs", [{"episode_hours": 3.0}, {"battery": {"initial_charge_wh": 1.5}}])
+def test_vector_env_agrees_step_by_step_with_single_envs(kwargs):
+    done = _compare_vector_with_singles(kwargs, np.array([0, 3, 6, 9, 11]))
     assert done.sum() >= 3  # the comparison covered episode ends (truncation, empty battery)
+
+
+def test_vector_env_agrees_with_single_envs_across_sunset():
+    from mentor_envs.solar.campus import CampusScenario, CampusSuite
+
+    base = _one_building_suite()[0]
+    days = [CampusScenario(base.campus, base.date, hour, base.start, base.weather) for hour in (12.0, 19.5)]
+    suite = CampusSuite("dusk", days)
+    done = _compare_vector_with_singles({"scenarios": suite, "episode_hours": 2.0}, np.array([0, 1, 1, 0]), 60)
+    assert done.all()
+    sim = SolarExplorationEnv(scenarios=suite)._sim
+    assert sim.sun.sample(1, 21.5 * 3600.0)[0] < 0.0 < sim.sun.sample(0, 14.0 * 3600.0)[0]  # dark and day
 
 
 def test_next_step_autoreset_starts_a_fresh_episode():

@@ -335,11 +335,15 @@ class SolarSimulator:
 
         # The belief: the map relaxes towards the prior while the sun is up (moving clouds
         # make old measurements stale), then one measurement where the robot stands.
+        # Robots in the dark leave their belief as it is: only the others are updated.
         up = self.sun_up[idx]
         decay = np.where(up, self._decay, 1.0)
         phi = self.pattern_features(idx)
-        drop = self.belief.update_features(phi[:, 0], self.measured[idx], idx, mask=up,
-                                           decay=decay).astype(np.float64)
+        drop = np.zeros(len(rows))
+        if up.all():
+            drop[:] = self.belief.update_features(phi[:, 0], self.measured[idx], idx, decay=decay)
+        elif up.any():
+            drop[up] = self.belief.update_features(phi[up, 0], self.measured[rows[up]], rows[up], decay=decay[up])
         self.uncertainty[idx] = decay ** 2 * self.uncertainty[idx] + (1.0 - decay ** 2) - drop / self.u0
         self.gained[idx] += drop / self.u0
 
