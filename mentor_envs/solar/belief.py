@@ -90,6 +90,10 @@ class SolarBelief:
         self.extent = (float(ext[0]), float(ext[1]))
         self.dtype = np.dtype(dtype)
         self.centres = rbf_centres(self.extent, int(basis_per_side))
+        # The centres' coordinates along each axis (the grid is separable: centre
+        # iy * nx + ix sits at (axis_x[ix], axis_y[iy])).
+        self._axis_x = (np.arange(int(basis_per_side)) + 0.5) * self.extent[0] / int(basis_per_side)
+        self._axis_y = (np.arange(int(basis_per_side)) + 0.5) * self.extent[1] / int(basis_per_side)
         spacing = max(self.extent[0], self.extent[1]) / int(basis_per_side)
         if length_scale is None:
             length_scale = spacing
@@ -189,6 +193,114 @@ class SolarBelief:
         if q:
             idx = np.arange(self.n_basis)
             self.cov[:, idx, idx] += self.dtype.type(q)
+
+    # -- the same equations on precomputed features, for a subset of robots --------------------
+    def separable_features(self, points) -> np.ndarray:
+        """``phi(p)`` as :meth:`features` (equal up to the dtype's rounding), from the grid's
+        separable form ``phi_j(p) = exp(-dx^2 / 2l^2) exp(-dy^2 / 2l^2)``: ``2 sqrt(B)``
+        exponentials a point instead of ``B``. ``(..., 2)`` points in, ``(..., B)`` out."""
+        p = np.asarray(points, dtype=np.float64)
+        if p.shape[-1:] != (2,):
+            raise ValueError(f"points must have shape (..., 2), got {p.shape}")
+        scale = -0.5 / self.length_scale ** 2
+        ex = np.exp(scale * (p[..., 0, None] - self._axis_x) ** 2).astype(self.dtype)
+        ey = np.exp(scale * (p[..., 1, None] - self._axis_y) ** 2).astype(self.dtype)
+        phi = (ey[..., :, None] * ex[..., None, :]).reshape(*p.shape[:-1], self.n_basis)
+        phi *= phi >= self.dtype.type(_CUTOFF)
+        return phi
+
+    def update_features(self, phi, values, index=slice(None), mask=None, decay=None) -> np.ndarray:
+        """:meth:`update` for the robots ``index`` (a slice or an integer array) with their
+        features ``phi`` ``(b, B)`` already evaluated; returns the drop of ``U``, ``(b,)``.
+
+        ``decay`` (``(b,)`` in (0, 1], optional) first ages the belief as a stationary
+        (Ornstein-Uhlenbeck) process that relaxes to the prior, as :meth:`relax` does:
+        ``mu <- a mu``, ``S <- a^2 S + (1 - a^2) S0``, in the same pass over ``S``."""
+        values = np.asarray(values, dtype=np.float64)
+        if isinstance(index, slice):
+            return self._update_rows(self.cov[index], self.mean[index], phi, values, mask, decay)
+        # An index array: gathered and written back a block at a time, so that the copies
+        # stay in cache instead of duplicating the whole covariance array.
+        index = np.asarray(index)
+        drops = np.empty(len(index), dtype=self.dtype)
+        for i in range(0, len(index), _BLOCK):
+            rows, part = index[i:i + _BLOCK], slice(i, i + _BLOCK)
+            cov, mean = self.cov[rows], self.mean[rows]
+            drops[part] = self._update_rows(cov, mean, phi[part], values[part],
+                                            None if mask is None else np.asarray(mask)[part],
+                                            None if decay is None else np.asarray(decay)[part])
+            self.cov[rows], self.mean[rows] = cov, mean
+        return drops
+
+    def _update_rows(self, cov, mean, phi, values, mask, decay) -> np.ndarray:
+        """The ageing and rank-1 update of ``cov`` ``(b, B, B)`` and ``mean`` ``(b, B)`` in place."""
+        u = np.matmul(cov, phi[:, :, None])[:, :, 0]
+        if decay is not None:
+            a = np.asarray(decay, dtype=self.dtype)
+            a2 = a * a
+            relief = (1.0 - a2) * self.dtype.type(self.weight_var)
+            mean *= a[:, None]
+            u = a2[:, None] * u + relief[:, None] * phi
+        s = np.einsum("ni,ni->n", phi, u) + self.dtype.type(self.noise_var)
+        k = u / s[:, None]
+        if mask is not None:
+            k = k * np.asarray(mask, dtype=bool)[:, None]
+        residual = (values - self.prior_mean).astype(self.dtype) - np.einsum("ni,ni->n", phi, mean)
+        mean += k * residual[:, None]
+        # Blocks of robots small enough that ageing and the rank-1 update share the cache.
+        step = _BLOCK // 4
+        for i in range(0, len(cov), step):
+            block = cov[i:i + step]
+            if decay is not None:
+                block *= a2[i:i + step, None, None]
+            block -= k[i:i + step, :, None] * u[i:i + step, None, :]
+        if decay is not None:
+            cov.reshape(len(cov), -1)[:, ::self.n_basis + 1] += relief[:, None]
+        return np.einsum("ni,ni->n", k, np.matmul(u[:, None, :], self.gram)[:, 0])
+
+    def relax(self, decay, index=slice(None)) -> None:
+        """Age the belief of robots ``index`` towards the prior, a stationary process:
+        ``mu <- a mu``, ``S <- a^2 S + (1 - a^2) S0`` with ``a = decay`` in (0, 1] (a
+        number or one per robot); ``U`` becomes ``a^2 U + (1 - a^2) U0``."""
+        a = np.asarray(decay, dtype=self.dtype)
+        if not (np.all(a > 0.0) and np.all(a <= 1.0)):
+            raise ValueError(f"decay must be in (0, 1], got {decay!r}")
+        cov, mean = self.cov[index], self.mean[index]
+        a = np.broadcast_to(a, (len(cov),))
+        mean *= a[:, None]
+        cov *= (a * a)[:, None, None]
+        cov.reshape(len(cov), -1)[:, ::self.n_basis + 1] += ((1.0 - a * a) * self.dtype.type(self.weight_var))[:, None]
+        if not isinstance(index, slice):
+            self.cov[index], self.mean[index] = cov, mean
+
+    def predict_at(self, q, index=slice(None)) -> None:
+        """:meth:`predict` for the robots ``index``; ``q`` a number or one per robot (>= 0)."""
+        q = np.asarray(q, dtype=self.dtype)
+        if not (np.all(np.isfinite(q)) and np.all(q >= 0.0)):
+            raise ValueError(f"q must be finite numbers >= 0, got {q!r}")
+        cov = self.cov[index]
+        diagonal = cov.reshape(len(cov), -1)[:, ::self.n_basis + 1]
+        diagonal += q[..., None] if q.ndim else q
+        if not isinstance(index, slice):
+            self.cov[index] = cov
+
+    def mean_std_features(self, phi, index=slice(None)) -> tuple[np.ndarray, np.ndarray]:
+        """:meth:`mean_std` for the robots ``index`` with features ``phi`` ``(b, P, B)``
+        already evaluated: ``(mean, std)``, each ``(b, P)``."""
+        if isinstance(index, slice):
+            return self._mean_std_rows(self.cov[index], self.mean[index], phi)
+        index = np.asarray(index)
+        m = np.empty(phi.shape[:2], dtype=self.dtype)
+        std = np.empty(phi.shape[:2], dtype=self.dtype)
+        for i in range(0, len(index), _BLOCK):  # blocks, as in update_features
+            rows, part = index[i:i + _BLOCK], slice(i, i + _BLOCK)
+            m[part], std[part] = self._mean_std_rows(self.cov[rows], self.mean[rows], phi[part])
+        return m, std
+
+    def _mean_std_rows(self, cov, mean, phi) -> tuple[np.ndarray, np.ndarray]:
+        m = self.prior_mean + np.matmul(phi, mean[:, :, None])[:, :, 0]
+        var = np.einsum("npi,npi->np", np.matmul(phi, cov), phi)
+        return m, np.sqrt(np.maximum(var, 0.0))
 
     # -- reading the map ------------------------------------------------------------------------
     def mean_std(self, points) -> tuple[np.ndarray, np.ndarray]:
