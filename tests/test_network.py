@@ -92,7 +92,7 @@ def test_complexity_ratio():
 
 def test_a_network_gives_the_same_float32_output_at_every_row_of_a_batch():
     # Why it matters: a run must not depend on how its episodes are split between worker
-    # processes (test_algorithm.py::test_navigation_episodes_split_over_worker_processes_give_the_same_run
+    # processes (test_training.py::test_navigation_episodes_split_over_worker_processes_give_the_same_run
     # runs the same training on 1 and 2 workers).
     genomes = evolved_population(2)
     net = compile_population(genomes, LAYOUT)  # float32, as in training

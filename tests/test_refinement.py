@@ -6,11 +6,10 @@ import numpy as np
 import pytest
 
 import mentor_envs  # noqa: F401  (registers the navigation ids)
-
 from mentor_trainer import MENTOR
 from mentor_trainer.genome import ACTIVATION_IDS, GenomeLayout, InnovationRegistry, initial_genome
 from mentor_trainer.refinement import SNAPSHOT_EVERY, WeightSearch
-from tests.test_algorithm import SMALL, genome_arrays, small_model
+from tests.models import SMALL, genome_arrays, small_model
 
 
 def a_genome(seed=0):
@@ -133,7 +132,6 @@ def test_the_dual_stage_switch_is_planned_on_the_generations_share():
 
 def test_the_refinement_can_draw_its_episodes_afresh_from_another_suite(monkeypatch):
     import mentor_trainer.scoring as scoring
-
     from mentor_envs.layouts import ScenarioSuite
 
     model = MENTOR("mentor/SwarmNavigation-v0", preset="tuned-swarm", objectives=["performance"], seed=2,

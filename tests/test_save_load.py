@@ -19,7 +19,7 @@ from mentor_trainer import MENTOR
 from mentor_trainer.genome import Genome
 from mentor_trainer.network import compile_population
 from mentor_trainer.serialization import FORMAT_VERSION, read_state, save_state
-from tests.test_algorithm import genome_arrays, history_without_times, small_model
+from tests.models import genome_arrays, history_without_times, small_model
 
 DATA = Path(__file__).parent / "data"
 EXPECTED = json.loads((DATA / "format1-expected.json").read_text())

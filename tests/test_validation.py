@@ -4,11 +4,10 @@ import numpy as np
 import pytest
 
 import mentor_envs  # noqa: F401  (registers the navigation ids)
-
 from mentor_trainer import MENTOR
 from mentor_trainer.assessment import evaluate_seeded
 from mentor_trainer.validation import ChampionArchive, pick_champion, validation_generator
-from tests.test_algorithm import SMALL, genome_arrays, history_without_times
+from tests.models import SMALL, genome_arrays, history_without_times
 
 PICK = dict(validation_champions=3, validation_episodes=4)
 
