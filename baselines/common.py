@@ -32,12 +32,12 @@ from stable_baselines3.common.logger import TensorBoardOutputFormat
 
 import mentor_envs  # noqa: F401  (registers mentor/... ids)
 from baselines.features import ProximityExtractor
+from mentor_envs.catalog import is_navigation_env, suite_size
 from mentor_envs.layouts import BUILTIN_SUITES
 from mentor_trainer.assessment import Assessment, evaluate_seeded, fresh_seeds
 from mentor_trainer.genome import ACTIVATION_FLOPS
 from mentor_trainer.spaces import PROXIMITY_FLOPS
 
-NAVIGATION_IDS = ("mentor/UGVNavigation-v0", "mentor/SwarmNavigation-v0")
 HYPERPARAMS_DIR = Path(__file__).parent / "hyperparams"
 
 #: Success for Gymnasium benchmarks, which report no ``is_success``: an episode return at
@@ -49,13 +49,8 @@ SUCCESS_RETURN = {"LunarLander-v3": 200.0, "Pendulum-v1": -200.0}
 CURVE_SEED_OFFSET = 1_000_000
 
 
-def is_navigation(env_id: str) -> bool:
-    return env_id in NAVIGATION_IDS
-
-
 #: Observation of the navigation tasks for every algorithm: the thesis's network inputs
-#: (SPEC 9: sensors, signal, signal gradients; 11 for the UGV, 6 for the Swarm-robot), no
-#: pose. MENTOR's navigation presets imply the same (mentor_trainer.config.PRESET_ENV_KWARGS),
+#: (sensors, signal, signal gradients; 11 for the UGV, 6 for the Swarm-robot), no pose. MENTOR's navigation presets imply the same (mentor_trainer.config.PRESET_ENV_KWARGS),
 #: so all algorithms see the same observation; a preset that implies more (the tuned ones'
 #: narrower moves) is refused by the comparison: pass those as ``--env-kwargs``, for all.
 NAVIGATION_ENV_KWARGS: dict[str, Any] = {"include_pose": False}
@@ -66,7 +61,7 @@ def suite_env_kwargs(env_id: str, suite: str, env_kwargs: dict[str, Any] | None 
     plus the user's ``env_kwargs`` (``--env-kwargs``; they win over the defaults, never
     over ``scenarios``)."""
     extra = dict(env_kwargs or {})
-    if not is_navigation(env_id):
+    if not is_navigation_env(env_id):
         return extra
     return {**NAVIGATION_ENV_KWARGS, **extra, "scenarios": suite}
 
@@ -79,7 +74,7 @@ TRAIN_SUITES = tuple(suite for suite in BUILTIN_SUITES if suite not in TEST_SUIT
 
 def check_train_suite(env_id: str, suite: str) -> None:
     """A ``ValueError`` naming ``train-suite`` unless ``suite`` is one to train on for ``env_id``."""
-    if not is_navigation(env_id):
+    if not is_navigation_env(env_id):
         if suite != "train":
             raise ValueError(f"train-suite applies to the navigation envs only; {env_id} trains on its own episodes, "
                              f"got {suite!r}")
@@ -92,14 +87,6 @@ def train_env_kwargs(env_id: str, env_kwargs: dict[str, Any] | None = None, suit
     """``gymnasium.make`` kwargs of the env every algorithm trains on (navigation: the train
     suite, or ``suite``), with the user's ``env_kwargs``."""
     return suite_env_kwargs(env_id, suite, env_kwargs)
-
-
-def suite_size(env_id: str, suite: str) -> int:
-    env = gym.make(env_id, scenarios=suite)
-    try:
-        return len(env.unwrapped.scenarios)
-    finally:
-        env.close()
 
 
 def load_hyperparameters(algo: str, env_id: str, directory: str | Path | None = None) -> dict[str, Any]:
@@ -166,11 +153,11 @@ def evaluation_suites(
     Benchmarks: ``test``, ``n_episodes`` fresh seeds. Seeds are fresh (never used in
     training) and the same for every algorithm. ``env_kwargs`` (the user's) go to every suite's env.
     """
-    if not is_navigation(env_id):
+    if not is_navigation_env(env_id):
         return {"test": {"seeds": fresh_seeds(n_episodes), "env_kwargs": dict(env_kwargs or {}), "scenarios": None}}
     suites = {}
     for suite in ("train", *TEST_SUITES):
-        n = suite_size(env_id, suite)
+        n = suite_size(env_id, scenarios=suite)
         if suite == "train" and train_episodes is not None:
             n = min(n, train_episodes)
         suites[suite] = {
@@ -234,8 +221,8 @@ class SeededCurveCallback(BaseCallback):
         self._next_seconds = float("inf")
         self.points: list[tuple[int, float, float]] = []
         self.eval_seconds = 0.0
-        if is_navigation(env_id):
-            n = min(n_episodes, suite_size(env_id, "unseen"))
+        if is_navigation_env(env_id):
+            n = min(n_episodes, suite_size(env_id, scenarios="unseen"))
             self._plan = {"env_kwargs": suite_env_kwargs(env_id, "unseen", env_kwargs), "scenarios": range(n)}
         else:
             n = n_episodes
@@ -362,7 +349,7 @@ _TORCH_ACTIVATION_NAMES = {torch.nn.Tanh: "tanh", torch.nn.ReLU: "relu", torch.n
 def policy_size(model: Any) -> tuple[int, int]:
     """``(parameters, FLOPs)`` of the network that turns one observation into an action.
 
-    One rule for every algorithm (the counts of SPEC 7):
+    One rule for every algorithm (the thesis's cost counts, ``docs/method.md``):
 
     * a weight (bias included) costs 2 FLOPs (multiply and add) and counts as 1 parameter;
     * an activation costs :data:`mentor_trainer.genome.ACTIVATION_FLOPS` per unit

@@ -21,7 +21,8 @@ it on the train and unseen suites (benchmarks: fresh seeds) through the one rule
 * ``tensorboard/<algo>_s<seed>_1/``: every run in one TensorBoard folder;
   ``models/<algo>_s<seed>.zip``: the final models.
 
-``add_compare_arguments`` / ``run_compare`` let ``mentor compare`` reuse this CLI.
+:func:`register` adds this CLI to ``mentor`` as ``mentor compare`` (the entry point
+``compare`` of the ``mentor.commands`` group, in ``pyproject.toml``).
 """
 
 from __future__ import annotations
@@ -49,25 +50,26 @@ from baselines.common import (
     check_train_suite,
     configure_torch,
     finish_run,
-    is_navigation,
     load_hyperparameters,
     print_result,
     train_env_kwargs,
     training_callbacks,
 )
-from mentor_trainer.cli import parse_env_kwargs
+from mentor_envs.catalog import is_navigation_env
+from mentor_trainer.assessment import parse_env_kwargs
 
 ALGOS = ("mentor-single", "mentor-dual", "ppo", "sac")
 
 
 # --- which algorithms apply where -----------------------------------------------------------
 def mentor_schedule(algo: str, env_id: str) -> tuple[str, list[str]]:
-    """MENTOR's ``schedule`` and ``objectives`` for ``algo`` (SPEC 8).
+    """MENTOR's ``schedule`` and ``objectives`` for ``algo`` (the thesis's two schedules,
+    ``docs/method.md``).
 
     Navigation: single stage on performance ``f``; dual stage on (performance,
     experience gain). Benchmarks: single stage on the episode return.
     """
-    if not is_navigation(env_id):
+    if not is_navigation_env(env_id):
         return "single", ["return"]
     if algo == "mentor-dual":
         return "dual", ["performance", "experience"]
@@ -84,7 +86,7 @@ def skip_reason(algo: str, env_id: str) -> str | None:
         env.close()
         if not continuous:
             return "SAC needs a continuous action space"
-    if algo == "mentor-dual" and not is_navigation(env_id):
+    if algo == "mentor-dual" and not is_navigation_env(env_id):
         return "the dual stage needs the navigation objectives (performance, experience gain)"
     return None
 
@@ -109,7 +111,6 @@ def train_mentor(
     """Train MENTOR (single or dual stage) with the budget (env steps, and seconds of
     training when ``budget_seconds`` is given) and evaluate it; ``env_kwargs`` go to every env."""
     from mentor_trainer import MENTOR
-
     from mentor_trainer.config import PRESET_ENV_KWARGS, resolve_preset
 
     schedule, objectives = mentor_schedule(algo, env_id)
@@ -219,7 +220,7 @@ def run_metrics(result: RunResult) -> dict[str, float]:
     metrics: dict[str, float] = {}
     for name, suite in result.suites.items():
         metrics[f"success_{name}"] = suite.success_rate
-        if is_navigation(result.env_id):
+        if is_navigation_env(result.env_id):
             metrics[f"performance_{name}"] = suite.mean_performance
         metrics[f"return_{name}"] = suite.mean_return
     metrics.update(
@@ -398,9 +399,25 @@ def _validate(args: argparse.Namespace) -> tuple[list[str], dict[str, Any]]:
 
 
 def run_compare(args: argparse.Namespace, command: str | None = None) -> int:
-    """Entry point for a CLI (``mentor compare``): run :func:`compare_algorithms`, return 0."""
-    compare_algorithms(args, command)
+    """Entry point for a CLI (``mentor compare``): run :func:`compare_algorithms`, return 0.
+
+    ``command`` is the command line the summary quotes; default: ``args.command_line``
+    where the CLI sets it (``mentor``'s does), else ``sys.argv``.
+    """
+    compare_algorithms(args, command or getattr(args, "command_line", None))
     return 0
+
+
+def register(commands: argparse._SubParsersAction) -> argparse.ArgumentParser:
+    """Add ``compare`` to a CLI's subcommands (``mentor compare``; see ``mentor_trainer.cli``):
+    this module's options, ``func`` set to :func:`run_compare`."""
+    parser = commands.add_parser(
+        "compare", help="MENTOR vs PPO/SAC at the same env-step budget (table + curves)",
+        description=__doc__.splitlines()[0] + " " + __doc__.splitlines()[1],
+    )
+    add_compare_arguments(parser)
+    parser.set_defaults(func=run_compare)
+    return parser
 
 
 def compare_algorithms(args: argparse.Namespace, command: str | None = None) -> list[dict[str, Any]]:

@@ -35,7 +35,7 @@ from baselines.common import (
 )
 from baselines.features import apply_sensor_encoding
 from baselines.vec_env import has_native_vector_env, make_native_vec_env
-from mentor_trainer.cli import parse_env_kwargs
+from mentor_trainer.assessment import parse_env_kwargs
 
 
 ALGORITHMS = {"ppo": PPO, "sac": SAC}

@@ -49,11 +49,11 @@ import numpy as np
 import scipy
 import torch
 
-from baselines.common import TRAIN_SUITES
 import mentor_envs  # noqa: F401
 import mentor_trainer
+from baselines.common import TRAIN_SUITES
 from mentor_trainer import MENTOR
-from mentor_trainer.cli import assess, parse_env_kwargs
+from mentor_trainer.assessment import assess, parse_env_kwargs
 from mentor_trainer.config import PRESET_GENERATIONS, resolve_preset
 
 ROBOTS = {"ugv": "mentor/UGVNavigation-v0", "swarm": "mentor/SwarmNavigation-v0"}
@@ -109,6 +109,9 @@ def run_one(robot: str, schedule: str, seed: int, generations: int | None, out: 
         "unseen_performance": report["unseen"]["mean_performance"],
         "unseen_large_success": report["unseen-large"]["mean_is_success"],
         "unseen_large_performance": report["unseen-large"]["mean_performance"],
+        # How the test episodes that did not succeed ended.
+        **{f"{suite.replace('-', '_')}_{outcome}": report[suite]["outcome_shares"][outcome]
+           for suite in ("unseen", "unseen-large") for outcome in ("collision", "time_out")},
         **unpicked,
         **{f"time_{k}": v for k, v in split.items()},
     }

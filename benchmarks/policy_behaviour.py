@@ -26,13 +26,13 @@ import numpy as np
 import torch
 
 import mentor_envs  # noqa: F401
-from baselines.common import is_navigation, suite_env_kwargs, suite_size
+from baselines.common import suite_env_kwargs
+from mentor_envs.catalog import is_navigation_env, suite_size
 from mentor_envs.layouts import BUILTIN_SUITES
-from mentor_trainer.assessment import fresh_seeds
-from mentor_trainer.cli import parse_env_kwargs
+from mentor_trainer.assessment import OUTCOMES, episode_outcome, fresh_seeds, parse_env_kwargs
 
 ALGORITHMS = ("mentor", "ppo", "sac")
-COLUMNS = ("model", "success", "collision", "timeout", "moves/episode", "median |rotation| (rad)",
+COLUMNS = ("model", *OUTCOMES, "moves/episode", "median |rotation| (rad)",
            "rotations at the bound", "median translation (m)", "translations at the minimum",
            "nearest reading before a collision (median, m)")
 
@@ -55,12 +55,12 @@ def load_model(spec: str):
 
 def replay(model, env_id: str, suite: str, env_kwargs: dict) -> dict:
     """Every scenario of ``suite`` once; per-move actions and the episodes' ends."""
-    n = suite_size(env_id, suite)
+    n = suite_size(env_id, scenarios=suite)
     env = gym.make(env_id, **suite_env_kwargs(env_id, suite, env_kwargs))
     robot = env.unwrapped.robot
     low, high = env.action_space.low, env.action_space.high
     rotations, translations, moves, nearest_before_collision = [], [], [], []
-    outcomes = {"success": 0, "collision": 0, "timeout": 0}
+    outcomes = dict.fromkeys(OUTCOMES, 0)
     for scenario, seed in enumerate(fresh_seeds(n)):
         obs, _ = env.reset(seed=int(seed), options={"scenario": scenario})
         done, count = False, 0
@@ -73,13 +73,10 @@ def replay(model, env_id: str, suite: str, env_kwargs: dict) -> dict:
             obs, _, terminated, truncated, info = env.step(action)
             done, count = terminated or truncated, count + 1
         moves.append(count)
-        if info["is_success"]:
-            outcomes["success"] += 1
-        elif info.get("collision"):
-            outcomes["collision"] += 1
+        outcome = episode_outcome(info)
+        outcomes[outcome] += 1
+        if outcome == "collision":
             nearest_before_collision.append(nearest)
-        else:
-            outcomes["timeout"] += 1
     env.close()
     rotations, translations = np.array(rotations), np.array(translations)
     # "At the bound": within 1% of the range of it (a clipped or saturated output).
@@ -113,7 +110,7 @@ def main(argv=None) -> int:
     parser.add_argument("--env-kwargs", default=None,
                         help="JSON keyword arguments of the env, as given to baselines.compare (the moves' ranges)")
     args = parser.parse_args(argv)
-    if not is_navigation(args.env):
+    if not is_navigation_env(args.env):
         parser.error(f"--env must be a navigation env id ({sorted(mentor_envs.ENV_IDS)}), got {args.env!r}")
     try:
         env_kwargs = parse_env_kwargs(args.env_kwargs)

@@ -20,7 +20,7 @@ from pathlib import Path
 
 import mentor_envs  # noqa: F401  (registers mentor/... envs)
 from mentor_trainer import MENTOR
-from mentor_trainer.cli import assess
+from mentor_trainer.assessment import assess
 from mentor_trainer.config import PRESET_GENERATIONS, resolve_preset
 from mentor_trainer.plotting import plot_run
 

@@ -4,12 +4,18 @@ Any object with SB3's ``predict(obs, deterministic=True)`` is evaluated the same
 (MENTOR, PPO, SAC, ...): one env per episode, ``reset(seed=seeds[i])``, all running
 episodes stepped together with one batched ``predict`` call per step. The default
 seeds, ``FRESH_SEED_BASE + i``, are never drawn by training (training draws its seeds
-from ``[0, 2**31 - 1)`` with the run's generator, so a collision has probability of
-order 1e-7 per episode).
+from ``[0, 2**31 - 1)`` with the run's generator, so a clash has probability of order
+1e-7 per episode).
+
+:func:`assess` is the report the command line, the examples and the benchmarks print:
+fresh seeds for a Gymnasium task, every scenario of each named suite for a navigation
+env, with how its episodes ended (:func:`outcome_counts`: success, collision, time-out).
+:func:`parse_env_kwargs` reads the env keyword arguments those front ends accept as JSON.
 """
 
 from __future__ import annotations
 
+import json
 from collections.abc import Sequence
 from dataclasses import dataclass, field
 from typing import Any
@@ -17,7 +23,14 @@ from typing import Any
 import gymnasium as gym
 import numpy as np
 
+from mentor_envs.catalog import is_navigation_env, suite_size
+
 FRESH_SEED_BASE = 2_000_000_000
+
+#: How a navigation episode can end, in the order :func:`outcome_counts` reports them:
+#: the goal reached, a collision with an obstacle or wall, or the time limit (or the
+#: registered step limit) used up first.
+OUTCOMES = ("success", "collision", "time_out")
 
 
 def fresh_seeds(n_episodes: int, offset: int = 0) -> np.ndarray:
@@ -110,3 +123,97 @@ def evaluate_seeded(
     finally:
         for e in envs:
             e.close()
+
+
+def episode_outcome(final_info: dict[str, Any]) -> str:
+    """Which of :data:`OUTCOMES` a navigation episode's final ``info`` reports (the rule
+    of :func:`outcome_counts`, for one episode)."""
+    if final_info.get("is_success"):
+        return "success"
+    if final_info.get("collision"):
+        return "collision"
+    return "time_out"
+
+
+def outcome_counts(result: Assessment) -> dict[str, int]:
+    """How many episodes of ``result`` ended in each of :data:`OUTCOMES`.
+
+    An episode whose final ``info`` says ``is_success`` succeeded; else one whose final
+    ``info`` says ``collision`` collided; every other episode ran out of time (the
+    navigation envs truncate at their time limit). The counts sum to the episodes.
+
+    :raises ValueError: when ``result`` lacks the ``is_success`` or ``collision`` info
+        (evaluate with ``info_keys=("is_success", "collision", ...)``).
+    """
+    missing = [key for key in ("is_success", "collision") if key not in result.info]
+    if missing:
+        raise ValueError(f"result must hold the final info {missing} (evaluate_seeded's info_keys)")
+    success = result.info["is_success"] == 1.0
+    collision = ~success & (result.info["collision"] == 1.0)
+    time_out = ~success & ~collision
+    return {"success": int(success.sum()), "collision": int(collision.sum()), "time_out": int(time_out.sum())}
+
+
+def parse_env_kwargs(text: str | None, argument: str = "--env-kwargs") -> dict[str, Any]:
+    """A JSON object of keyword arguments from the command line (``None`` or ``""``: none).
+
+    Navigation envs take pairs as JSON lists: ``'{"rotate_range": [-1.5708, 1.5708]}'``.
+
+    :raises ValueError: naming ``argument`` when the text is not a JSON object.
+    """
+    if not text:
+        return {}
+    try:
+        value = json.loads(text)
+    except json.JSONDecodeError as error:
+        raise ValueError(f"{argument} must be a JSON object such as '{{\"sensor_noise\": 0.01}}', got {text!r} ({error})") from None
+    if not isinstance(value, dict):
+        raise ValueError(f"{argument} must be a JSON object of keyword arguments, got {text!r}")
+    return value
+
+
+def _rounded(result: Assessment) -> dict[str, float]:
+    return {k: round(v, 3) for k, v in result.summary().items() if k != "mean_collision"}
+
+
+def assess(
+    model: Any, env_id: str, env_kwargs: dict[str, Any] | None, episodes: int, suites: Sequence[Any]
+) -> dict[str, Any]:
+    """Replay ``model`` on fresh seeds, or, for a navigation env, on every scenario of each suite.
+
+    :param model: anything with SB3's ``predict``; ``env_kwargs=None`` takes the model's
+        own (``model.env_kwargs``) without its suite.
+    :param episodes: fresh seeds for an env without suites (ignored for navigation envs).
+    :param suites: navigation only: the suites to replay, built-in names (``"train"``,
+        ``"unseen"``, ...) or :class:`mentor_envs.ScenarioSuite` objects.
+    :returns: for a Gymnasium task, :meth:`Assessment.summary` (rounded to 3 decimals);
+        for a navigation env, one such summary per suite (keyed by the suite's name),
+        each with ``outcomes`` (episodes per outcome, :func:`outcome_counts`) and
+        ``outcome_shares`` (the same as shares of the suite's episodes).
+    """
+    if env_kwargs is None:
+        env_kwargs = {k: v for k, v in getattr(model, "env_kwargs", {}).items() if k != "scenarios"}
+
+    if not is_navigation_env(env_id):
+        result = evaluate_seeded(model, env_id, fresh_seeds(episodes), env_kwargs=env_kwargs)
+        return _rounded(result)
+    report = {}
+    for suite in suites:
+        kwargs = {**env_kwargs, "scenarios": suite}
+        n = suite_size(env_id, **kwargs)
+        result = evaluate_seeded(
+            model,
+            env_id,
+            fresh_seeds(n),
+            env_kwargs=kwargs,
+            scenarios=list(range(n)),
+            info_keys=("is_success", "performance", "collision"),
+        )
+        counts = outcome_counts(result)
+        name = suite if isinstance(suite, str) else suite.name
+        report[name] = {
+            **_rounded(result),
+            "outcomes": counts,
+            "outcome_shares": {k: round(v / n, 3) for k, v in counts.items()},
+        }
+    return report

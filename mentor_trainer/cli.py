@@ -1,30 +1,55 @@
-"""The ``mentor`` command line: ``mentor train``, ``evaluate``, ``plot`` and ``compare``.
+"""The ``mentor`` command line: ``mentor train``, ``evaluate`` and ``plot``, plus the
+commands other packages add (``mentor compare``, from ``baselines``).
 
 ``mentor train`` evolves a controller, saves ``model.zip``, ``history.json`` and
 ``generations.jsonl`` in the run directory (TensorBoard logs beside them), then replays
 the best genome on fresh seeds -- or, for a navigation env, on every scenario of its
 train and unseen suites -- and prints the result. ``mentor evaluate MODEL`` does the
 replay alone; ``mentor plot RUN_DIR`` draws the thesis's figures from a run.
+
+Other packages add commands through the entry-point group :data:`COMMAND_GROUP`: an
+entry point ``NAME = "module:register"`` names a function ``register(subparsers)`` that
+adds the ``NAME`` parser and sets its ``func`` (called with the parsed arguments, it
+returns the exit status). An entry point is loaded only when the command line names it,
+or to list every command (``mentor --help``), so ``mentor train`` never imports it.
 """
 
 from __future__ import annotations
 
 import argparse
 import json
+import shlex
 import sys
 import time
+from collections.abc import Sequence
+from importlib.metadata import EntryPoint, entry_points
 from pathlib import Path
 from typing import Any
 
+from mentor_envs.catalog import is_navigation_env
+from mentor_trainer.assessment import OUTCOMES, assess, parse_env_kwargs
 from mentor_trainer.config import PRESET_GENERATIONS, TUNED_PRESET_OF_ENV, resolve_preset
 
+#: The entry-point group of the commands other packages add to ``mentor``.
+COMMAND_GROUP = "mentor.commands"
+BUILTIN_COMMANDS = ("train", "evaluate", "plot")
+
 DEFAULT_ENV = "LunarLander-v3"
+#: The full run of a preset that records no generation count of its own
+#: (``mentor_trainer.config.PRESET_GENERATIONS``).
 DEFAULT_GENERATIONS = 60
+#: What ``mentor train`` runs by default for these presets: a budget of a few minutes on a
+#: 2-core machine that still solves the task on fresh seeds (docs/results.md); ``--full``
+#: runs the preset's full count instead. Presets not named here run in full by default.
+QUICK_GENERATIONS = {"tuned-lunarlander": 20}
 #: The preset each env trains with unless --preset says otherwise (``--preset thesis``:
 #: the thesis's tables and action ranges; ``--preset default``: MENTOR's defaults): the
 #: settings measured best here (docs/results.md). For the robots that is the thesis's
 #: hyperparameters on narrower moves, which the saved model's env kwargs keep.
 ENV_PRESETS = dict(TUNED_PRESET_OF_ENV)
+#: The suites ``mentor train`` reports for a navigation env.
+TRAIN_REPORT_SUITES = ("train", "unseen", "unseen-large")
+OUTCOME_WORDS = {"success": "success", "collision": "collision", "time_out": "time-out"}
 
 
 def _parse_hyperparameters(pairs: list[str]) -> dict[str, Any]:
@@ -40,87 +65,79 @@ def _parse_hyperparameters(pairs: list[str]) -> dict[str, Any]:
     return values
 
 
-def parse_env_kwargs(text: str | None, argument: str = "--env-kwargs") -> dict[str, Any]:
-    """A JSON object of env keyword arguments from the command line (``None`` or ``""``: none).
-
-    Navigation envs take pairs as JSON lists: ``'{"rotate_range": [-1.5708, 1.5708]}'``.
-
-    :raises ValueError: naming ``argument`` when the text is not a JSON object.
-    """
-    if not text:
-        return {}
-    try:
-        value = json.loads(text)
-    except json.JSONDecodeError as error:
-        raise ValueError(f"{argument} must be a JSON object such as '{{\"sensor_noise\": 0.01}}', got {text!r} ({error})") from None
-    if not isinstance(value, dict):
-        raise ValueError(f"{argument} must be a JSON object of keyword arguments, got {text!r}")
-    return value
+def full_generations(preset: str | None) -> int:
+    """The generations of ``preset``'s full run (``mentor train --full``)."""
+    return PRESET_GENERATIONS.get(preset or "", DEFAULT_GENERATIONS)
 
 
-def _import_env_packages() -> None:
-    import mentor_envs  # noqa: F401  (registers mentor/... ids)
+def default_generations(preset: str | None, full: bool = False) -> int:
+    """The generations ``mentor train`` runs without ``--generations``: the quick budget of
+    :data:`QUICK_GENERATIONS` where the preset has one and ``full`` is false, else the full run."""
+    if not full and preset in QUICK_GENERATIONS:
+        return QUICK_GENERATIONS[preset]
+    return full_generations(preset)
 
 
-def _suite_size(env_id: str, env_kwargs: dict[str, Any]) -> int:
-    import gymnasium as gym
-
-    env = gym.make(env_id, **env_kwargs)
-    try:
-        suite = getattr(env.unwrapped, "scenarios", None)
-        return 0 if suite is None else len(suite)
-    finally:
-        env.close()
-
-
-def assess(
-    model: Any, env_id: str, env_kwargs: dict[str, Any] | None, episodes: int, suites: list[str]
-) -> dict[str, Any]:
-    """Replay ``model`` on fresh seeds, or on every scenario of each named suite.
-
-    ``env_kwargs=None`` takes the model's own (``model.env_kwargs``) without its suite.
-    """
-    from mentor_trainer.assessment import evaluate_seeded, fresh_seeds
-
-    if env_kwargs is None:
-        env_kwargs = {k: v for k, v in getattr(model, "env_kwargs", {}).items() if k != "scenarios"}
-
-    if _suite_size(env_id, env_kwargs) == 0:
-        result = evaluate_seeded(model, env_id, fresh_seeds(episodes), env_kwargs=env_kwargs)
-        return {k: round(v, 3) for k, v in result.summary().items()}
-    report = {}
-    for suite in suites:
-        kwargs = {**env_kwargs, "scenarios": suite}
-        n = _suite_size(env_id, kwargs)
-        result = evaluate_seeded(
-            model,
-            env_id,
-            fresh_seeds(n),
-            env_kwargs=kwargs,
-            scenarios=list(range(n)),
-            info_keys=("is_success", "performance"),
-        )
-        report[suite] = {k: round(v, 3) for k, v in result.summary().items()}
-    return report
+# --- printing ---------------------------------------------------------------------------------
+def _suite_lines(name: str, result: dict[str, Any]) -> list[str]:
+    episodes = int(result["episodes"])
+    line = f"  {name} ({episodes} episodes): mean return {result['mean_return']:.1f} +- {result['std_return']:.1f}"
+    if "mean_performance" in result:
+        line += f", mean performance {result['mean_performance']:.3f}"
+    lines = [line]
+    if "outcomes" in result:
+        counts, shares = result["outcomes"], result["outcome_shares"]
+        lines.append("    " + ", ".join(f"{OUTCOME_WORDS[k]} {counts[k]} ({shares[k]:.0%})" for k in OUTCOMES))
+    return lines
 
 
+def format_evaluation(result: dict[str, Any]) -> list[str]:
+    """Lines of an :func:`mentor_trainer.assessment.assess` report (one block per suite)."""
+    if "episodes" in result:  # fresh seeds of a Gymnasium task
+        return _suite_lines("fresh seeds", result)
+    return [line for name, suite in result.items() for line in _suite_lines(name, suite)]
+
+
+def _print_train_report(summary: dict[str, Any], out: Path) -> None:
+    validation = summary["validation_env_steps"]
+    print(
+        f"{summary['env']}, preset {summary['preset']}, {summary['schedule']} stage: {summary['generations']} generations, "
+        f"{summary['env_steps']:,} env steps" + (f" (+ {validation:,} for the validation pick)" if validation else "")
+        + f", {summary['train_seconds']:.1f} s of training"
+    )
+    print("evaluation of the policy:")
+    for line in format_evaluation(summary["evaluation"]):
+        print(line)
+    print("written:")
+    print(f"  model        {summary['model']}")
+    print(f"  history      {summary['history']}  (per generation: {summary['generations_log']})")
+    print(f"  TensorBoard  {summary['tensorboard']}")
+    print("next:")
+    print(f"  mentor evaluate {shlex.quote(summary['model'])}")
+    print(f"  mentor plot {shlex.quote(str(out))}")
+    print(f"  tensorboard --logdir {shlex.quote(summary['tensorboard'])}")
+
+
+# --- commands -----------------------------------------------------------------------------------
 def _train(args: argparse.Namespace) -> int:
-    _import_env_packages()
+    import mentor_envs  # noqa: F401  (registers mentor/... ids)
     from mentor_trainer import MENTOR
 
+    if args.generations is not None and args.full:
+        raise ValueError("--full runs the preset's full generation count; give it or --generations, not both")
     out = Path(args.out)
     out.mkdir(parents=True, exist_ok=True)
     hyperparameters = _parse_hyperparameters(args.set or [])
     env_kwargs = parse_env_kwargs(args.env_kwargs)
     objectives = args.objectives.split(",") if args.objectives else None
-    if objectives is None and _suite_size(args.env, env_kwargs):
+    if objectives is None and is_navigation_env(args.env):
         objectives = ["performance", "experience"] if args.schedule == "dual" else ["performance"]
     if args.preset is None and args.env in ENV_PRESETS:
         args.preset = ENV_PRESETS[args.env]
     args.preset = resolve_preset(args.preset, args.env)
     generations = args.generations
     if generations is None:
-        generations = PRESET_GENERATIONS.get(args.preset or "", DEFAULT_GENERATIONS)
+        generations = default_generations(args.preset, args.full)
     model = MENTOR(
         args.env,
         preset=args.preset,
@@ -139,8 +156,9 @@ def _train(args: argparse.Namespace) -> int:
         model.learn(**budget, max_seconds=args.max_seconds, progress_bar=not args.no_progress)
         train_seconds = time.perf_counter() - started
         path = model.save(out / "model.zip")
-        (out / "history.json").write_text(json.dumps(model.history, indent=1))
-        result = assess(model, args.env, None, args.eval_episodes, ["train", "unseen", "unseen-large"])
+        history = out / "history.json"
+        (history).write_text(json.dumps(model.history, indent=1))
+        result = assess(model, args.env, None, args.eval_episodes, list(TRAIN_REPORT_SUITES))
     finally:
         model.close()
     summary = {
@@ -152,30 +170,76 @@ def _train(args: argparse.Namespace) -> int:
         "validation_env_steps": int(model.validation_timesteps),
         "train_seconds": round(train_seconds, 1),
         "model": str(path),
+        "history": str(history),
+        "generations_log": str(out / "generations.jsonl"),
+        "tensorboard": str(out / "tensorboard"),
         "evaluation": result,
     }
-    print(json.dumps(summary, indent=1))
+    if args.json:
+        print(json.dumps(summary, indent=1))
+    else:
+        _print_train_report(summary, out)
     return 0
 
 
 def _evaluate(args: argparse.Namespace) -> int:
-    _import_env_packages()
+    import mentor_envs  # noqa: F401  (registers mentor/... ids)
     from mentor_trainer import MENTOR
+
     model = MENTOR.load(args.model, env=args.env, n_workers=0)
     env = args.env or model.env_id
     try:
         result = assess(model, env, None, args.episodes, [args.scenarios])
     finally:
         model.close()
-    print(json.dumps({"env": env, "evaluation": result}, indent=1))
+    if args.json:
+        print(json.dumps({"env": env, "evaluation": result}, indent=1))
+    else:
+        print(f"{env}, model {args.model}:")
+        for line in format_evaluation(result):
+            print(line)
     return 0
 
 
-def build_parser() -> argparse.ArgumentParser:
+# --- the parser ---------------------------------------------------------------------------------
+def command_entry_points() -> dict[str, EntryPoint]:
+    """The commands other packages add (entry-point group :data:`COMMAND_GROUP`), by name.
+
+    :raises ValueError: for an entry point that takes a built-in command's name.
+    """
+    found: dict[str, EntryPoint] = {}
+    for entry in entry_points(group=COMMAND_GROUP):
+        if entry.name in BUILTIN_COMMANDS:
+            raise ValueError(f"entry point {entry.value!r} of {COMMAND_GROUP} takes the built-in command {entry.name!r}")
+        found.setdefault(entry.name, entry)
+    return found
+
+
+def _named_command(argv: Sequence[str] | None) -> str | None:
+    """The command ``argv`` names (its first word that is not an option), if any."""
+    for word in argv or ():
+        if not word.startswith("-"):
+            return word
+    return None
+
+
+def build_parser(argv: Sequence[str] | None = None) -> argparse.ArgumentParser:
+    """The ``mentor`` parser for ``argv``.
+
+    The built-in commands are always there; a command of :data:`COMMAND_GROUP` is loaded
+    when ``argv`` names it or names no built-in command (``mentor --help``, a typo);
+    ``argv=None`` loads them all.
+    """
     parser = argparse.ArgumentParser(prog="mentor", description=__doc__.splitlines()[0])
     commands = parser.add_subparsers(dest="command", required=True)
 
-    train = commands.add_parser("train", help="evolve a controller, save it, evaluate it on fresh seeds")
+    train = commands.add_parser(
+        "train", help="evolve a controller, save it, evaluate it on fresh seeds",
+        description="Evolve a controller, save it in --out and replay it on fresh seeds (navigation: on every "
+        "scenario of the train and unseen suites). Without arguments: LunarLander-v3 with its tuned preset, "
+        f"{QUICK_GENERATIONS['tuned-lunarlander']} generations (a few minutes); --full runs the preset's "
+        f"{full_generations('tuned-lunarlander')}.",
+    )
     train.add_argument("--env", default=DEFAULT_ENV, help=f"Gymnasium env id (default {DEFAULT_ENV})")
     train.add_argument("--preset", default=None, help="hyperparameter preset: thesis or tuned (the env's thesis or measured preset), "
                        "default (MENTOR's defaults) or a name such as thesis-lunarlander "
@@ -185,41 +249,53 @@ def build_parser() -> argparse.ArgumentParser:
     train.add_argument("--objectives", default=None,
                        help="comma-separated objectives (default: return; performance[,experience] for navigation)")
     train.add_argument("--env-kwargs", default=None, help='JSON keyword arguments for the env, e.g. \'{"sensor_noise": 0.01}\'')
+    quick = ", ".join(f"{name} {n}" for name, n in QUICK_GENERATIONS.items())
     train.add_argument("--generations", type=int, default=None,
-                       help=f"generations (default: the preset's, else {DEFAULT_GENERATIONS})")
+                       help=f"generations (default: a quick run for the presets that have one ({quick}), else the "
+                       f"preset's full count, {DEFAULT_GENERATIONS} for a preset without one)")
+    train.add_argument("--full", action="store_true",
+                       help="run the preset's full generation count instead of its quick one "
+                       f"(tuned-lunarlander: {full_generations('tuned-lunarlander')})")
     train.add_argument("--total-timesteps", type=int, default=None, help="env-step budget (overrides --generations)")
     train.add_argument("--max-seconds", type=float, default=None,
                        help="also stop after this many seconds of training (the dual stage then switches at "
                        "stage1_fraction of them, or of the generations or steps, whichever comes first)")
-    train.add_argument("--out", default="runs/mentor", help="run directory")
-    train.add_argument("--eval-episodes", type=int, default=100)
+    train.add_argument("--out", default="runs/mentor", help="run directory (default runs/mentor)")
+    train.add_argument("--eval-episodes", type=int, default=100, help="fresh seeds of the final evaluation (default 100)")
     train.add_argument("--set", nargs="*", metavar="NAME=VALUE", help="hyperparameters, e.g. population_size=200")
     train.add_argument("--verbose", type=int, default=0)
     train.add_argument("--no-progress", action="store_true", help="no progress bar")
+    train.add_argument("--json", action="store_true", help="print the summary as one JSON object")
     train.set_defaults(func=_train)
 
-    evaluate = commands.add_parser("evaluate", help="replay a saved model on fresh seeds")
+    evaluate = commands.add_parser(
+        "evaluate", help="replay a saved model on fresh seeds (navigation: on a suite, with its outcomes)")
     evaluate.add_argument("model")
     evaluate.add_argument("--env", default=None, help="env id (default: the one it was trained on)")
-    evaluate.add_argument("--episodes", type=int, default=100)
-    evaluate.add_argument("--scenarios", default="unseen", help="suite for navigation envs: train, validation, unseen or unseen-large")
+    evaluate.add_argument("--episodes", type=int, default=100, help="fresh seeds for an env without suites (default 100)")
+    evaluate.add_argument("--scenarios", default="unseen",
+                          help="suite for navigation envs: train, validation, unseen (default) or unseen-large; "
+                          "every scenario runs once and the episodes are counted by outcome: success, collision, time-out")
+    evaluate.add_argument("--json", action="store_true", help="print the result as one JSON object")
     evaluate.set_defaults(func=_evaluate)
 
     from mentor_trainer.plotting import add_plot_arguments
 
     add_plot_arguments(commands.add_parser("plot", help="draw the figures of a run directory (PNG)"))
 
-    from baselines.compare import add_compare_arguments, run_compare
-
-    compare = commands.add_parser("compare", help="MENTOR vs PPO/SAC at the same env-step budget (table + curves)")
-    add_compare_arguments(compare)
-    compare.set_defaults(func=lambda args: run_compare(args, command="mentor " + " ".join(sys.argv[1:])))
+    named = _named_command(argv)
+    load_all = argv is None or named not in BUILTIN_COMMANDS
+    for name, entry in command_entry_points().items():
+        if load_all or named == name:
+            entry.load()(commands)
     return parser
 
 
-def main(argv: list[str] | None = None) -> int:
-    args = build_parser().parse_args(argv)
+def main(argv: Sequence[str] | None = None) -> int:
+    argv = list(sys.argv[1:] if argv is None else argv)
     try:
+        args = build_parser(argv).parse_args(argv)
+        args.command_line = "mentor " + " ".join(shlex.quote(a) for a in argv)
         return int(args.func(args))
     except ValueError as error:
         print(f"mentor: error: {error}", file=sys.stderr)
