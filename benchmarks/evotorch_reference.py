@@ -1,8 +1,9 @@
 """EvoTorch's PGPE with a linear policy on LunarLanderContinuous-v3, within a wall-time
 budget, scored like MENTOR: the final policy on 100 fresh seeds.
 
-Issue 2 quotes this reference ("EvoTorch PGPE with a linear policy, 2 Ray actors: 275 on
-fresh seeds after 90 seconds"); this script measures it on the machine at hand, so that
+The project's LunarLanderContinuous goal is quoted against this reference (EvoTorch PGPE
+with a linear policy, 2 Ray actors, 90 seconds); this script measures it on the machine
+at hand, so that
 MENTOR's figure (``benchmarks/gym_quality.py --tasks lunarlander-continuous --seconds
 90``) can be read beside it. Needs the ``bench`` extra (``pip install -c constraints.txt
 -e ".[bench]"``), which brings EvoTorch and Ray.
@@ -13,9 +14,8 @@ Settings: a linear policy ``Linear(obs_length, act_length)`` with EvoTorch's onl
 observation normalisation, PGPE with ClipUp (EvoTorch's defaults) and the step sizes of
 the ClipUp paper's rule of thumb (Toklu et al., 2020), as read here: centre learning
 rate = max speed / 2, initial radius = 15 x max speed; max speed 0.15, population 50,
-one episode per solution, 2 Ray actors (one per core). Population 200 ran 23 generations
-in 90 s here and scored -106 (max speed 0.15) / -126 (0.3); 50 ran 61 and scored 62
-(seed 0, docs/results.md). The policy kept is the search distribution's centre after the
+one episode per solution, 2 Ray actors (one per core); larger populations did worse in
+90 s (docs/results.md). The policy kept is the search distribution's centre after the
 last generation that fitted in the budget, actions clipped to the bounds. Every
 generation is timed as a whole: the budget bounds training, not the fresh-seed replay.
 """

@@ -13,8 +13,7 @@ prints generations, env steps, wall time and the fresh-seed mean +- std.
 ``--seconds`` bounds the whole run, the validation pick included: training stops when
 the next generation and the pick would not fit in what is left (:class:`WallClockLimit`).
 A wall-time budget makes the generation count depend on the machine's load, so two runs
-of one seed can end far apart (LunarLander seed 1, same settings: 229.9 and 133.8 on
-fresh seeds); ``--generations N`` caps the run at N generations as well, and with a
+of one seed can end far apart on fresh seeds (docs/results.md); ``--generations N`` caps the run at N generations as well, and with a
 budget that never binds the run is the same on every machine.
 
 ``--validation-champions K`` ends training with the validation pick

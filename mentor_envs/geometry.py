@@ -31,7 +31,8 @@ PAD_RECT = (-1.0e6, -1.0e6, -1.0e6 + 1.0, -1.0e6 + 1.0)
 # A zero direction component is replaced by this, so that its slab becomes (-inf, inf)
 # when the origin is inside it and empty otherwise, without 0 * inf = nan.
 _TINY = 1.0e-300
-# Robots per pass of the ray cast; 256-1024 measured fastest (2 cores, 16 obstacles).
+# Robots per pass of the ray cast: large enough to amortise numpy's per-call cost, small
+# enough that a pass's arrays stay in cache (benchmarks/navigation_throughput.py).
 RAY_CHUNK = 512
 # Robots per pass of the swept-body test.
 SWEEP_CHUNK = 512

@@ -4,7 +4,7 @@ A :class:`Layout` is a square (or rectangular) arena with axis-aligned rectangul
 obstacles. A :class:`Scenario` is a layout with a start pose and a goal point, and a
 :class:`ScenarioSuite` is a named, seeded, serialisable list of scenarios.
 
-The generator follows the thesis (SPEC section 9): the arena is split into 2 x 2 grid
+The generator follows the thesis (``docs/method.md``): the arena is split into 2 x 2 grid
 cells; in each cell Latin hypercube sampling (:class:`scipy.stats.qmc.LatinHypercube`,
 4 dimensions: centroid x, centroid y, width, height) proposes obstacles and a
 constrained (rejection) step keeps only those that overlap nothing already placed,
@@ -67,10 +67,8 @@ FORMAT_VERSION = 1
 #: (thesis 4.1.1); they differ in where the crowd is, how dense it is and how large the
 #: obstacles are (full size, or 0.6 of it). Why the variety: with four layouts of one
 #: design (full-size obstacles, two crowded cells of 6) evolved controllers learned those
-#: layouts; training on these eight raised the success of MENTOR's single stage on 50 new
-#: start/goal pairs in 5 new layouts (``unseen-large``) from 0.54 to 0.57 (Swarm-robot,
-#: 2 seeds) and, on an earlier draw of such pairs, from 0.24 to 0.36 (UGV, seed 0), with
-#: the observation scaling of the presets (docs/results.md).
+#: layouts; training on these eight raised the success of MENTOR's single stage on new
+#: layouts (``unseen-large``) for both robots (docs/results.md).
 _TRAIN_DESIGNS = (
     ((0, 3), 6, 2, 1.0),
     ((1, 2), 8, 3, 0.6),
@@ -90,7 +88,7 @@ _VALIDATION_LAYOUTS = {"ugv": (16, 5), "swarm_robot": (20, 2)}
 #: ``train-large``: new layouts of the training designs after the ``train`` suite's, so
 #: that a search can meet far more layouts than the 8 it is scored on. Why: the UGV's
 #: weight refinement fits the 80 training scenarios ever better while its success on new
-#: layouts falls (docs/results.md, seventeenth and eighteenth sessions).
+#: layouts falls (docs/results.md).
 _TRAIN_LARGE_LAYOUTS = {"ugv": (144, 5), "swarm_robot": (90, 2)}
 _UNSEEN_CROWDED_CELLS = ((0, 1, 3),)
 #: ``unseen-large``: 5 further new layouts of the unseen design, 10 pairs each, so that a

@@ -1,4 +1,4 @@
-"""Robot path planning among rectangular obstacles (thesis chapter 4, SPEC section 9)."""
+"""Robot path planning among rectangular obstacles (thesis chapter 4, ``docs/method.md``)."""
 
 from __future__ import annotations
 
@@ -50,8 +50,7 @@ class NavigationEnv(gym.Env):
     A rectangular robot moves among axis-aligned rectangular obstacles in a walled arena,
     from a start pose to a goal it cannot see: it senses the obstacles with proximity
     sensors and the goal only through a signal whose strength is ``1 / distance``. Each
-    action is one move, rotate in place then translate straight, as in the thesis
-    (SPEC section 9). Two robots are registered: ``mentor/UGVNavigation-v0`` (UGV, 8
+    action is one move, rotate in place then translate straight, as in the thesis. Two robots are registered: ``mentor/UGVNavigation-v0`` (UGV, 8
     sensors, 12 m arena) and ``mentor/SwarmNavigation-v0`` (Swarm-robot, 3 sensors, 5 m
     arena); see :mod:`mentor_envs.robots` for their bodies, ranges and speeds.
 
@@ -117,7 +116,8 @@ class NavigationEnv(gym.Env):
     3. Truncation: ``time_limit`` (50 s) of simulated time is used.
 
     ``info["is_success"]`` is on every step; at the episode's end ``info`` also holds
-    ``performance`` (``f_i = b (1 + T_rem / T_tot) + (1 - b) / (1 + S_f)``, SPEC 7),
+    ``performance`` (``f_i = b (1 + T_rem / T_tot) + (1 - b) / (1 + S_f)``, the thesis's
+    performance measure, ``docs/method.md``),
     ``final_distance`` (m), ``time_used`` (s) and ``collision`` (bool). ``reset`` gives
     ``info["scenario"]``.
 
@@ -144,8 +144,7 @@ class NavigationEnv(gym.Env):
     * ``sensor_memory``: how many earlier observations' readings each observation
       repeats (0-8, default 0: the thesis's inputs). A reactive controller cannot tell
       an obstacle corner that has just left its beams from open floor; with memory it
-      could, though on the UGV one remembered observation made MENTOR worse
-      (docs/results.md, twenty-fifth session).
+      could (what it did for MENTOR: docs/results.md).
     * ``render_mode``: ``"rgb_array"`` or ``"human"`` (pygame).
 
     ## Version History

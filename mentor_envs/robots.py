@@ -1,7 +1,7 @@
 """Robots as data: body, sensor mounts, action ranges and speeds.
 
 A :class:`RobotSpec` is everything the simulator needs to know about a robot. Two are
-built in, after the thesis (SPEC section 9):
+built in, after the thesis (``docs/method.md``):
 
 * :data:`UGV`, a small indoor ground vehicle with eight ultrasonic proximity sensors in
   pairs 0.075 m apart on its four edges.
@@ -176,19 +176,17 @@ _UGV_MOUNTS, _UGV_DIRECTIONS = _edge_pairs(length=0.40, width=0.30, spacing=0.07
 #: Ultrasonic sensors see a cone, not a line (an HC-SR04 is specified for a 15 degree
 #: measuring angle either side, about 30 degrees in all): each reading is the nearest of 5
 #: rays across a 30 degree beam. Why it matters: the two front rays are 0.075 m apart on
-#: a 0.30 m wide body, so single rays miss obstacles ahead of the body's sides, and every
-#: controller, evolved or written by hand, drove into them. With the beam, MENTOR's
-#: single stage on 50 new unseen pairs rose from 0.36 to 0.46 (seed 0, docs/results.md).
+#: a 0.30 m wide body, so single rays miss obstacles ahead of the body's sides, and
+#: controllers, evolved or written by hand, drove into them (docs/results.md).
 #: The thesis places the pairs 0.075 m apart on each edge and gives no directions. Each
 #: sensor faces half a beam width (15 degrees) away from its edge's normal, toward its
 #: own end of the edge, as sonar rings fan theirs out, so a pair's two beams cover one
-#: 60 degree fan. Why: with both facing along the normal, the front beams reached the
-#: body's sides only 0.42 m ahead (43% of the width a 0.1 m move sweeps) and the side
-#: beams reached past the front edge only 0.61 m out, so an obstacle corner close in front
-#: of either front corner was invisible, and 65 of 74 of MENTOR's collisions on the unseen
-#: suites (22 of 34 of SAC's) were there. Fanned out, they reach the sides 0.19 m ahead
-#: and 0.28 m out; MENTOR's dual stage (`tuned-ugv`, ten seeds, two refinement streams
-#: each) rose from 0.75 / 0.78 to 0.85 / 0.86 on the unseen / unseen-large suites.
+#: 60 degree fan. Why: with both facing along the normal, the front beams reach the
+#: body's sides only well ahead of it and the side beams reach past the front edge only
+#: far out, so an obstacle corner close in front of either front corner is invisible,
+#: and that is where most collisions on the unseen suites were (docs/results.md).
+#: Fanned out, the beams reach the body's sides and the space beyond its front corners
+#: much closer in.
 UGV = RobotSpec(
     name="ugv",
     length=0.40,
@@ -218,11 +216,10 @@ UGV = RobotSpec(
 #: scaled by the arena ratio 5/12 and rounded: 0.4 m; start-goal distances and obstacle
 #: sizes scale the same way. Infrared proximity sensors emit a cone too (an e-puck's
 #: cover about 30 degrees each): each reading is the nearest of 3 rays over 30 degrees,
-#: so the three sensors see -60..+60 degrees instead of three lines 45 degrees apart.
-#: With single rays MENTOR's single stage reached 0.57 on ``unseen-large``, with the
-#: beams 0.67 (2 seeds each, docs/results.md). The thesis gives no directions for the three
-#: sensors; corner sensors at +-30 degrees (beams that meet, -45..45) gave the tuned dual
-#: stage 0.77 / 0.81 on the unseen suites against 0.86 / 0.90 (ten seeds, twenty-sixth session).
+#: so the three sensors see -60..+60 degrees instead of three lines 45 degrees apart, which
+#: generalised better to the unseen layouts (docs/results.md). The thesis gives no
+#: directions for the three sensors; corner sensors at +-45 degrees did better than at
+#: +-30 degrees (beams that meet, -45..45) on the unseen suites (docs/results.md).
 SWARM_ROBOT = RobotSpec(
     name="swarm_robot",
     length=0.08,
@@ -264,8 +261,8 @@ def with_action_ranges(
     """``robot`` with other action ranges (``None`` keeps the robot's own).
 
     Narrower moves than the thesis's (rotation +-pi, translation up to 2.0 m / 0.08 m)
-    help evolved controllers: +-pi/2 and 1.0 m lifted the UGV's unseen-large success from
-    0.34 to 0.44 over 5 seeds (docs/results.md). Layouts and suites do not depend on the
+    help evolved controllers generalise (the tuned presets' +-pi/2 and half the longest
+    translation: docs/results.md). Layouts and suites do not depend on the
     action ranges, so the built-in suites stay the same.
     """
     changes = {}

@@ -32,7 +32,7 @@ LunarLander-v3:
 
 # Navigation: no RL Zoo entry. Set here, NOT tuned: SB3's PPO defaults (64-64 tanh
 # MLP, lr 3e-4, clip 0.2) with shorter rollouts (4 envs x 256 steps) so that small
-# budgets still give several updates; gamma 0.99 (UGV episodes last ~10-40 moves).
+# budgets still give several updates; gamma 0.99 (UGV episodes last tens of moves).
 mentor/UGVNavigation-v0:
   n_envs: 4
   n_timesteps: !!float 2e5
@@ -45,7 +45,7 @@ mentor/UGVNavigation-v0:
   ent_coef: 0.0
   learning_rate: !!float 3e-4
 
-# Same as the UGV (set here, not tuned); Swarm-robot episodes are longer (~40-300 moves).
+# Same as the UGV (set here, not tuned); Swarm-robot episodes are longer (up to hundreds of moves).
 mentor/SwarmNavigation-v0:
   n_envs: 4
   n_timesteps: !!float 2e5

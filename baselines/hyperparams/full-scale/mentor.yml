@@ -1,5 +1,5 @@
 # MENTOR at the thesis's scale for comparisons at equal wall time
-# (`--budget-seconds`, e.g. 150 s: a full navigation run takes 2-4 minutes here), with
+# (`--budget-seconds`, of the order of a full navigation run's few minutes), with
 # what the tuned navigation presets add to the thesis's hyperparameters except the env
 # kwargs, which the comparison passes to every algorithm alike (--env-kwargs): actions
 # clipped to the bounds, the sensor readings as proximities and the pick on held-out
@@ -10,19 +10,19 @@ mentor/UGVNavigation-v0:
   preset: thesis-ugv
   action_squashing: clip
   sensor_encoding: proximity
-  # As tuned-ugv since the eleventh session; the 150 s tables in docs/results.md ran
-  # with the thesis's rank-proportionate stage 2 (their folders hold the file they used).
+  # As tuned-ugv. The equal-wall-time tables in docs/results.md that predate it ran with
+  # the thesis's rank-proportionate stage 2 (their folders hold the file they used).
   stage2_selection: tournament
   validation_champions: 5
   validation_per_generation: 10
   validation_scenarios: validation
   validation_episodes: 80
-  # As tuned-ugv since the seventeenth session: the last third of the budget refines the
-  # picked genome's weights by CMA-ES and the search's final mean is the policy.
+  # As tuned-ugv: the last third of the budget refines the picked genome's weights by
+  # CMA-ES and the search's final mean is the policy.
   refinement_fraction: 0.3333333333333333
   refinement_result: mean
-  # As tuned-ugv since the nineteenth session: its candidates run on 80 scenarios drawn
-  # afresh every iteration from the 800 of the train-large suite.
+  # As tuned-ugv: its candidates run on 80 scenarios drawn afresh every iteration from
+  # the 800 of the train-large suite.
   refinement_scenarios: train-large
   refinement_episodes: 80
 
