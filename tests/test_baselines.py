@@ -24,8 +24,8 @@ from baselines.common import (
     load_hyperparameters,
     parse_args,
     policy_size,
-    suite_size,
 )
+from mentor_envs.catalog import suite_size
 
 ROOT = Path(__file__).resolve().parents[1]
 UGV = "mentor/UGVNavigation-v0"
@@ -63,6 +63,21 @@ def read_csv(path):
         return list(csv.DictReader(handle))
 
 
+@pytest.fixture
+def fake_clock(monkeypatch):
+    """``time.perf_counter`` as a clock the test drives: it reads ``clock["now"]`` and moves
+    on by ``clock["tick"]`` seconds at every reading, so a run under a time budget stops
+    after a fixed number of readings, however fast the machine is."""
+    clock = {"now": 100.0, "tick": 0.0}
+
+    def perf_counter():
+        clock["now"] += clock["tick"]
+        return clock["now"]
+
+    monkeypatch.setattr("time.perf_counter", perf_counter)
+    return clock
+
+
 def test_compare_end_to_end_writes_a_complete_table(tmp_path, tiny_hyperparams):
     out = tmp_path / "cmp"
     algos = ["mentor-single", "mentor-dual", "ppo", "sac"]
@@ -79,14 +94,18 @@ def test_compare_end_to_end_writes_a_complete_table(tmp_path, tiny_hyperparams):
                "env_steps", "wall_seconds", "parameters", "flops"]
     expected = ["algo", "seeds"] + [f"{m}_{s}" for m in metrics for s in ("mean", "std")] + ["notes"]
     assert list(summary[0]) == expected
-    for row in summary:
-        assert row["seeds"] == "2"
-        for key in expected[2:-1]:
-            assert math.isfinite(float(row[key])), (row["algo"], key, row[key])
-        assert float(row["env_steps_mean"]) >= 160 and float(row["flops_mean"]) > 0
-        assert 0 <= float(row["success_unseen_mean"]) <= 1
     runs = read_csv(out / "runs.csv")
     assert [(r["algo"], r["seed"]) for r in runs] == [(a, str(s)) for a in algos for s in (0, 1)]
+    for row in summary:
+        assert row["seeds"] == "2"
+        # Every cell is the mean and std over the algorithm's rows of runs.csv.
+        own = [r for r in runs if r["algo"] == row["algo"]]
+        for metric in metrics:
+            values = [float(r[metric]) for r in own]
+            assert float(row[f"{metric}_mean"]) == pytest.approx(np.mean(values)), (row["algo"], metric)
+            assert float(row[f"{metric}_std"]) == pytest.approx(np.std(values), abs=1e-12), (row["algo"], metric)
+        assert float(row["env_steps_mean"]) >= 160 and float(row["flops_mean"]) > 0
+        assert 0 <= float(row["success_unseen_mean"]) <= 1
 
     table = (out / "summary.md").read_text()
     assert "python -m baselines.compare --env mentor/UGVNavigation-v0" in table
@@ -130,21 +149,27 @@ def test_compare_on_a_benchmark_skips_what_does_not_apply(tmp_path, tiny_hyperpa
 def test_compare_plugs_into_another_cli(tmp_path, tiny_hyperparams, monkeypatch):
     import argparse
 
-    parser = argparse.ArgumentParser(prog="mentor")
-    commands = parser.add_subparsers(dest="command", required=True)
-    compare.add_compare_arguments(commands.add_parser("compare")).set_defaults(func=compare.run_compare)
+    # register() is what the mentor.commands entry point names: any CLI can take it.
+    parser = argparse.ArgumentParser(prog="other")
+    compare.register(parser.add_subparsers(dest="command", required=True))
     argv = ["compare", "--env", "Pendulum-v1", "--algos", "mentor-single", "--seeds", "1", "--budget-timesteps", "50",
-            "--out", str(tmp_path), "--eval-episodes", "1", "--curve-points", "1", "--curve-episodes", "1",
+            "--out", str(tmp_path / "other"), "--eval-episodes", "1", "--curve-points", "1", "--curve-episodes", "1",
             "--hyperparams", str(tiny_hyperparams)]
-    monkeypatch.setattr(sys, "argv", ["mentor", *argv])
+    monkeypatch.setattr(sys, "argv", ["other", *argv])
     args = parser.parse_args(argv)
     assert args.func(args) == 0
-    assert "mentor compare --env Pendulum-v1" in (tmp_path / "summary.md").read_text()
+    assert "other compare --env Pendulum-v1" in (tmp_path / "other" / "summary.md").read_text()
+
+    # mentor compare: the same command through mentor's entry-point group, quoted as typed.
+    from mentor_trainer.cli import main
+
+    argv[argv.index("--out") + 1] = str(tmp_path / "mentor")
+    assert main(argv) == 0
+    assert "mentor compare --env Pendulum-v1 --algos mentor-single" in (tmp_path / "mentor" / "summary.md").read_text()
 
 
-def test_wall_time_budget_stops_training_and_does_not_count_curve_time(monkeypatch):
-    clock = {"now": 100.0}
-    monkeypatch.setattr("baselines.common.time.perf_counter", lambda: clock["now"])
+def test_wall_time_budget_stops_training_and_does_not_count_curve_time(fake_clock):
+    clock = fake_clock
 
     class Curve:
         eval_seconds = 0.0
@@ -165,7 +190,8 @@ def test_wall_time_budget_stops_training_and_does_not_count_curve_time(monkeypat
 
 
 @pytest.mark.parametrize("algo", ["mentor-single", "ppo"])
-def test_compare_at_equal_wall_time_stops_every_algorithm_by_the_clock(algo, tmp_path, tiny_hyperparams):
+def test_compare_at_equal_wall_time_stops_every_algorithm_by_the_clock(algo, tmp_path, tiny_hyperparams, fake_clock):
+    fake_clock["tick"] = 0.01
     out = tmp_path / "wall"
     cap = 10**9
     rows = compare.compare_algorithms(
@@ -183,9 +209,10 @@ def test_compare_at_equal_wall_time_stops_every_algorithm_by_the_clock(algo, tmp
     assert len(curve) >= 3 and curve[-1][0] == rows[0]["env_steps_mean"]
 
 
-def test_compare_at_equal_wall_time_gives_mentor_the_time_budget(monkeypatch, tmp_path, tiny_hyperparams):
+def test_compare_at_equal_wall_time_gives_mentor_the_time_budget(monkeypatch, tmp_path, tiny_hyperparams, fake_clock):
     from mentor_trainer import MENTOR
 
+    fake_clock["tick"] = 0.01
     # The dual stage's switch must follow the time budget, not half of an unreached step cap.
     seen = []
     learn = MENTOR.learn

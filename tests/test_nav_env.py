@@ -23,15 +23,39 @@ def _suite(layout, start, goal, name="hand"):
     return ScenarioSuite(name, [Scenario(layout, start, goal)])
 
 
+#: The one checker warning allowed, from Gymnasium's and SB3's checkers alike: the robots'
+#: actions are in their own units (radians, metres), not scaled to [-1, 1], on purpose.
+UNNORMALISED_ACTIONS = r".*(we recommend using|We recommend you to use) a symmetric and normalized"
+
+
 @pytest.mark.parametrize("env_id", IDS)
 @pytest.mark.parametrize("include_pose", [True, False])
 def test_gymnasium_and_sb3_check_env(env_id, include_pose):
     from stable_baselines3.common.env_checker import check_env as sb3_check_env
 
+    # Every other checker warning (an observation outside its space, a wrong dtype, ...) fails.
     with warnings.catch_warnings():
-        warnings.simplefilter("ignore")  # the robots' action ranges are not [-1, 1] on purpose
+        warnings.simplefilter("error")
+        warnings.filterwarnings("ignore", message=UNNORMALISED_ACTIONS, category=UserWarning)
         check_env(gym.make(env_id, include_pose=include_pose).unwrapped, skip_render_check=True)
-        sb3_check_env(gym.make(env_id, include_pose=include_pose).unwrapped, warn=False)
+        sb3_check_env(gym.make(env_id, include_pose=include_pose).unwrapped, warn=True)
+
+
+def test_the_checker_fails_an_observation_outside_its_space():
+    # What the filter above lets fail: a reading beyond the sensor range after a step,
+    # which Gymnasium's checker reports as a warning only.
+    class Beyond(mentor_envs.NavigationEnv):
+        def step(self, action):
+            obs, *rest = super().step(action)
+            obs = obs.copy()
+            obs[0] = 2 * self.observation_space.high[0]
+            return obs, *rest
+
+    with warnings.catch_warnings():
+        warnings.simplefilter("error")
+        warnings.filterwarnings("ignore", message=UNNORMALISED_ACTIONS, category=UserWarning)
+        with pytest.raises(UserWarning, match="not within the observation space"):
+            check_env(Beyond(robot="ugv"), skip_render_check=True)
 
 
 @pytest.mark.parametrize("env_id,full,thesis", [(IDS[0], 15, 11), (IDS[1], 10, 6)])
@@ -97,11 +121,15 @@ def test_collision_episode_stops_at_contact():
     layout = Layout((10.0, 10.0), ((5.0, 4.0, 6.0, 6.0),))
     env = gym.make("mentor/UGVNavigation-v0", scenarios=_suite(layout, (2.0, 5.0, 0.0), (8.0, 8.0)))
     env.reset(seed=0)
-    *_, terminated, truncated, info = env.step(np.array([0.0, 2.0]))
+    _, reward, terminated, truncated, info = env.step(np.array([0.0, 2.0]))
     assert not terminated
-    *_, terminated, truncated, info = env.step(np.array([0.0, 2.0]))
+    # Progress toward the goal per longest move: from 6.71 m to 5 m away.
+    assert reward == pytest.approx((math.hypot(6.0, 3.0) - 5.0) / 2.0)
+    _, reward, terminated, truncated, info = env.step(np.array([0.0, 2.0]))
     assert terminated and not truncated and info["collision"] and not info["is_success"]
     assert env.unwrapped.pose[0] == pytest.approx(5.0 - 0.2)  # front of the body on the box
+    # The progress up to the contact, then the collision's -10.
+    assert reward == pytest.approx((5.0 - math.hypot(3.2, 3.0)) / 2.0 - 10.0)
     assert info["time_used"] == pytest.approx(2.8 / 0.5)
     d = math.hypot(8.0 - 4.8, 8.0 - 5.0)
     assert info["final_distance"] == pytest.approx(d)
@@ -282,3 +310,46 @@ def test_bad_sensor_memory_is_a_clear_error(value):
         gym.make("mentor/UGVNavigation-v0", sensor_memory=value)
     with pytest.raises(ValueError, match="sensor_memory"):
         gym.make_vec("mentor/UGVNavigation-v0", num_envs=2, sensor_memory=value)
+
+
+class _Fixed:
+    """A hand-made policy: the same move every step."""
+
+    def __init__(self, rotate: float, translate: float) -> None:
+        self.action = np.array([rotate, translate], dtype=np.float32)
+
+    def predict(self, obs, deterministic=True):
+        return np.tile(self.action, (len(obs), 1)), None
+
+
+def test_assess_counts_success_collision_and_time_out_from_the_final_info():
+    from mentor_trainer.assessment import assess
+
+    empty, big = Layout((10.0, 10.0)), Layout((40.0, 40.0))
+    suite = ScenarioSuite("hand", [
+        Scenario(empty, (2.0, 5.0, 0.0), (8.0, 5.0)),      # the goal straight ahead
+        Scenario(empty, (2.0, 5.0, math.pi), (8.0, 5.0)),  # facing the wall 2 m away
+        Scenario(big, (2.0, 20.0, 0.0), (39.0, 39.0)),     # 50 s of full moves end 25 m on, far from walls and goal
+    ])
+    report = assess(_Fixed(0.0, 2.0), "mentor/UGVNavigation-v0", {}, 0, [suite])["hand"]
+    assert report["episodes"] == 3
+    assert report["outcomes"] == {"success": 1, "collision": 1, "time_out": 1}
+    assert report["outcome_shares"] == {"success": pytest.approx(1 / 3, abs=1e-3),
+                                        "collision": pytest.approx(1 / 3, abs=1e-3),
+                                        "time_out": pytest.approx(1 / 3, abs=1e-3)}
+    assert report["mean_is_success"] == pytest.approx(1 / 3, abs=1e-3)
+
+    # Straight into the wall: every episode collides.
+    wall = ScenarioSuite("wall", [Scenario(empty, (2.0, 5.0, math.pi), (8.0, 5.0)),
+                                  Scenario(empty, (5.0, 8.0, 0.5 * math.pi), (5.0, 2.0))])
+    report = assess(_Fixed(0.0, 2.0), "mentor/UGVNavigation-v0", {}, 0, [wall])["wall"]
+    assert report["outcomes"] == {"success": 0, "collision": 2, "time_out": 0}
+    assert report["outcome_shares"] == {"success": 0.0, "collision": 1.0, "time_out": 0.0}
+
+
+def test_outcome_counts_needs_the_final_infos_it_reads():
+    from mentor_trainer.assessment import evaluate_seeded, fresh_seeds, outcome_counts
+
+    result = evaluate_seeded(_Fixed(0.0, 2.0), "mentor/UGVNavigation-v0", fresh_seeds(2), info_keys=("is_success",))
+    with pytest.raises(ValueError, match="collision"):
+        outcome_counts(result)

@@ -84,10 +84,12 @@ def test_disabled_mode_freezes_finished_envs_and_simulates_only_active_ones():
     # Sub-env 0 drives 2 m moves until it hits something; the others barely move.
     crash = np.array([[0.0, 2.0]] + [[0.0, 0.1]] * 3, dtype=np.float32)
     for _ in range(40):
-        obs, rewards, terminated, truncated, _ = venv.step(crash)
+        obs, rewards, terminated, truncated, info = venv.step(crash)
         if terminated[0] or truncated[0]:
             break
-    assert terminated[0] or truncated[0]
+    # Scenario 0 has an obstacle within the first 2 m move: it ends by collision, not truncation.
+    assert terminated[0] and not truncated[0] and info["collision"][0] and not info["is_success"][0]
+    assert -11.0 <= rewards[0] <= -9.0  # the collision's -10 and at most one longest move's progress
     frozen_obs, frozen_flags = obs[0].copy(), (terminated[0], truncated[0])
     frozen_state = (sim.x[0], sim.y[0], sim.heading[0], sim.time[0])
     batch_sizes.clear()
