@@ -413,7 +413,7 @@ def register(commands: argparse._SubParsersAction) -> argparse.ArgumentParser:
     this module's options, ``func`` set to :func:`run_compare`."""
     parser = commands.add_parser(
         "compare", help="MENTOR vs PPO/SAC at the same env-step budget (table + curves)",
-        description=__doc__.splitlines()[0] + " " + __doc__.splitlines()[1],
+        description=" ".join(__doc__.split("\n\n")[0].split()),
     )
     add_compare_arguments(parser)
     parser.set_defaults(func=run_compare)

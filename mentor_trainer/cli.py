@@ -230,7 +230,12 @@ def build_parser(argv: Sequence[str] | None = None) -> argparse.ArgumentParser:
     when ``argv`` names it or names no built-in command (``mentor --help``, a typo);
     ``argv=None`` loads them all.
     """
-    parser = argparse.ArgumentParser(prog="mentor", description=__doc__.splitlines()[0])
+    parser = argparse.ArgumentParser(
+        prog="mentor", description="Train, evaluate and plot MENTOR runs, and the commands other packages add.",
+        epilog=f"Commands besides train, evaluate and plot come from installed packages (entry-point group "
+        f"{COMMAND_GROUP}; this project's own: compare). A command missing from an editable install appears "
+        "after reinstalling it (pip install -e .).",
+    )
     commands = parser.add_subparsers(dest="command", required=True)
 
     train = commands.add_parser(
