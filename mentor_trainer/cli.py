@@ -41,7 +41,7 @@ DEFAULT_GENERATIONS = 60
 #: What ``mentor train`` runs by default for these presets: a budget of a few minutes on a
 #: 2-core machine that still solves the task on fresh seeds (docs/results.md); ``--full``
 #: runs the preset's full count instead. Presets not named here run in full by default.
-QUICK_GENERATIONS = {"tuned-lunarlander": 20}
+QUICK_GENERATIONS = {"tuned-lunarlander": 25}
 #: The preset each env trains with unless --preset says otherwise (``--preset thesis``:
 #: the thesis's tables and action ranges; ``--preset default``: MENTOR's defaults): the
 #: settings measured best here (docs/results.md). For the robots that is the thesis's
@@ -98,7 +98,7 @@ def format_evaluation(result: dict[str, Any]) -> list[str]:
     return [line for name, suite in result.items() for line in _suite_lines(name, suite)]
 
 
-def _print_train_report(summary: dict[str, Any], out: Path) -> None:
+def _print_train_report(summary: dict[str, Any], out: Path, full: int | None = None) -> None:
     validation = summary["validation_env_steps"]
     print(
         f"{summary['env']}, preset {summary['preset']}, {summary['schedule']} stage: {summary['generations']} generations, "
@@ -116,6 +116,8 @@ def _print_train_report(summary: dict[str, Any], out: Path) -> None:
     print(f"  mentor evaluate {shlex.quote(summary['model'])}")
     print(f"  mentor plot {shlex.quote(str(out))}")
     print(f"  tensorboard --logdir {shlex.quote(summary['tensorboard'])}")
+    if full is not None:
+        print(f"  the same train command with --full: the preset's full {full} generations")
 
 
 # --- commands -----------------------------------------------------------------------------------
@@ -138,6 +140,7 @@ def _train(args: argparse.Namespace) -> int:
     generations = args.generations
     if generations is None:
         generations = default_generations(args.preset, args.full)
+    quick = args.generations is None and not args.total_timesteps and generations != full_generations(args.preset)
     model = MENTOR(
         args.env,
         preset=args.preset,
@@ -178,7 +181,7 @@ def _train(args: argparse.Namespace) -> int:
     if args.json:
         print(json.dumps(summary, indent=1))
     else:
-        _print_train_report(summary, out)
+        _print_train_report(summary, out, full_generations(args.preset) if quick else None)
     return 0
 
 

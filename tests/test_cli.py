@@ -44,6 +44,7 @@ def test_train_says_where_its_files_went_and_what_to_run_next(tmp_path, capsys):
     assert f"mentor evaluate {out / 'model.zip'}" in text
     assert f"mentor plot {out}" in text
     assert f"tensorboard --logdir {out / 'tensorboard'}" in text
+    assert "--full" not in text  # the generations asked for: no shorter run to point beyond
 
 
 def test_train_dual_stage_on_navigation_then_evaluate_counts_the_outcomes(tmp_path, capsys):
