@@ -101,7 +101,8 @@ def format_evaluation(result: dict[str, Any]) -> list[str]:
 def _print_train_report(summary: dict[str, Any], out: Path, full: int | None = None) -> None:
     validation = summary["validation_env_steps"]
     print(
-        f"{summary['env']}, preset {summary['preset']}, {summary['schedule']} stage: {summary['generations']} generations, "
+        f"{summary['env']}, " + (f"preset {summary['preset']}" if summary["preset"] else "MENTOR's defaults")
+        + f", {summary['schedule']} stage: {summary['generations']} generations, "
         f"{summary['env_steps']:,} env steps" + (f" (+ {validation:,} for the validation pick)" if validation else "")
         + f", {summary['train_seconds']:.1f} s of training"
     )

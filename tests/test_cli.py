@@ -37,7 +37,7 @@ def test_train_says_where_its_files_went_and_what_to_run_next(tmp_path, capsys):
     assert main(["train", "--env", "CartPole-v1", "--generations", "1", "--out", str(out), "--no-progress",
                  "--eval-episodes", "2", "--set", *TINY]) == 0
     text = capsys.readouterr().out
-    assert "CartPole-v1, preset default, single stage: 1 generations" in text
+    assert "CartPole-v1, MENTOR's defaults, single stage: 1 generations" in text
     assert "fresh seeds (2 episodes): mean return" in text
     for path in (out / "model.zip", out / "history.json", out / "tensorboard"):
         assert str(path) in text and path.exists()
@@ -156,11 +156,11 @@ def _imported_after(code: str) -> list[str]:
     """The project modules of baselines, benchmarks and examples imported after ``code`` runs."""
     script = (
         "import sys\n" + code + "\n"
-        "print(' '.join(sorted(m for m in sys.modules if m.split('.')[0] in ('baselines', 'benchmarks', 'examples'))))"
+        "print('modules:', *sorted(m for m in sys.modules if m.split('.')[0] in ('baselines', 'benchmarks', 'examples')))"
     )
     done = subprocess.run([sys.executable, "-c", script], capture_output=True, text=True, timeout=120, cwd=ROOT)
     assert done.returncode == 0, done.stderr
-    return done.stdout.split()
+    return done.stdout.rsplit("modules:", 1)[1].split()
 
 
 def test_mentor_train_does_not_import_the_baselines():
