@@ -331,7 +331,7 @@ def test_one_evaluation_rule_for_every_policy():
 
     results = evaluate_suites(Constant(), UGV, train_episodes=4)
     assert set(results) == {"train", "unseen", "unseen-large"}
-    assert results["train"].episodes == 4 and results["unseen"].episodes == suite_size(UGV, "unseen") == 10
+    assert results["train"].episodes == 4 and results["unseen"].episodes == suite_size(UGV, scenarios="unseen") == 10
     assert results["unseen-large"].episodes == 50
     for suite in results.values():
         assert 0 <= suite.success_rate <= 1 and math.isfinite(suite.mean_performance)
