@@ -111,7 +111,7 @@ def train_sb3(algo: str, args: Args) -> RunResult:
     apply_sensor_encoding(sensor_encoding, args.env_id, training_kwargs, hyperparameters)
 
     # 2. Envs: n_envs copies of the training env (navigation: the train suite or --train-suite). Envs with
-    # a native vector env (navigation) run as one batch: PPO trained 1.5x faster that way.
+    # a native vector env (navigation) run as one batch, which trains faster (one simulator call per step).
     if has_native_vector_env(args.env_id):
         env = make_native_vec_env(args.env_id, n_envs, seed=args.seed, env_kwargs=training_kwargs)
     else:

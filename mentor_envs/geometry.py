@@ -83,7 +83,7 @@ def cast_rays(ox, oy, dx, dy, rects, arena_w, arena_h, max_range: float,
         best = np.minimum(np.minimum(wall_x, wall_y), max_range)
         best[(ox <= 0) | (ox >= w) | (oy <= 0) | (oy >= h)] = 0.0
         # Obstacles: the slab method on (chunk, R, K) work arrays that are reused, which
-        # keeps them in cache and avoids a fresh allocation per operation (2x faster).
+        # keeps them in cache and avoids a fresh allocation per operation.
         size = min(chunk, n)
         work = [np.empty((size, r, k)) for _ in range(4)]
         hit_mask = np.empty((size, r, k), dtype=bool)
@@ -126,7 +126,7 @@ def sweep_collisions(x, y, cos_h, sin_h, distance, half_length: float, half_widt
     n = len(x)
     if n <= SWEEP_CHUNK:
         return _sweep(x, y, cos_h, sin_h, distance, half_length, half_width, rects, arena_w, arena_h)
-    # Chunks keep the (chunk, K) temporaries small enough to stay in cache (3x faster at 8k robots).
+    # Chunks keep the (chunk, K) temporaries small enough to stay in cache.
     collided, free = np.empty(n, dtype=bool), np.empty(n)
     for lo in range(0, n, SWEEP_CHUNK):
         sl = slice(lo, lo + SWEEP_CHUNK)
