@@ -20,9 +20,9 @@ from pathlib import Path
 
 import mentor_envs  # noqa: F401  (registers mentor/... envs)
 from mentor_trainer import MENTOR
-from mentor_trainer.cli import assess
-from mentor_trainer.presets import PRESET_GENERATIONS, resolve_preset
+from mentor_trainer.assessment import assess
 from mentor_trainer.plotting import plot_run
+from mentor_trainer.presets import PRESET_GENERATIONS, resolve_preset
 
 
 def run(env_id: str, name: str) -> None:
