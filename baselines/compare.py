@@ -355,7 +355,8 @@ def add_compare_arguments(parser: argparse.ArgumentParser) -> argparse.ArgumentP
     parser.add_argument("--train-eval-episodes", type=int, default=None, help="evaluate only the first N train scenarios")
     parser.add_argument("--curve-points", type=int, default=10, help="learning-curve evaluations per run")
     parser.add_argument("--curve-episodes", type=int, default=10, help="episodes per learning-curve point")
-    parser.add_argument("--hyperparams", default=str(HYPERPARAMS_DIR), help="folder with ppo.yml, sac.yml, mentor.yml (a file it lacks comes from the default folder)")
+    parser.add_argument("--hyperparams", default=str(HYPERPARAMS_DIR), help="folder with ppo.yml, sac.yml, mentor.yml "
+                        "(a file it lacks comes from the default folder)")
     parser.add_argument("--torch-threads", type=int, default=1, help="torch threads for every algorithm (0: default)")
     parser.add_argument(
         "--env-kwargs", default=None,

@@ -28,7 +28,6 @@ from baselines.common import (
     configure_torch,
     finish_run,
     load_hyperparameters,
-    parse_args,
     print_result,
     train_env_kwargs,
     training_callbacks,
@@ -36,7 +35,6 @@ from baselines.common import (
 from baselines.features import apply_sensor_encoding
 from baselines.vec_env import has_native_vector_env, make_native_vec_env
 from mentor_trainer.assessment import parse_env_kwargs
-
 
 ALGORITHMS = {"ppo": PPO, "sac": SAC}
 

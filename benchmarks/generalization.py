@@ -132,7 +132,8 @@ def main() -> None:
     parser.add_argument("--seeds", type=int, default=5)
     parser.add_argument("--first-seed", type=int, default=0,
                         help="seeds run are first-seed .. first-seed + seeds - 1 (to extend a table)")
-    parser.add_argument("--generations", type=int, default=None, help="default: the preset's (50; tuned-ugv 75: 50 and its refinement)")
+    parser.add_argument("--generations", type=int, default=None,
+                        help="default: the preset's (50; tuned-ugv 75: 50 and its refinement)")
     parser.add_argument("--robots", nargs="+", default=list(ROBOTS), choices=list(ROBOTS))
     parser.add_argument("--schedules", nargs="+", default=list(SCHEDULES), choices=list(SCHEDULES))
     parser.add_argument("--out", default=None, help="keep run directories and write results.csv here")
@@ -168,8 +169,9 @@ def main() -> None:
         if mentor_kwargs.get("n_workers", 1) not in (0, 1):
             parser.error("--jobs > 1 runs each run on one core: --mentor-kwargs must not set n_workers above 1")
         mentor_kwargs.setdefault("n_workers", 1)
+    seeds = range(args.first_seed, args.first_seed + args.seeds)
     tasks = [(robot, schedule, seed, args.generations, out, env_kwargs, args.preset, mentor_kwargs)
-             for robot in args.robots for schedule in args.schedules for seed in range(args.first_seed, args.first_seed + args.seeds)]
+             for robot in args.robots for schedule in args.schedules for seed in seeds]
     rows = []
     with contextlib.ExitStack() as stack:
         if args.jobs > 1:
@@ -197,7 +199,8 @@ def main() -> None:
             writer.writerows(rows)
 
     print(f"\n{args.seeds} seeds per cell, mean +- std over seeds; presets and env kwargs: "
-          + "; ".join(f"{r['preset']} {r['env_kwargs']}" for r in rows if r["seed"] == args.first_seed and r["schedule"] == args.schedules[0])
+          + "; ".join(f"{r['preset']} {r['env_kwargs']}" for r in rows
+                      if r["seed"] == args.first_seed and r["schedule"] == args.schedules[0])
           + (f"; MENTOR kwargs over the presets: {json.dumps(mentor_kwargs)}" if mentor_kwargs else ""))
     # A seed's run depends on the code and the float kernels under it (docs/results.md):
     # name both, since a benchmark run from a second checkout imports the installed

@@ -13,8 +13,9 @@ prints generations, env steps, wall time and the fresh-seed mean +- std.
 ``--seconds`` bounds the whole run, the validation pick included: training stops when
 the next generation and the pick would not fit in what is left (:class:`WallClockLimit`).
 A wall-time budget makes the generation count depend on the machine's load, so two runs
-of one seed can end far apart on fresh seeds (docs/results.md); ``--generations N`` caps the run at N generations as well, and with a
-budget that never binds the run is the same on every machine.
+of one seed can end far apart on fresh seeds (docs/results.md); ``--generations N`` caps
+the run at N generations as well, and with a budget that never binds the run is the same
+on every machine.
 
 ``--validation-champions K`` ends training with the validation pick
 (:mod:`mentor_trainer.validation`): the last K generations' bests replayed on 30
@@ -130,7 +131,8 @@ def main() -> None:
         row = run_task(name, args.seconds, args.seed, args.episodes, args.validation_champions, args.generations)
         rows.append(row)
         print(row, flush=True)
-    print(f"\n| task | pop | generations | env steps (+ validation) | picked generation | wall s | best train | fresh {args.episodes} seeds | goal |")
+    print("\n| task | pop | generations | env steps (+ validation) | picked generation | wall s | best train | "
+          f"fresh {args.episodes} seeds | goal |")
     print("|---|---|---|---|---|---|---|---|---|")
     for r in rows:
         print(

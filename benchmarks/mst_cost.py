@@ -50,12 +50,13 @@ def main() -> None:
     print(" | ".join(f"{h:>16}" for h in header))
     for n in args.sizes:
         sets = [rng.random((n, args.dims)) for _ in range(max(args.sets))]
-        row = [f"{n:>16d}", f"{seconds(lambda: mst_length(sets[0]), args.repeats):>16.3f}"]
-        batched = {p: seconds(lambda: batched_mst_lengths(sets[:p], args.device), args.repeats) for p in args.sets}
+        row = [f"{n:>16d}", f"{seconds(lambda sets=sets: mst_length(sets[0]), args.repeats):>16.3f}"]
+        batched = {p: seconds(lambda sets=sets, p=p: batched_mst_lengths(sets[:p], args.device), args.repeats)
+                   for p in args.sets}
         row += [f"{batched[p]:>16.3f}" for p in args.sets]
         row.append(f"{1000 * batched[max(args.sets)] / max(args.sets):>16.1f}")
         if n <= args.scipy_max:
-            scipy_s = seconds(lambda: minimum_spanning_tree(cdist(sets[0], sets[0])).sum(), 1)
+            scipy_s = seconds(lambda sets=sets: minimum_spanning_tree(cdist(sets[0], sets[0])).sum(), 1)
             row.append(f"{scipy_s:>16.3f}")
         else:
             row.append(f"{'-':>16}")

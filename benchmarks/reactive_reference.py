@@ -18,9 +18,10 @@ and its gradients):
 It never moves into space its sensors did not measure, except the 0.1 m minimum after a
 turn toward the goal. With the default ``--longest 1.0`` every action lies inside both
 the thesis's ranges and the tuned presets' narrower ones (rotation +-pi/2, translation
-0.1-1.0 m); it runs on the thesis's env, whose ranges admit up to 2.0 m. The Swarm-robot has no such rule here: its three sensors face 0 and
-+-45 degrees from the front edge and do not cover the space straight ahead of its
-corners, and the same rule over those three directions collides on most scenarios.
+0.1-1.0 m); it runs on the thesis's env, whose ranges admit up to 2.0 m. The
+Swarm-robot has no such rule here: its three sensors face 0 and +-45 degrees from the
+front edge and do not cover the space straight ahead of its corners, and the same rule
+over those three directions collides on most scenarios.
 
     python benchmarks/reactive_reference.py
     python benchmarks/reactive_reference.py --margin 0.3 --longest 1.5

@@ -339,7 +339,7 @@ def draw(sets: list[RowSet], figures_dir: Path) -> dict[str, Path]:
     """Draw one figure per section that has sets; returns section -> file written."""
     written = {}
     with matplotlib.rc_context(matplotlib.rcParamsDefault):
-        for section, (heading, keys) in SECTIONS.items():
+        for section, (heading, _keys) in SECTIONS.items():
             members = [s for s in sets if s.meta["section"] == section]
             if not members:
                 continue

@@ -143,7 +143,8 @@ def main() -> None:
     mentor, steps = mentor_rate(args.env, args.workers, args.population, args.generations)
     rows.append((f"MENTOR evaluation (pop {args.population}, {steps} steps/gen)", mentor))
     if not args.skip_neat:
-        rows.append((f"neat-python ParallelEvaluator (pop {args.population})", neat_rate(args.env, args.workers, args.population, args.generations)))
+        neat = neat_rate(args.env, args.workers, args.population, args.generations)
+        rows.append((f"neat-python ParallelEvaluator (pop {args.population})", neat))
 
     print(f"\n{args.env}, {args.workers} processes, {os.cpu_count()} cores")
     print(f"| {'method':<52} | {'steps/s':>9} | {'vs raw':>6} |")

@@ -28,7 +28,8 @@ from mentor_trainer.presets import PRESET_GENERATIONS, resolve_preset
 def run(env_id: str, name: str) -> None:
     parser = argparse.ArgumentParser(description=f"single vs dual stage MENTOR on {env_id}")
     parser.add_argument("--preset", choices=("tuned", "thesis"), default="tuned")
-    parser.add_argument("--generations", type=int, default=None, help="default: the preset's (50; tuned-ugv 75: 50 and its refinement)")
+    parser.add_argument("--generations", type=int, default=None,
+                        help="default: the preset's (50; tuned-ugv 75: 50 and its refinement)")
     parser.add_argument("--seed", type=int, default=0)
     parser.add_argument("--out", default="runs")
     args = parser.parse_args()

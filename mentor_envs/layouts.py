@@ -38,9 +38,9 @@ import json
 import math
 import os
 import zlib
+from collections.abc import Iterator, Sequence
 from dataclasses import dataclass
 from functools import lru_cache
-from typing import Iterator, Sequence
 
 import numpy as np
 from scipy.stats import qmc
@@ -142,7 +142,7 @@ class Layout:
         return {"arena_size": list(self.arena_size), "obstacles": [list(r) for r in self.obstacles]}
 
     @classmethod
-    def from_dict(cls, data: dict) -> "Layout":
+    def from_dict(cls, data: dict) -> Layout:
         return cls(arena_size=tuple(data["arena_size"]), obstacles=tuple(tuple(r) for r in data["obstacles"]))
 
 
@@ -389,7 +389,7 @@ class ScenarioSuite:
         }
 
     @classmethod
-    def from_dict(cls, data: dict) -> "ScenarioSuite":
+    def from_dict(cls, data: dict) -> ScenarioSuite:
         if data.get("format") != FORMAT_NAME:
             raise ValueError(f"data is not a {FORMAT_NAME} (format={data.get('format')!r})")
         if data.get("version") != FORMAT_VERSION:
@@ -404,7 +404,7 @@ class ScenarioSuite:
             json.dump(self.to_dict(), f, indent=1)
 
     @classmethod
-    def load(cls, path: str | os.PathLike) -> "ScenarioSuite":
+    def load(cls, path: str | os.PathLike) -> ScenarioSuite:
         """Read a suite written by :meth:`save`."""
         with open(path, encoding="utf-8") as f:
             return cls.from_dict(json.load(f))
@@ -424,7 +424,7 @@ class ScenarioSuite:
         sparse_count: int = 2,
         obstacle_size: tuple[float, float] | None = None,
         distance_range: tuple[float, float] | None = None,
-    ) -> "ScenarioSuite":
+    ) -> ScenarioSuite:
         """Generate a suite by design of experiments.
 
         :param robot: the robot (sizes the gaps, clearances and defaults).
@@ -457,7 +457,7 @@ class ScenarioSuite:
         return suite
 
     @classmethod
-    def builtin(cls, name: str, robot: RobotSpec | str) -> "ScenarioSuite":
+    def builtin(cls, name: str, robot: RobotSpec | str) -> ScenarioSuite:
         """The built-in suite ``name`` (one of :data:`BUILTIN_SUITES`) for ``robot`` (fixed seeds)."""
         if name not in BUILTIN_SUITES:
             raise ValueError(f"scenarios must be one of {BUILTIN_SUITES} or a ScenarioSuite, got {name!r}")

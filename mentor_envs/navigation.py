@@ -11,8 +11,7 @@ import numpy as np
 from mentor_envs.layouts import ScenarioSuite
 from mentor_envs.rendering import NavigationRenderer
 from mentor_envs.robots import RobotSpec, get_robot, with_action_ranges
-from mentor_envs.simulation import (TIME_LIMIT, BatchSimulator, action_space, check_sensor_memory,
-                                    observation_space, resolve_suite)
+from mentor_envs.simulation import TIME_LIMIT, BatchSimulator, action_space, check_sensor_memory, observation_space, resolve_suite
 
 __all__ = ["NavigationEnv", "check_sensor_noise", "scenario_option"]
 
@@ -37,7 +36,8 @@ def scenario_option(value, n_scenarios: int, shape: tuple[int, ...] = ()) -> np.
     """Validate ``options["scenario"]``: integer indices into the suite, of ``shape``."""
     arr = np.asarray(value)
     if arr.shape != shape or not np.issubdtype(arr.dtype, np.integer):
-        raise ValueError(f"options['scenario'] must be {'an integer' if not shape else f'an integer array of shape {shape}'}, got {value!r}")
+        wanted = "an integer" if not shape else f"an integer array of shape {shape}"
+        raise ValueError(f"options['scenario'] must be {wanted}, got {value!r}")
     if np.any(arr < 0) or np.any(arr >= n_scenarios):
         raise ValueError(f"options['scenario'] must index the suite's {n_scenarios} scenarios, got {value!r}")
     return arr.astype(np.int64)
@@ -50,9 +50,10 @@ class NavigationEnv(gym.Env):
     A rectangular robot moves among axis-aligned rectangular obstacles in a walled arena,
     from a start pose to a goal it cannot see: it senses the obstacles with proximity
     sensors and the goal only through a signal whose strength is ``1 / distance``. Each
-    action is one move, rotate in place then translate straight, as in the thesis. Two robots are registered: ``mentor/UGVNavigation-v0`` (UGV, 8
-    sensors, 12 m arena) and ``mentor/SwarmNavigation-v0`` (Swarm-robot, 3 sensors, 5 m
-    arena); see :mod:`mentor_envs.robots` for their bodies, ranges and speeds.
+    action is one move, rotate in place then translate straight, as in the thesis. Two
+    robots are registered: ``mentor/UGVNavigation-v0`` (UGV, 8 sensors, 12 m arena) and
+    ``mentor/SwarmNavigation-v0`` (Swarm-robot, 3 sensors, 5 m arena); see
+    :mod:`mentor_envs.robots` for their bodies, ranges and speeds.
 
     ## Action Space
 
@@ -80,11 +81,15 @@ class NavigationEnv(gym.Env):
 
     | Num           | Observation                                            | Min          | Max          | Unit  |
     |---------------|--------------------------------------------------------|--------------|--------------|-------|
-    | 0 .. S-1      | sensor distances, in the robot's sensor order (then any remembered ones) | 0 | sensor range | m |
+    | 0 .. S-1      | sensor distances, in sensor order (then remembered ones) | 0            | sensor range | m     |
     | S             | signal strength ``1 / max(d, d_f)``                    | 0            | 1 / d_f      | 1/m   |
-    | S+1, S+2      | signal gradients: the gradient of the signal along the robot's forward and left axes divided by the signal squared, ``(cos b, sin b)`` with ``b`` the goal's bearing from the heading | -1 | 1 | - |
+    | S+1, S+2      | signal gradients ``(cos b, sin b)`` (below)              | -1           | 1            | -     |
     | S+3, S+4      | pose: ``x / W``, ``y / H`` (arena size ``W x H``)      | 0            | 1            |       |
     | S+5, S+6      | pose: ``cos(heading)``, ``sin(heading)``               | -1           | 1            |       |
+
+    The signal gradients are the gradient of the signal along the robot's forward and left
+    axes divided by the signal squared: ``(cos b, sin b)`` with ``b`` the goal's bearing
+    from the heading.
 
     Sensor order: UGV front-left, front-right, left-front, left-rear, rear-right,
     rear-left, right-rear, right-front (counter-clockwise from the front); Swarm-robot

@@ -12,8 +12,7 @@ from mentor_envs.layouts import ScenarioSuite
 from mentor_envs.navigation import NavigationEnv, check_sensor_noise, check_time_limit, scenario_option
 from mentor_envs.rendering import NavigationRenderer
 from mentor_envs.robots import RobotSpec, get_robot, with_action_ranges
-from mentor_envs.simulation import (TIME_LIMIT, BatchSimulator, action_space, check_sensor_memory,
-                                    observation_space, resolve_suite)
+from mentor_envs.simulation import TIME_LIMIT, BatchSimulator, action_space, check_sensor_memory, observation_space, resolve_suite
 
 __all__ = ["NavigationVectorEnv"]
 

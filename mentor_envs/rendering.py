@@ -8,7 +8,7 @@ draws on an off-screen surface and needs no display, so it works headless.
 from __future__ import annotations
 
 import math
-from typing import Sequence
+from collections.abc import Sequence
 
 import numpy as np
 from gymnasium.error import DependencyNotInstalled

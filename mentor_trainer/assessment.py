@@ -166,7 +166,8 @@ def parse_env_kwargs(text: str | None, argument: str = "--env-kwargs") -> dict[s
     try:
         value = json.loads(text)
     except json.JSONDecodeError as error:
-        raise ValueError(f"{argument} must be a JSON object such as '{{\"sensor_noise\": 0.01}}', got {text!r} ({error})") from None
+        example = '{"sensor_noise": 0.01}'
+        raise ValueError(f"{argument} must be a JSON object such as '{example}', got {text!r} ({error})") from None
     if not isinstance(value, dict):
         raise ValueError(f"{argument} must be a JSON object of keyword arguments, got {text!r}")
     return value

@@ -250,7 +250,8 @@ def build_parser(argv: Sequence[str] | None = None) -> argparse.ArgumentParser:
         f"{full_generations('tuned-lunarlander')}.",
     )
     train.add_argument("--env", default=DEFAULT_ENV, help=f"Gymnasium env id (default {DEFAULT_ENV})")
-    train.add_argument("--preset", default=None, help="hyperparameter preset: thesis or tuned (the env's thesis or measured preset), "
+    train.add_argument("--preset", default=None,
+                       help="hyperparameter preset: thesis or tuned (the env's thesis or measured preset), "
                        "default (MENTOR's defaults) or a name such as thesis-lunarlander "
                        f"(default: tuned for {', '.join(ENV_PRESETS)}; the robots' tuned presets narrow the moves)")
     train.add_argument("--seed", type=int, default=0)

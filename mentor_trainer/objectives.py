@@ -114,7 +114,8 @@ class ExperienceGain:
     * ``U`` are the sensor readings: the first ``robot.n_sensors`` observation entries
       for the navigation envs (``setup`` reads the robot; with ``sensor_memory`` the
       remembered readings that follow them are left out, so the measure is the same
-      with or without memory), the whole observation for other envs. Each coordinate is divided by the width of its space bounds (where
+      with or without memory), the whole observation for other envs. Each coordinate is
+      divided by the width of its space bounds (where
       finite), so that metres, radians and translation ranges weigh alike. With the
       model's ``sensor_encoding="proximity"`` the readings enter as the network sees
       them, proximities (width 2): situations near obstacles, where the network's

@@ -32,7 +32,6 @@ import numpy as np
 import torch
 from gymnasium import spaces
 
-
 #: Values of ``observation_scaling``.
 OBSERVATION_SCALINGS = ("none", "bounds")
 #: Values of ``action_squashing``.

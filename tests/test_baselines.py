@@ -281,9 +281,8 @@ def test_every_hyperparameter_entry_builds_a_model(algo):
 
 @pytest.mark.parametrize("env_id", [UGV, "mentor/SwarmNavigation-v0"])
 def test_every_algorithm_sees_the_same_observation(env_id):
-    from mentor_trainer import MENTOR
-
     from baselines.common import train_env_kwargs
+    from mentor_trainer import MENTOR
 
     preset = load_hyperparameters("mentor", env_id)["preset"]
     mentor = MENTOR(env_id, preset=preset, env_kwargs=train_env_kwargs(env_id), population_size=2, n_workers=0)

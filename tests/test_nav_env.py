@@ -3,7 +3,6 @@
 from __future__ import annotations
 
 import math
-import os
 import pickle
 import warnings
 
@@ -13,7 +12,7 @@ import pytest
 from gymnasium.utils.env_checker import check_env
 
 import mentor_envs
-from mentor_envs import SWARM_ROBOT, UGV, Layout, Scenario, ScenarioSuite
+from mentor_envs import UGV, Layout, Scenario, ScenarioSuite
 from mentor_envs.reference import PymunkWorld
 
 IDS = list(mentor_envs.ENV_IDS)
@@ -140,7 +139,7 @@ def test_time_limit_truncates_at_50_simulated_seconds():
     # Shortest moves (0.2 s each) in a big empty arena: exactly 250 moves fill 50 s.
     env = gym.make("mentor/UGVNavigation-v0", scenarios=_suite(Layout((40.0, 40.0)), (2.0, 20.0, 0.0), (39.0, 39.0)))
     env.reset(seed=0)
-    for step in range(1, 300):
+    for step in range(1, 300):  # noqa: B007  (the count is read after the loop)
         *_, terminated, truncated, info = env.step(np.array([0.0, 0.1]))
         if terminated or truncated:
             break
@@ -149,7 +148,7 @@ def test_time_limit_truncates_at_50_simulated_seconds():
     assert not info["collision"] and not info["is_success"]
     # A turn that outlasts the time left is cut short, and ends the episode at 50 s.
     env.reset(seed=0)
-    for step in range(1, 100):
+    for step in range(1, 100):  # noqa: B007
         *_, terminated, truncated, info = env.step(np.array([math.pi, 0.1]))  # 2.2 s per move
         if terminated or truncated:
             break

@@ -9,8 +9,8 @@ import pytest
 
 from mentor_envs import SWARM_ROBOT, UGV, ScenarioSuite
 from mentor_envs.geometry import cast_rays, goal_entry, sensor_origins, sweep_collisions
-from mentor_envs.simulation import sensor_readings
 from mentor_envs.reference import PymunkWorld
+from mentor_envs.simulation import sensor_readings
 
 N_POSES = 2000
 

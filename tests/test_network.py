@@ -6,9 +6,9 @@ import numpy as np
 import pytest
 import torch
 
-from mentor_trainer.presets import make_config
 from mentor_trainer.genome import ACTIVATIONS, NodeKind
 from mentor_trainer.network import compile_population, complexity, forward_flops, minimal_flops
+from mentor_trainer.presets import make_config
 from mentor_trainer.variation import mutate
 from tests.test_genome_variation import LAYOUT, make_population
 

@@ -1,4 +1,5 @@
-"""What a policy sees and does: predict on one or a batch of observations, observation scaling, sensor proximities, action squashing."""
+"""What a policy sees and does: predict on one or a batch of observations, observation
+scaling, sensor proximities, action squashing."""
 
 
 import gymnasium as gym

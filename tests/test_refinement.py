@@ -171,7 +171,7 @@ def test_the_refinement_can_draw_its_episodes_afresh_from_another_suite(monkeypa
     assert report["scenarios"] == "train-large" and report["episodes_per_candidate"] == 7
     assert len(plans) == report["iterations"] >= 2
     drawn = []
-    for genome_index, seeds, scenarios in plans:
+    for genome_index, _seeds, scenarios in plans:
         rows = np.unique(genome_index)
         per_row = scenarios.reshape(len(rows), 7)
         # Every candidate runs the same 7 distinct scenarios of the large suite...

@@ -3,11 +3,11 @@
 import numpy as np
 import pytest
 
-from mentor_trainer.presets import make_config
 from mentor_trainer.evaluation import EpisodeResults
 from mentor_trainer.generation import GenerationSetup, evaluate_population
 from mentor_trainer.genome import GenomeLayout, InnovationRegistry
 from mentor_trainer.objectives import EpisodeReturn
+from mentor_trainer.presets import make_config
 from mentor_trainer.reproduction import Breeding, GenomeKeys, initial_population, reproduce, seed_stage2
 from mentor_trainer.scoring import Evaluator, episode_plan
 
