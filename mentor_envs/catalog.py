@@ -1,8 +1,11 @@
 """What kind of env an id names, asked once for the whole project.
 
 The trainer, the baselines, the command line and the benchmarks all need to know whether
-an env id is one of the navigation envs (so it has scenario suites) and how many scenarios
-a suite holds; they ask here rather than each probing the env their own way.
+an env id is one of the navigation envs, how many scenarios a suite holds, and on which
+suites and final-info values a trained policy is reported; they ask here rather than each
+probing the env their own way. An env class states the last two as the class attributes
+``report_suites`` (the training suite first, then the held-out ones) and
+``report_info_keys``; an env without them has no suites to report.
 """
 
 from __future__ import annotations
@@ -12,29 +15,46 @@ from typing import Any
 import gymnasium as gym
 
 
+def _entry_class(env_id: str | None) -> type | None:
+    """The class this project registered ``env_id`` with, or ``None`` (not registered, not ours)."""
+    if env_id is None:
+        return None
+    if env_id.startswith("mentor/"):
+        import mentor_envs  # noqa: F401  (registers the project's envs)
+    spec = gym.envs.registration.registry.get(env_id)
+    if spec is None:
+        return None
+    entry = spec.entry_point
+    if isinstance(entry, str):
+        module, _, name = entry.partition(":")
+        if not module.startswith("mentor_envs"):
+            return None
+        import importlib
+
+        entry = getattr(importlib.import_module(module), name, None)
+    return entry if isinstance(entry, type) else None
+
+
 def is_navigation_env(env_id: str | None) -> bool:
     """Whether ``env_id`` is registered with a :class:`mentor_envs.NavigationEnv` entry point.
 
     An id that is not registered, or ``None``, is not a navigation env.
     """
-    if env_id is None:
-        return False
-    if env_id.startswith("mentor/"):
-        import mentor_envs  # noqa: F401  (registers the project's envs)
-    spec = gym.envs.registration.registry.get(env_id)
-    if spec is None:
-        return False
-    entry = spec.entry_point
-    if isinstance(entry, str):
-        module, _, name = entry.partition(":")
-        if not module.startswith("mentor_envs"):
-            return False
-        import importlib
-
-        entry = getattr(importlib.import_module(module), name, None)
     from mentor_envs.navigation import NavigationEnv
 
-    return isinstance(entry, type) and issubclass(entry, NavigationEnv)
+    entry = _entry_class(env_id)
+    return entry is not None and issubclass(entry, NavigationEnv)
+
+
+def report_suites(env_id: str | None) -> tuple[str, ...]:
+    """The built-in suites a policy trained on ``env_id`` is reported on, the training
+    suite first; ``()`` for an env without suites (it is reported on fresh seeds)."""
+    return tuple(getattr(_entry_class(env_id), "report_suites", ()))
+
+
+def report_info_keys(env_id: str | None) -> tuple[str, ...]:
+    """The final-info values a report of ``env_id``'s episodes collects."""
+    return tuple(getattr(_entry_class(env_id), "report_info_keys", ("is_success",)))
 
 
 def env_suite_size(env: Any) -> int:

@@ -165,6 +165,10 @@ class NavigationEnv(gym.Env):
     """
 
     metadata = {"render_modes": ["human", "rgb_array"], "render_fps": RENDER_FPS}
+    #: What a trained policy is reported on (:mod:`mentor_envs.catalog`): every scenario of
+    #: these suites, and these final-info values.
+    report_suites = ("train", "unseen", "unseen-large")
+    report_info_keys = ("is_success", "performance", "collision")
 
     def __init__(
         self,

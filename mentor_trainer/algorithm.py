@@ -28,7 +28,7 @@ from mentor_trainer.generation import GenerationSetup, GenerationStats, run_gene
 from mentor_trainer.genome import Genome, GenomeLayout
 from mentor_trainer.network import BatchedNetwork
 from mentor_trainer.objectives import InfoConstraint, Objective, resolve_constraints, resolve_objectives
-from mentor_trainer.presets import make_config, resolve_preset
+from mentor_trainer.presets import PRESET_CONSTRAINTS, PRESET_OBJECTIVES, PRESET_SCHEDULES, make_config, resolve_preset
 from mentor_trainer.refinement import RefinementSetup, refine
 from mentor_trainer.reports import GenerationProgress, RefinementProgress, log_generation, log_validation
 from mentor_trainer.reproduction import OUTPUT_ACTIVATION, Breeding, initial_population
@@ -52,14 +52,16 @@ class MENTOR:
         (e.g. ``"thesis-lunarlander"``), or ``"thesis"`` for the thesis preset of the env;
         keyword hyperparameters override it.
     :param objectives: objective names or objects (see :mod:`mentor_trainer.objectives`);
-        the first one is the performance objective.
+        the first one is the performance objective. ``None``: the preset's, else ``"return"``.
     :param constraints: final-info keys (or constraint objects) whose value is an
         episode's constraint violation, ``>= 0`` (0: held). Selection then uses Deb's
         constrained domination: feasible genomes before infeasible ones, which are ranked
         by their total violation (docs/trainer.md, "Constraints").
     :param schedule: ``"single"``: the first objective only, tournament selection.
         ``"dual"``: stage 1 selects on all objectives for ``stage1_fraction`` of the
-        budget, stage 2 on the first one (see :mod:`mentor_trainer.schedule`). Both
+        budget, stage 2 on the first one (see :mod:`mentor_trainer.schedule`).
+        ``"multi"``: all objectives for the whole run. ``None``: the preset's, else
+        ``"single"``. Both
         run the same episodes per generation: equal budgets, equal evaluations.
     :param seed: seeds every random draw of the run (``None``: a fresh random seed).
     :param env_kwargs: keyword arguments for ``gymnasium.make`` of the env id (a preset
@@ -78,7 +80,7 @@ class MENTOR:
         preset: str | None = None,
         objectives: Any = None,
         constraints: Any = None,
-        schedule: str = "single",
+        schedule: str | None = None,
         seed: int | None = None,
         env_kwargs: dict[str, Any] | None = None,
         tensorboard_log: str | None = None,
@@ -91,11 +93,16 @@ class MENTOR:
         preset = resolve_preset(preset, env_name)
         self.config: MENTORConfig = make_config(preset, **hyperparameters)
         self.preset = preset
+        # A preset may say what it optimises, under which constraints and on which
+        # schedule; the arguments win.
+        schedule = PRESET_SCHEDULES.get(preset or "", "single") if schedule is None else schedule
         check_schedule(schedule)
         self.schedule = schedule
-        self.objectives: list[Objective] = resolve_objectives(objectives)
+        self.objectives: list[Objective] = resolve_objectives(
+            PRESET_OBJECTIVES.get(preset or "") if objectives is None else objectives)
         check_schedule(schedule, len(self.objectives))
-        self.constraints: list[Objective] = resolve_constraints(constraints)
+        self.constraints: list[Objective] = resolve_constraints(
+            PRESET_CONSTRAINTS.get(preset or "") if constraints is None else constraints)
         if self.constraints and self.config.refinement_fraction > 0:
             raise ValueError("refinement_fraction must be 0 with constraints: the weight refinement scores the first "
                              "objective alone")
@@ -114,7 +121,7 @@ class MENTOR:
         self.observation_space = self.observation_adapter.space
         self.action_space = self.action_adapter.space
         self.layout = self._env.layout
-        self._run = RunState.start(self.config, self.seed, self.layout, dual=schedule == "dual")
+        self._run = RunState.start(self.config, self.seed, self.layout, schedule)
         for objective in self.objectives:
             if hasattr(objective, "setup"):
                 objective.setup(self)

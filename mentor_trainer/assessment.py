@@ -8,8 +8,10 @@ from ``[0, 2**31 - 1)`` with the run's generator, so a clash has probability of 
 1e-7 per episode).
 
 :func:`assess` is the report the command line, the examples and the benchmarks print:
-fresh seeds for a Gymnasium task, every scenario of each named suite for a navigation
-env, with how its episodes ended (:func:`outcome_counts`: success, collision, time-out).
+fresh seeds for a Gymnasium task, every scenario of each named suite for an env with
+suites (:func:`mentor_envs.catalog.report_suites`); for a navigation env with how its
+episodes ended (:func:`outcome_counts`: success, collision, time-out), for an env with a
+constraint with the share of episodes that held it.
 :func:`parse_env_kwargs` reads the env keyword arguments those front ends accept as JSON.
 """
 
@@ -23,7 +25,7 @@ from typing import Any
 import gymnasium as gym
 import numpy as np
 
-from mentor_envs.catalog import is_navigation_env, suite_size
+from mentor_envs.catalog import report_info_keys, report_suites, suite_size
 
 FRESH_SEED_BASE = 2_000_000_000
 
@@ -178,28 +180,33 @@ def _rounded(result: Assessment) -> dict[str, float]:
 
 
 def assess(
-    model: Any, env_id: str, env_kwargs: dict[str, Any] | None, episodes: int, suites: Sequence[Any]
+    model: Any, env_id: str, env_kwargs: dict[str, Any] | None, episodes: int, suites: Sequence[Any] | None = None
 ) -> dict[str, Any]:
-    """Replay ``model`` on fresh seeds, or, for a navigation env, on every scenario of each suite.
+    """Replay ``model`` on fresh seeds, or, for an env with suites, on every scenario of each suite.
 
     :param model: anything with SB3's ``predict``; ``env_kwargs=None`` takes the model's
         own (``model.env_kwargs``) without its suite.
-    :param episodes: fresh seeds for an env without suites (ignored for navigation envs).
-    :param suites: navigation only: the suites to replay, built-in names (``"train"``,
-        ``"unseen"``, ...) or :class:`mentor_envs.ScenarioSuite` objects.
+    :param episodes: fresh seeds for an env without suites (ignored for the others).
+    :param suites: for an env with suites, the suites to replay, built-in names
+        (``"train"``, ``"unseen"``, ...) or suite objects; ``None``: the env's
+        :func:`~mentor_envs.catalog.report_suites`.
     :returns: for a Gymnasium task, :meth:`Assessment.summary` (rounded to 3 decimals);
-        for a navigation env, one such summary per suite (keyed by the suite's name),
-        each with ``outcomes`` (episodes per outcome, :func:`outcome_counts`) and
-        ``outcome_shares`` (the same as shares of the suite's episodes).
+        for an env with suites, one such summary per suite (keyed by the suite's name);
+        a navigation env's each with ``outcomes`` (episodes per outcome,
+        :func:`outcome_counts`) and ``outcome_shares`` (the same as shares of the suite's
+        episodes); an env reporting ``constraint_violation`` each with
+        ``constraint_held`` (the share of episodes whose violation was 0).
     """
     if env_kwargs is None:
         env_kwargs = {k: v for k, v in getattr(model, "env_kwargs", {}).items() if k != "scenarios"}
 
-    if not is_navigation_env(env_id):
+    own_suites = report_suites(env_id)
+    if not own_suites:
         result = evaluate_seeded(model, env_id, fresh_seeds(episodes), env_kwargs=env_kwargs)
         return _rounded(result)
+    info_keys = report_info_keys(env_id)
     report = {}
-    for suite in suites:
+    for suite in own_suites if suites is None else suites:
         kwargs = {**env_kwargs, "scenarios": suite}
         n = suite_size(env_id, **kwargs)
         result = evaluate_seeded(
@@ -208,13 +215,14 @@ def assess(
             fresh_seeds(n),
             env_kwargs=kwargs,
             scenarios=list(range(n)),
-            info_keys=("is_success", "performance", "collision"),
+            info_keys=info_keys,
         )
-        counts = outcome_counts(result)
         name = suite if isinstance(suite, str) else suite.name
-        report[name] = {
-            **_rounded(result),
-            "outcomes": counts,
-            "outcome_shares": {k: round(v / n, 3) for k, v in counts.items()},
-        }
+        report[name] = _rounded(result)
+        if "collision" in info_keys:
+            counts = outcome_counts(result)
+            report[name]["outcomes"] = counts
+            report[name]["outcome_shares"] = {k: round(v / n, 3) for k, v in counts.items()}
+        if "constraint_violation" in info_keys:
+            report[name]["constraint_held"] = round(float(np.mean(result.info["constraint_violation"] == 0)), 3)
     return report

@@ -28,7 +28,8 @@ from typing import Any
 
 from mentor_envs.catalog import is_navigation_env
 from mentor_trainer.assessment import OUTCOMES, assess, parse_env_kwargs
-from mentor_trainer.presets import PRESET_GENERATIONS, TUNED_PRESET_OF_ENV, resolve_preset
+from mentor_trainer.presets import PRESET_GENERATIONS, PRESET_QUICK_GENERATIONS, TUNED_PRESET_OF_ENV, resolve_preset
+from mentor_trainer.schedule import SCHEDULES
 
 #: The entry-point group of the commands other packages add to ``mentor``.
 COMMAND_GROUP = "mentor.commands"
@@ -38,17 +39,15 @@ DEFAULT_ENV = "LunarLander-v3"
 #: The full run of a preset that records no generation count of its own
 #: (``mentor_trainer.presets.PRESET_GENERATIONS``).
 DEFAULT_GENERATIONS = 60
-#: What ``mentor train`` runs by default for these presets: a budget of a few minutes on a
-#: 2-core machine that still solves the task on fresh seeds (docs/results.md); ``--full``
-#: runs the preset's full count instead. Presets not named here run in full by default.
-QUICK_GENERATIONS = {"tuned-lunarlander": 25}
+#: What ``mentor train`` runs by default for the presets that have one (their
+#: ``quick_generations``): a budget of a few minutes on a 2-core machine; ``--full`` runs the
+#: preset's full count instead. Presets without one run in full by default.
+QUICK_GENERATIONS = PRESET_QUICK_GENERATIONS
 #: The preset each env trains with unless --preset says otherwise (``--preset thesis``:
 #: the thesis's tables and action ranges; ``--preset default``: MENTOR's defaults): the
 #: settings measured best here (docs/results.md). For the robots that is the thesis's
 #: hyperparameters on narrower moves, which the saved model's env kwargs keep.
 ENV_PRESETS = dict(TUNED_PRESET_OF_ENV)
-#: The suites ``mentor train`` reports for a navigation env.
-TRAIN_REPORT_SUITES = ("train", "unseen", "unseen-large")
 OUTCOME_WORDS = {"success": "success", "collision": "collision", "time_out": "time-out"}
 
 
@@ -82,8 +81,12 @@ def default_generations(preset: str | None, full: bool = False) -> int:
 def _suite_lines(name: str, result: dict[str, Any]) -> list[str]:
     episodes = int(result["episodes"])
     line = f"  {name} ({episodes} episodes): mean return {result['mean_return']:.1f} +- {result['std_return']:.1f}"
-    if "mean_performance" in result:
-        line += f", mean performance {result['mean_performance']:.3f}"
+    # The env's own final-info means (success rate, performance, task completion, ...).
+    for key, value in result.items():
+        if key.startswith("mean_") and key not in ("mean_return", "mean_length"):
+            line += f", {key.removeprefix('mean_').replace('_', ' ')} {value:.3f}"
+    if "constraint_held" in result:
+        line += f", constraint held {result['constraint_held']:.0%}"
     lines = [line]
     if "outcomes" in result:
         counts, shares = result["outcomes"], result["outcome_shares"]
@@ -162,12 +165,12 @@ def _train(args: argparse.Namespace) -> int:
         path = model.save(out / "model.zip")
         history = out / "history.json"
         (history).write_text(json.dumps(model.history, indent=1))
-        result = assess(model, args.env, None, args.eval_episodes, list(TRAIN_REPORT_SUITES))
+        result = assess(model, args.env, None, args.eval_episodes)
     finally:
         model.close()
     summary = {
         "env": args.env,
-        "schedule": args.schedule,
+        "schedule": model.schedule,
         "preset": model.preset,
         "generations": model.generation,
         "env_steps": int(model.num_timesteps),
@@ -255,7 +258,8 @@ def build_parser(argv: Sequence[str] | None = None) -> argparse.ArgumentParser:
                        "default (MENTOR's defaults) or a name such as thesis-lunarlander "
                        f"(default: tuned for {', '.join(ENV_PRESETS)}; the robots' tuned presets narrow the moves)")
     train.add_argument("--seed", type=int, default=0)
-    train.add_argument("--schedule", choices=("single", "dual"), default="single")
+    train.add_argument("--schedule", choices=SCHEDULES, default=None,
+                       help="single, dual or multi (default: the preset's, else single)")
     train.add_argument("--objectives", default=None,
                        help="comma-separated objectives (default: return; performance[,experience] for navigation)")
     train.add_argument("--env-kwargs", default=None, help='JSON keyword arguments for the env, e.g. \'{"sensor_noise": 0.01}\'')

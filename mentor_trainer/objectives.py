@@ -13,7 +13,10 @@ into one value per genome. The protocol is small so users can add their own::
 
 Built in: ``"return"`` (:class:`EpisodeReturn`, the mean episode return, thesis eqs. 3.2-3.3),
 ``"performance"`` (:class:`NavigationPerformance`, the thesis's ``f_i`` averaged over the
-scenarios, thesis eqs. 4.1-4.2) and ``"experience"`` (:class:`ExperienceGain`, thesis eqs. 4.3-4.6).
+scenarios, thesis eqs. 4.1-4.2), ``"experience"`` (:class:`ExperienceGain`, thesis eqs. 4.3-4.6),
+and the energy-autonomy task's ``"tasks"`` and ``"map"`` (:class:`TaskCompletion`,
+:class:`MapUncertaintyReduction`, the two terms of thesis eq. 4.7). :class:`InfoMean` makes
+an objective of any final-info value, :class:`InfoConstraint` a constraint of one.
 Each is described in docs/method.md, "Objectives".
 
 An objective may also define ``setup(model)``; MENTOR calls it once at construction
@@ -193,10 +196,37 @@ def _bound_widths(space: object) -> np.ndarray:
     return np.where(np.isfinite(width) & (width > 0), width, 1.0)
 
 
+class TaskCompletion:
+    """The energy-autonomy task's task completion, ``info["task_completion"]`` in [0, 1]
+    (``mentor/SolarExploration-v0``), averaged over the genome's scenario-days."""
+
+    name = "tasks"
+    info_keys: tuple[str, ...] = ("task_completion",)
+    needs_transitions = False
+
+    def __call__(self, record: GenerationRecord) -> np.ndarray:
+        return InfoMean("task_completion", self.name)(record)
+
+
+class MapUncertaintyReduction:
+    """The energy-autonomy task's reduction of the solar-map belief's uncertainty,
+    ``info["uncertainty_reduction"]`` (a share of the initial uncertainty), averaged over
+    the genome's scenario-days."""
+
+    name = "map"
+    info_keys: tuple[str, ...] = ("uncertainty_reduction",)
+    needs_transitions = False
+
+    def __call__(self, record: GenerationRecord) -> np.ndarray:
+        return InfoMean("uncertainty_reduction", self.name)(record)
+
+
 BUILTIN_OBJECTIVES: dict[str, type] = {
     "return": EpisodeReturn,
     "performance": NavigationPerformance,
     "experience": ExperienceGain,
+    "tasks": TaskCompletion,
+    "map": MapUncertaintyReduction,
 }
 
 

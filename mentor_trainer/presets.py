@@ -20,6 +20,7 @@ from typing import Any
 import yaml
 
 from mentor_trainer.config import MENTORConfig
+from mentor_trainer.schedule import SCHEDULES
 
 #: The file the presets are read from when this module is imported.
 PRESETS_FILE = Path(__file__).with_name("presets.yaml")
@@ -32,8 +33,9 @@ PRESET_FAMILIES: tuple[str, ...] = ("thesis", "tuned")
 class Preset:
     """One record of a presets file (``presets.yaml`` describes the fields).
 
-    ``env``, ``family``, ``env_kwargs`` and ``generations`` are None where the record has
-    none; ``hyperparameters`` holds only the fields of :class:`MENTORConfig` it sets.
+    ``env``, ``family``, ``env_kwargs``, ``generations``, ``quick_generations``,
+    ``objectives``, ``constraints`` and ``schedule`` are None where the record has none;
+    ``hyperparameters`` holds only the fields of :class:`MENTORConfig` it sets.
     """
 
     name: str
@@ -43,6 +45,10 @@ class Preset:
     family: str | None = None
     env_kwargs: dict[str, Any] | None = None
     generations: int | None = None
+    quick_generations: int | None = None
+    objectives: tuple[str, ...] | None = None
+    constraints: tuple[str, ...] | None = None
+    schedule: str | None = None
 
 
 _REQUIRED_FIELDS = ("description", "hyperparameters")
@@ -93,10 +99,18 @@ def _checked_record(source: str, name: Any, record: Any) -> Preset:
         raise refuse("env", "an env id", values["env"])
     if values["family"] is not None and (values["family"] not in PRESET_FAMILIES or values["env"] is None):
         raise refuse("family", f"one of {list(PRESET_FAMILIES)}, with the field 'env'", values["family"])
-    generations = values["generations"]
-    if generations is not None and (isinstance(generations, bool) or not isinstance(generations, int)
-                                    or generations < 1):
-        raise refuse("generations", "an integer >= 1", generations)
+    for field_name in ("generations", "quick_generations"):
+        count = values[field_name]
+        if count is not None and (isinstance(count, bool) or not isinstance(count, int) or count < 1):
+            raise refuse(field_name, "an integer >= 1", count)
+    for field_name in ("objectives", "constraints"):
+        names = values[field_name]
+        if names is not None:
+            if not isinstance(names, list) or not all(isinstance(n, str) and n for n in names):
+                raise refuse(field_name, "a list of names", names)
+            values[field_name] = tuple(names)
+    if values["schedule"] is not None and values["schedule"] not in SCHEDULES:
+        raise refuse("schedule", f"one of {list(SCHEDULES)}", values["schedule"])
     env_kwargs = values["env_kwargs"]
     if env_kwargs is not None and (not isinstance(env_kwargs, dict)
                                    or not all(isinstance(k, str) and k for k in env_kwargs)):
@@ -169,6 +183,18 @@ PRESET_ENV_KWARGS: Mapping[str, dict[str, Any]] = _ReadOnlyTable(
 #: A preset's generation budget for ``learn(n_generations=...)``, where it has one.
 PRESET_GENERATIONS: Mapping[str, int] = MappingProxyType(
     {n: p.generations for n, p in _RECORDS.items() if p.generations is not None})
+#: A shorter budget the command line runs by default (``mentor train`` without ``--full``).
+PRESET_QUICK_GENERATIONS: Mapping[str, int] = MappingProxyType(
+    {n: p.quick_generations for n, p in _RECORDS.items() if p.quick_generations is not None})
+#: What a preset optimises, where it says (``MENTOR(objectives=None)`` takes them).
+PRESET_OBJECTIVES: Mapping[str, tuple[str, ...]] = MappingProxyType(
+    {n: p.objectives for n, p in _RECORDS.items() if p.objectives is not None})
+#: The final-info constraints a preset trains under, where it has them.
+PRESET_CONSTRAINTS: Mapping[str, tuple[str, ...]] = MappingProxyType(
+    {n: p.constraints for n, p in _RECORDS.items() if p.constraints is not None})
+#: The schedule a preset runs, where it names one (``MENTOR(schedule=None)`` takes it).
+PRESET_SCHEDULES: Mapping[str, str] = MappingProxyType(
+    {n: p.schedule for n, p in _RECORDS.items() if p.schedule is not None})
 #: Why each preset is as it is.
 PRESET_DESCRIPTIONS: Mapping[str, str] = MappingProxyType({n: p.description for n, p in _RECORDS.items()})
 #: What ``preset="thesis"`` means for each env of the thesis.

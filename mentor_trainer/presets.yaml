@@ -11,6 +11,10 @@
 #                    env_kwargs win (optional)
 #   generations      the preset's generation budget for learn(n_generations=...), which
 #                    is a budget, not a hyperparameter (optional)
+#   quick_generations a shorter budget `mentor train` runs unless --full (optional)
+#   objectives       what MENTOR(objectives=None) optimises with this preset (optional)
+#   constraints      the final-info constraint keys it trains under (optional)
+#   schedule         "single", "dual" or "multi": MENTOR(schedule=None) (optional)
 # Floats are written with a decimal point and all digits of the float they stand for,
 # so that loading gives exactly that float (1/3 is 0.3333333333333333).
 
@@ -104,11 +108,13 @@ thesis-swarm:
 
 tuned-lunarlander:
   description: >-
-    NEAT's minimal start, a linear policy that grows hidden nodes by mutation, which beat
-    the prescribed hidden layer; the run ends with the validation pick among the last
-    generations' bests.
+    NEAT's minimal start, a linear policy that grows hidden nodes by mutation; the run
+    ends with the validation pick among the last generations' bests. The command line
+    runs 25 generations unless --full.
   env: LunarLander-v3
   family: tuned
+  generations: 60
+  quick_generations: 25
   hyperparameters:
     initial_topology: minimal
     validation_champions: 12
@@ -211,3 +217,21 @@ tuned-swarm:
     validation_champions: 5
     validation_per_generation: 10
     validation_scenarios: validation
+
+tuned-solar:
+  description: >-
+    The energy-autonomy task: task completion and the solar map's uncertainty reduction
+    as two objectives for the whole run, under the battery constraint (Deb's constrained
+    domination), each genome on three scenario-days and the best fifth on three more.
+  env: mentor/SolarExploration-v0
+  family: tuned
+  generations: 50
+  quick_generations: 15
+  objectives: [tasks, map]
+  constraints: [constraint_violation]
+  schedule: multi
+  hyperparameters:
+    population_size: 100
+    episodes_per_genome: 3
+    top_extra_episodes: 3
+    top_fraction: 0.2

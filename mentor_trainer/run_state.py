@@ -78,14 +78,14 @@ class RunState:
     refinement: dict[str, Any] | None = None
 
     @classmethod
-    def start(cls, config: MENTORConfig, seed: int, layout: GenomeLayout, dual: bool) -> RunState:
+    def start(cls, config: MENTORConfig, seed: int, layout: GenomeLayout, schedule: str) -> RunState:
         """The state before the first generation (no population yet)."""
         return cls(
             rng=np.random.default_rng(seed),
             registry=InnovationRegistry(layout.first_hidden_id),
             niche_state=NicheState(threshold=config.compatibility_threshold, representatives={}),
             champions=ChampionArchive(config.validation_champions),
-            stages=StageSchedule(dual, config.stage1_fraction),
+            stages=StageSchedule(schedule == "dual", config.stage1_fraction, all_objectives=schedule == "multi"),
         )
 
     def state_dict(self) -> dict[str, Any]:

@@ -14,14 +14,19 @@ from typing import Any
 
 import numpy as np
 
+#: ``"single"``: the first objective all run; ``"dual"``: all objectives in stage 1, the
+#: first in stage 2; ``"multi"``: all objectives all run (stage 1 that never ends).
+SCHEDULES = ("single", "dual", "multi")
+
 
 def check_schedule(schedule: Any, n_objectives: int | None = None) -> None:
-    """:raises ValueError: ``schedule`` is not ``"single"`` or ``"dual"``, or it is
-        ``"dual"`` with fewer than two objectives (when ``n_objectives`` is given)."""
-    if schedule not in ("single", "dual"):
-        raise ValueError(f"schedule must be 'single' or 'dual', got {schedule!r}")
-    if schedule == "dual" and n_objectives is not None and n_objectives < 2:
-        raise ValueError("objectives: schedule='dual' needs at least two objectives (e.g. ['performance', 'experience'])")
+    """:raises ValueError: ``schedule`` is not one of :data:`SCHEDULES`, or it is
+        ``"dual"`` or ``"multi"`` with fewer than two objectives (when ``n_objectives`` is given)."""
+    if schedule not in SCHEDULES:
+        raise ValueError(f"schedule must be one of {list(SCHEDULES)}, got {schedule!r}")
+    if schedule != "single" and n_objectives is not None and n_objectives < 2:
+        raise ValueError(f"objectives: schedule={schedule!r} needs at least two objectives "
+                         "(e.g. ['performance', 'experience'])")
 
 
 def _check_budget(total_timesteps: Any, n_generations: Any, max_seconds: Any) -> None:
@@ -98,7 +103,7 @@ class Budget:
 class StageSchedule:
     """Where the run stands in its schedule, carried by checkpoints.
 
-    :param dual: the dual-stage schedule (otherwise the single one, which never switches).
+    :param dual: the dual-stage schedule (otherwise the single or multi one, which never switch).
     :param stage1_fraction: the share of the generations' budget stage 1 gets.
     :param stage: 1 or 2.
     :param switch: when stage 1 ends: the ``generation``, ``timesteps`` and ``seconds``
@@ -113,11 +118,14 @@ class StageSchedule:
     stage: int = 1
     switch: dict[str, float | None] | None = None
     train_seconds: float = 0.0
+    #: The multi schedule: every generation selects on all objectives.
+    all_objectives: bool = False
 
     @property
     def multi_objective(self) -> bool:
-        """Whether selection is on all objectives now (dual stage 1) or on the first."""
-        return self.dual and self.stage == 1
+        """Whether selection is on all objectives now (dual stage 1, the multi schedule)
+        or on the first."""
+        return self.all_objectives or (self.dual and self.stage == 1)
 
     def selection(self, stage2_selection: str) -> str:
         """The parent selection now: ``stage2_selection`` in dual stage 2, else ``"tournament"``."""
