@@ -5,15 +5,15 @@ one TensorBoard.
         --algos mentor-single,mentor-dual,ppo,sac --seeds 5 --budget-timesteps 50000 --out runs/compare_ugv
 
 With ``--budget-seconds S`` every run also stops after ``S`` seconds of training (the
-same :class:`baselines.common.WallTimeBudget` for all): an equal-wall-time comparison,
+same :class:`baselines.callbacks.WallTimeBudget` for all): an equal-wall-time comparison,
 ``--budget-timesteps`` then being the cap.
 
 For every algorithm and seed ``0 .. seeds-1``: train with the budget (each algorithm
 stops at its first update boundary past it; the steps it really used are reported),
 time the training (learning-curve evaluations excluded), save the final model, evaluate
 it on the train and unseen suites (benchmarks: fresh seeds) through the one rule,
-:func:`baselines.common.evaluate_suites`, and measure its size
-(:func:`baselines.common.policy_size`). Writes to ``--out``:
+:func:`baselines.suites.evaluate_suites`, and measure its size
+(:func:`baselines.policy_size.policy_size`). Writes to ``--out``:
 
 * ``summary.md`` / ``summary.csv``: one row per algorithm, mean and std over seeds;
 * ``runs.csv``: one row per (algorithm, seed); ``curves.csv`` and ``curves.png``: the
@@ -42,19 +42,16 @@ import gymnasium as gym
 import numpy as np
 
 from baselines import ppo, sac
+from baselines.callbacks import HyperparameterTextCallback, training_callbacks
 from baselines.common import (
     HYPERPARAMS_DIR,
-    NAVIGATION_ENV_KWARGS,
-    HyperparameterTextCallback,
     RunResult,
-    check_train_suite,
     configure_torch,
     finish_run,
     load_hyperparameters,
     print_result,
-    train_env_kwargs,
-    training_callbacks,
 )
+from baselines.suites import NAVIGATION_ENV_KWARGS, check_train_suite, train_env_kwargs
 from mentor_envs.catalog import is_navigation_env
 from mentor_trainer.assessment import parse_env_kwargs
 

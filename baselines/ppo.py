@@ -6,7 +6,7 @@ Trains on the env's train suite (navigation) with the RL-Zoo-style entry of
 ``hyperparams/ppo.yml``, logs to ``<out>/tensorboard/PPO_<n>/`` (MENTOR's layout and
 tags: ``rollout/``, ``train/``, ``time/``, ``eval/``), saves ``<out>/model.zip``, then
 evaluates the final policy on the train and unseen suites with the one evaluation rule
-(:func:`baselines.common.evaluate_suites`) and prints the result.
+(:func:`baselines.suites.evaluate_suites`) and prints the result.
 """
 
 from __future__ import annotations

@@ -4,7 +4,7 @@
 baselines.ppo ...``); both call :func:`train_sb3`: hyperparameters from the RL-Zoo-style
 ``hyperparams/<algo>.yml`` -> envs (navigation: the train suite) -> model -> learn with a
 learning curve -> save ``<out>/model.zip`` -> evaluate on the train and unseen suites
-with the one evaluation rule (:func:`baselines.common.evaluate_suites`). TensorBoard logs
+with the one evaluation rule (:func:`baselines.suites.evaluate_suites`). TensorBoard logs
 go to ``<out>/tensorboard/<PPO|SAC>_<n>/`` (MENTOR's layout and tags).
 """
 
@@ -20,19 +20,17 @@ from pathlib import Path
 from stable_baselines3 import PPO, SAC
 from stable_baselines3.common.env_util import make_vec_env
 
+from baselines.callbacks import HyperparameterTextCallback, training_callbacks
 from baselines.common import (
     HYPERPARAMS_DIR,
-    HyperparameterTextCallback,
     RunResult,
-    check_train_suite,
     configure_torch,
     finish_run,
     load_hyperparameters,
     print_result,
-    train_env_kwargs,
-    training_callbacks,
 )
 from baselines.features import apply_sensor_encoding
+from baselines.suites import check_train_suite, train_env_kwargs
 from baselines.vec_env import has_native_vector_env, make_native_vec_env
 from mentor_trainer.assessment import parse_env_kwargs
 

@@ -51,7 +51,7 @@ import torch
 
 import mentor_envs  # noqa: F401
 import mentor_trainer
-from baselines.common import TRAIN_SUITES
+from baselines.suites import TRAIN_SUITES
 from mentor_trainer import MENTOR
 from mentor_trainer.assessment import assess, parse_env_kwargs
 from mentor_trainer.presets import PRESET_GENERATIONS, resolve_preset

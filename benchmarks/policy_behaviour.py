@@ -1,7 +1,7 @@
 """What saved navigation policies do: how they move, and how close they come before they collide.
 
 Replays each model once on every scenario of a suite (``predict(deterministic=True)``,
-the comparison's evaluation seeds and env keyword arguments: ``baselines.common``) and
+the comparison's evaluation seeds and env keyword arguments: ``baselines.suites``) and
 prints one row per model: episode outcomes, moves per episode, the rotations and
 translations it chose (medians, and the shares at the bounds), and the nearest sensor
 reading before the move that collided. It is how ``docs/results.md`` explains why one
@@ -26,7 +26,7 @@ import numpy as np
 import torch
 
 import mentor_envs  # noqa: F401
-from baselines.common import suite_env_kwargs
+from baselines.suites import suite_env_kwargs
 from mentor_envs.catalog import is_navigation_env, suite_size
 from mentor_envs.layouts import BUILTIN_SUITES
 from mentor_trainer.assessment import OUTCOMES, episode_outcome, fresh_seeds, parse_env_kwargs
