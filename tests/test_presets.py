@@ -140,6 +140,11 @@ def _delete(name, key):
         (_delete("tuned-swarm", "hyperparameters"), "tuned-swarm", "missing field 'hyperparameters'"),
         (_set("tuned-swarm", "hyperparameters", ["population_size"]), "tuned-swarm",
          "'hyperparameters' must be a mapping"),
+        (_set("tuned-solar", "objectives", "tasks"), "tuned-solar", "'objectives' must be a list of names"),
+        (_set("tuned-solar", "constraints", [""]), "tuned-solar", "'constraints' must be a list of names"),
+        (_set("tuned-solar", "schedule", "triple"), "tuned-solar", "'schedule' must be one of"),
+        (_set("tuned-lunarlander", "quick_generations", 0), "tuned-lunarlander",
+         "'quick_generations' must be an integer >= 1"),
     ],
 )
 def test_a_bad_record_is_refused_naming_the_preset_and_the_field(tmp_path, change, preset, field):
@@ -177,3 +182,41 @@ def test_loading_runs_no_code(tmp_path):
 def test_an_unknown_preset_name_is_refused():
     with pytest.raises(ValueError, match="preset must be one of"):
         make_config("thesis-ugb")
+
+
+def test_a_preset_says_what_it_optimises_and_the_arguments_win():
+
+    model = MENTOR("mentor/SolarExploration-v0", preset="tuned", population_size=4, n_workers=0)
+    assert [o.name for o in model.objectives] == ["tasks", "map"]
+    assert [c.name for c in model.constraints] == ["constraint_violation"]
+    assert model.schedule == "multi"
+    model.close()
+    mine = MENTOR("mentor/SolarExploration-v0", preset="tuned", objectives=["tasks"], constraints=[],
+                  schedule="single", population_size=4, n_workers=0)
+    assert ([o.name for o in mine.objectives], mine.constraints, mine.schedule) == (["tasks"], [], "single")
+    mine.close()
+    plain = MENTOR("CartPole-v1", population_size=4, n_workers=0)
+    assert ([o.name for o in plain.objectives], plain.constraints, plain.schedule) == (["return"], [], "single")
+
+
+def test_the_multi_schedule_selects_on_every_objective_all_run():
+    from mentor_trainer.objectives import GenerationRecord
+    from mentor_trainer.schedule import StageSchedule
+
+    class Shorter:  # a second objective that disagrees with the return
+        name, info_keys, needs_transitions = "shorter", (), False
+
+        def __call__(self, record: GenerationRecord):
+            return -record.per_genome_mean(record.lengths)
+
+    stages = {}
+    for schedule in ("dual", "multi"):
+        model = MENTOR("CartPole-v1", schedule=schedule, objectives=["return", Shorter()], population_size=8,
+                       n_workers=0, seed=0, stage1_fraction=0.5)
+        model.learn(n_generations=4)
+        stages[schedule] = [h["stage"] for h in model.history]
+    assert stages["dual"][-1] == 2 and stages["multi"] == [1, 1, 1, 1]
+    assert StageSchedule(False, 0.5, all_objectives=True).multi_objective
+    assert not StageSchedule(True, 0.5, stage=2).multi_objective
+    with pytest.raises(ValueError, match="schedule='multi' needs at least two objectives"):
+        MENTOR("CartPole-v1", schedule="multi", n_workers=0)
