@@ -79,17 +79,15 @@ def test_no_module_is_over_500_lines():
     assert not long, f"modules over {MAX_MODULE_LINES} lines: {long}"
 
 
-def test_modules_import_each_other_without_cycles():
-    graph = _graph()
-    # A package's __init__ re-exports its modules; edges into an __init__ from its own
-    # submodules would be cycles, so they are counted like any other edge.
+def find_cycle(graph: dict[str, set[str]]) -> list[str]:
+    """One import cycle of ``graph`` (first == last), or ``[]``."""
     state: dict[str, int] = {}
     cycle: list[str] = []
 
     def visit(node: str, stack: list[str]) -> bool:
         state[node] = 1
         stack.append(node)
-        for nxt in sorted(graph[node]):
+        for nxt in sorted(graph.get(node, ())):
             if state.get(nxt) == 1:
                 cycle.extend(stack[stack.index(nxt):] + [nxt])
                 return True
@@ -102,7 +100,27 @@ def test_modules_import_each_other_without_cycles():
     for node in sorted(graph):
         if node not in state and visit(node, []):
             break
+    return cycle
+
+
+def test_the_cycle_finder_finds_a_cycle():
+    assert find_cycle({"a": {"b"}, "b": {"c"}, "c": {"a"}}) == ["a", "b", "c", "a"]
+    assert find_cycle({"a": {"b"}, "b": {"c"}, "c": set()}) == []
+
+
+def test_modules_import_each_other_without_cycles():
+    # A package's __init__ re-exports its modules; an import of the package from one of
+    # its own modules is an edge into the __init__ like any other.
+    graph = _graph()
+    assert {"mentor_trainer.algorithm", "mentor_trainer.serialization", "mentor_envs.navigation"} <= set(graph)
+    cycle = find_cycle(graph)
     assert not cycle, "import cycle: " + " -> ".join(cycle)
+
+
+def test_serialization_and_the_tensorboard_figures_know_nothing_of_the_trainer():
+    graph = _graph()
+    assert not {"mentor_trainer", "mentor_trainer.algorithm"} & graph["mentor_trainer.serialization"]
+    assert graph["mentor_trainer.figures"] == set()
 
 
 @pytest.mark.parametrize("forbidden", ["baselines", "benchmarks", "examples"])
