@@ -54,6 +54,7 @@ from baselines.common import (
 from baselines.suites import NAVIGATION_ENV_KWARGS, check_train_suite, train_env_kwargs
 from mentor_envs.catalog import is_navigation_env
 from mentor_trainer.assessment import parse_env_kwargs
+from mentor_trainer.run_directory import write_json, write_text_atomic
 
 ALGOS = ("mentor-single", "mentor-dual", "ppo", "sac")
 
@@ -207,7 +208,7 @@ def train_one(
     target = models / f"{algo}_s{seed}.zip"
     Path(result.model_path).replace(target)
     result.model_path = str(target)
-    (Path(run_args.out) / "result.json").write_text(json.dumps(result.to_dict(), indent=1))
+    write_json(Path(run_args.out) / "result.json", result.to_dict())
     return result
 
 
@@ -440,7 +441,7 @@ def compare_algorithms(args: argparse.Namespace, command: str | None = None) -> 
     _write_csv(out / "summary.csv", rows)
     _write_csv(out / "runs.csv", [{"algo": r.algo, "seed": r.seed, **run_metrics(r), "notes": r.notes} for r in results])
     _write_csv(out / "curves.csv", curve_rows(results))
-    (out / "runs.json").write_text(json.dumps([r.to_dict() for r in results], indent=1))
+    write_json(out / "runs.json", [r.to_dict() for r in results])
     plot_curves(results, out / "curves.png", f"{args.env}, budget {budget_text(args)}")
     table = markdown_table(rows)
     command = command or " ".join(shlex.quote(a) for a in [Path(sys.argv[0]).name, *sys.argv[1:]])
@@ -451,7 +452,7 @@ def compare_algorithms(args: argparse.Namespace, command: str | None = None) -> 
     train_suite = getattr(args, "train_suite", "train")
     if train_suite != "train":
         env_line += (f"PPO and SAC trained on the `{train_suite}` suite; the evaluation is on the usual suites.\n\n")
-    (out / "summary.md").write_text(
+    write_text_atomic(out / "summary.md",
         f"# {args.env}: MENTOR vs RL at {budget_text(args)}\n\n"
         f"```\n{command}\n```\n\n"
         f"Machine: {platform.machine()}, {_cpu_count()} CPU cores, torch threads {args.torch_threads}; "

@@ -10,7 +10,6 @@ go to ``<out>/tensorboard/<PPO|SAC>_<n>/`` (MENTOR's layout and tags).
 
 from __future__ import annotations
 
-import json
 import sys
 import time
 from collections.abc import Callable
@@ -33,6 +32,7 @@ from baselines.features import apply_sensor_encoding
 from baselines.suites import check_train_suite, train_env_kwargs
 from baselines.vec_env import has_native_vector_env, make_native_vec_env
 from mentor_trainer.assessment import parse_env_kwargs
+from mentor_trainer.run_directory import write_json
 
 ALGORITHMS = {"ppo": PPO, "sac": SAC}
 
@@ -153,5 +153,5 @@ def train_sb3(algo: str, args: Args) -> RunResult:
         train_eval_episodes=args.train_eval_episodes,
         env_kwargs=env_kwargs,
     )
-    (out / "result.json").write_text(json.dumps(result.to_dict(), indent=1))
+    write_json(out / "result.json", result.to_dict())
     return result

@@ -29,6 +29,7 @@ from typing import Any
 from mentor_envs.catalog import is_navigation_env
 from mentor_trainer.assessment import OUTCOMES, assess, parse_env_kwargs
 from mentor_trainer.presets import PRESET_GENERATIONS, PRESET_QUICK_GENERATIONS, TUNED_PRESET_OF_ENV, resolve_preset
+from mentor_trainer.run_directory import write_json
 from mentor_trainer.schedule import SCHEDULES
 
 #: The entry-point group of the commands other packages add to ``mentor``.
@@ -164,7 +165,7 @@ def _train(args: argparse.Namespace) -> int:
         train_seconds = time.perf_counter() - started
         path = model.save(out / "model.zip")
         history = out / "history.json"
-        (history).write_text(json.dumps(model.history, indent=1))
+        write_json(history, model.history)
         result = assess(model, args.env, None, args.eval_episodes)
     finally:
         model.close()

@@ -64,9 +64,22 @@ def append_generation(
         handle.write(json.dumps(line) + "\n")
 
 
+def write_text_atomic(path: str | Path, text: str) -> Path:
+    """Write ``text`` to a temporary file beside ``path``, then rename it over ``path``: a
+    reader never sees half a file, and an interrupted write leaves the old one."""
+    path = Path(path)
+    path.parent.mkdir(parents=True, exist_ok=True)
+    partial = path.with_name(f".{path.name}.tmp")
+    partial.write_text(text, encoding="utf-8")
+    os.replace(partial, path)
+    return path
+
+
+def write_json(path: str | Path, data: Any) -> Path:
+    """``data`` as indented JSON at ``path``, written atomically (:func:`write_text_atomic`)."""
+    return write_text_atomic(path, json.dumps(data, indent=1))
+
+
 def write_refinement(run_dir: Path, report: dict[str, Any]) -> None:
     """Write ``run_dir/refinement.json`` whole, then rename: a reader never sees half a file."""
-    run_dir.mkdir(parents=True, exist_ok=True)
-    partial = run_dir / f".{REFINEMENT_FILE}.tmp"
-    partial.write_text(json.dumps(report, indent=1), encoding="utf-8")
-    os.replace(partial, run_dir / REFINEMENT_FILE)
+    write_json(run_dir / REFINEMENT_FILE, report)
