@@ -38,6 +38,24 @@ __all__ = ["SolarBelief", "rbf_centres"]
 
 _BLOCK = 64
 _CUTOFF = 1e-8
+#: An increasing index array is worked on in place, one contiguous run of robots at a
+#: time, when its runs average at least this many robots; otherwise gathered in blocks.
+_RUN_ROBOTS = 6
+
+
+def _runs(index: np.ndarray) -> np.ndarray | None:
+    """Bounds ``k0 < k1 < ...`` of the contiguous runs of a strictly increasing ``index``
+    (run ``j`` is ``index[k_j:k_j+1]``, robots ``index[k_j]`` on), or ``None`` when
+    ``index`` is not increasing or its runs are too short to pay for a call each."""
+    if index.ndim != 1 or len(index) == 0:
+        return None
+    step = np.diff(index)
+    if len(step) and step.min() < 1:
+        return None
+    breaks = np.flatnonzero(step != 1) + 1
+    if (len(breaks) + 1) * _RUN_ROBOTS > len(index):
+        return None
+    return np.concatenate([[0], breaks, [len(index)]])
 
 
 def rbf_centres(extent: tuple[float, float], per_side: int | tuple[int, int]) -> np.ndarray:
@@ -219,10 +237,20 @@ class SolarBelief:
         values = np.asarray(values, dtype=np.float64)
         if isinstance(index, slice):
             return self._update_rows(self.cov[index], self.mean[index], phi, values, mask, decay)
-        # An index array: gathered and written back a block at a time, so that the copies
-        # stay in cache instead of duplicating the whole covariance array.
         index = np.asarray(index)
         drops = np.empty(len(index), dtype=self.dtype)
+        bounds = _runs(index)
+        if bounds is not None:
+            # Long runs of neighbouring robots: their rows are views, updated in place
+            # (a gather and a write-back would each cost another pass over the covariances).
+            for k0, k1 in zip(bounds[:-1].tolist(), bounds[1:].tolist()):
+                rows = slice(int(index[k0]), int(index[k0]) + k1 - k0)
+                drops[k0:k1] = self._update_rows(self.cov[rows], self.mean[rows], phi[k0:k1], values[k0:k1],
+                                                 None if mask is None else np.asarray(mask)[k0:k1],
+                                                 None if decay is None else np.asarray(decay)[k0:k1])
+            return drops
+        # Scattered robots: gathered and written back a block at a time, so that the copies
+        # stay in cache instead of duplicating the whole covariance array.
         for i in range(0, len(index), _BLOCK):
             rows, part = index[i:i + _BLOCK], slice(i, i + _BLOCK)
             cov, mean = self.cov[rows], self.mean[rows]
@@ -292,6 +320,12 @@ class SolarBelief:
         index = np.asarray(index)
         m = np.empty(phi.shape[:2], dtype=self.dtype)
         std = np.empty(phi.shape[:2], dtype=self.dtype)
+        bounds = _runs(index)
+        if bounds is not None:  # runs read in place, as in update_features
+            for k0, k1 in zip(bounds[:-1].tolist(), bounds[1:].tolist()):
+                rows = slice(int(index[k0]), int(index[k0]) + k1 - k0)
+                m[k0:k1], std[k0:k1] = self._mean_std_rows(self.cov[rows], self.mean[rows], phi[k0:k1])
+            return m, std
         for i in range(0, len(index), _BLOCK):  # blocks, as in update_features
             rows, part = index[i:i + _BLOCK], slice(i, i + _BLOCK)
             m[part], std[part] = self._mean_std_rows(self.cov[rows], self.mean[rows], phi[part])
