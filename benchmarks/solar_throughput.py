@@ -5,9 +5,14 @@ measurement into every robot's belief and reads it at the observation's pattern)
 vector envs run in Gymnasium's default NEXT_STEP autoreset mode; only simulated
 robot-steps are counted. Then the wall time of one whole-day episode (720 decisions of
 120 s) for ``--day-robots`` robots at once (autoreset DISABLED, all robots start together).
+Last, MENTOR's evaluation on the same env: generations of a population of ``--population``
+genomes with ``--episodes`` scenario-days each (plus the top genomes' extra episode) in
+one process, beside the raw vector env at N = population x episodes, and what
+``--project`` such generations would take at that pace.
 
     OPENBLAS_NUM_THREADS=1 OMP_NUM_THREADS=1 python benchmarks/solar_throughput.py \
-        [--seconds 2] [--sizes 1 64 1024] [--day-robots 1024]
+        [--seconds 2] [--sizes 1 64 1024] [--day-robots 1024] \
+        [--population 100] [--episodes 3] [--generations 3] [--project 50]
 
 Single-threaded numpy is what is measured; set the thread variables to 1 to be sure.
 """
@@ -56,11 +61,33 @@ def day_seconds(n: int) -> tuple[float, int]:
     return time.perf_counter() - start, steps
 
 
+def mentor_generations(population: int, episodes: int, generations: int) -> tuple[float, int]:
+    """Mean wall time and robot-steps of a MENTOR generation on the solar env (one process,
+    the objectives and the constraint of docs/solar.md); the first generation, which
+    builds the vector envs, is not counted."""
+    from mentor_trainer import MENTOR
+    from mentor_trainer.objectives import InfoMean
+
+    model = MENTOR(SOLAR_ID, objectives=[InfoMean("task_completion", "tasks"), InfoMean("uncertainty_reduction", "map")],
+                   constraints=["constraint_violation"], schedule="dual", seed=0, population_size=population,
+                   episodes_per_genome=episodes, top_extra_episodes=1, n_workers=1)
+    model.learn(n_generations=1)
+    start = time.perf_counter()
+    model.learn(n_generations=generations)
+    wall = (time.perf_counter() - start) / generations
+    steps = sum(h["env_steps"] for h in model.history[-generations:]) // generations
+    return wall, steps
+
+
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--seconds", type=float, default=2.0)
     parser.add_argument("--sizes", type=int, nargs="+", default=[1, 64, 1024])
     parser.add_argument("--day-robots", type=int, default=1024)
+    parser.add_argument("--population", type=int, default=100, help="0: no MENTOR rows")
+    parser.add_argument("--episodes", type=int, default=3)
+    parser.add_argument("--generations", type=int, default=3)
+    parser.add_argument("--project", type=int, default=50)
     args = parser.parse_args()
     print(f"{'N':>6s} {'solar robot-steps/s':>20s} {'navigation robot-steps/s':>25s}")
     for n in args.sizes:
@@ -71,6 +98,16 @@ def main() -> None:
         wall, steps = day_seconds(args.day_robots)
         print(f"whole day, {args.day_robots} robots: {steps} steps in {wall:.1f} s "
               f"({args.day_robots * steps / wall:,.0f} robot-steps/s)")
+    if args.population:
+        n = args.population * args.episodes
+        raw = vector_rate(SOLAR_ID, n, args.seconds)
+        day, day_steps = day_seconds(n)
+        wall, steps = mentor_generations(args.population, args.episodes, args.generations)
+        print(f"raw vector env, N={n}: {raw:,.0f} robot-steps/s (NEXT_STEP), "
+              f"{n * day_steps / day:,.0f} robot-steps/s (whole day, DISABLED)")
+        print(f"MENTOR evaluation, population {args.population} x {args.episodes} episodes: {steps:,} robot-steps "
+              f"in {wall:.2f} s a generation ({steps / wall:,.0f} robot-steps/s, {raw * wall / steps:.2f}x the raw "
+              f"vector env's time); {args.project} generations: {args.project * wall / 60:.1f} min")
 
 
 if __name__ == "__main__":
