@@ -94,11 +94,17 @@ def test_ageing_in_the_update_pass_equals_relax_then_update_and_relaxes_to_the_p
         fused.relax(1.5)
 
 
-def test_indexed_paths_over_several_blocks_equal_the_slice_path_exactly():
+@pytest.mark.parametrize("pattern", ["long runs", "scattered", "unsorted"])
+def test_indexed_paths_over_several_blocks_equal_the_slice_path_exactly(pattern):
     rng = np.random.default_rng(4)
     n = 150
     a, b = SolarBelief(n, (300.0, 300.0)), SolarBelief(n, (300.0, 300.0))
-    index = np.sort(rng.choice(n, 140, replace=False))
+    if pattern == "long runs":  # a few robots out: the rest are updated in place
+        index = np.sort(rng.choice(n, 140, replace=False))
+    elif pattern == "scattered":  # every other robot: gathered in blocks
+        index = np.arange(1, n, 2)
+    else:
+        index = rng.permutation(n)[:120]
     for _ in range(3):
         positions, values = rng.uniform(0.0, 300.0, (n, 2)), rng.uniform(0.3, 1.0, n)
         decay = np.where(rng.random(n) < 0.5, 0.95, 1.0)
