@@ -19,7 +19,7 @@ from __future__ import annotations
 
 import numpy as np
 
-__all__ = ["shaded", "shadow_length", "shadow_polygons", "validate_buildings"]
+__all__ = ["shaded", "shaded_valid", "shadow_length", "shadow_polygons", "validate_buildings"]
 
 # Shadows longer than this many metres count as reaching to the horizon (a sun a hair
 # above it); it keeps the arithmetic finite.
@@ -66,7 +66,13 @@ def shaded(x, y, buildings, elevation, azimuth) -> np.ndarray:
         the points.
     :returns: a boolean array of the points' broadcast shape: True in shadow (or dark).
     """
-    b = validate_buildings(buildings)
+    return shaded_valid(x, y, validate_buildings(buildings), elevation, azimuth)
+
+
+def shaded_valid(x, y, buildings: np.ndarray, elevation, azimuth) -> np.ndarray:
+    """:func:`shaded` for ``buildings`` that :func:`validate_buildings` has returned
+    (checked once, then looked up every step)."""
+    b = buildings
     x, y = np.asarray(x, dtype=np.float64), np.asarray(y, dtype=np.float64)
     elevation = np.asarray(elevation, dtype=np.float64)
     az = np.radians(np.asarray(azimuth, dtype=np.float64))

@@ -34,7 +34,7 @@ from mentor_envs.robots import RobotSpec
 from mentor_envs.solar.battery import BatteryBank
 from mentor_envs.solar.belief import SolarBelief
 from mentor_envs.solar.campus import CampusScenario, CampusSuite
-from mentor_envs.solar.shadows import shaded
+from mentor_envs.solar.shadows import shaded_valid, validate_buildings
 from mentor_envs.solar.sun import COLUMNS, SECONDS_PER_DAY, SunTable, SunTableSet
 from mentor_envs.solar.task import (
     BELIEF_MEAN_RANGE,
@@ -95,6 +95,7 @@ class SolarSimulator:
             self._rects[i, :len(b)] = b[:, :4]
             self._tasks[i, :len(c.tasks)] = c.task_array
             self._task_valid[i, :len(c.tasks)] = True
+        validate_buildings(self._buildings)  # once: every step looks them up unchecked
         self._build_cells()
         self._scenario_campus = suite.campus_index
         self._start = np.array([s.start for s in suite], dtype=np.float64)
@@ -234,7 +235,7 @@ class SolarSimulator:
         sun = self.sun.sample(sid, t)
         direct, diffuse = sun[:, _COL["poa_direct"]], sun[:, _COL["poa_diffuse"]]
         azimuth = np.degrees(np.arctan2(sun[:, _COL["sun_x"]], sun[:, _COL["sun_y"]]))
-        lit = ~shaded(x, y, self._buildings[campus], sun[:, _COL["elevation"]], azimuth)
+        lit = ~shaded_valid(x, y, self._buildings[campus], sun[:, _COL["elevation"]], azimuth)
         factor = cloud_factor(self.clouds.cover_at(sid, x, y, t))
         clear = direct + diffuse
         actual = factor * (lit * direct + diffuse)

@@ -168,8 +168,11 @@ class SunTable:
         midnight): an array of shape ``t.shape + (len(columns),)`` (default all
         :data:`COLUMNS`, in order)."""
         i0, i1, w = self._weights(t)
-        values = self.values if columns is None else self.values[:, [_INDEX[c] for c in columns]]
-        return values[i0] * (1.0 - w) + values[i1] * w
+        if columns is None:
+            return self.values[i0] * (1.0 - w) + self.values[i1] * w
+        # The rows and columns asked for, gathered at once (not a copy of the table's columns).
+        cols = np.array([_INDEX[c] for c in columns])
+        return self.values[i0[..., None], cols] * (1.0 - w) + self.values[i1[..., None], cols] * w
 
     def column(self, name: str, t) -> np.ndarray:
         """One column of :data:`COLUMNS` interpolated at ``t`` (same shape as ``t``)."""
@@ -238,5 +241,8 @@ class SunTableSet:
             raise ValueError(f"index must be in [0, {len(self.tables)}), got values in [{index.min()}, {index.max()}]")
         i0, i1, w = self.tables[0]._weights(t)
         index, i0, i1 = np.broadcast_arrays(index, i0, i1)
-        values = self.values if columns is None else self.values[:, :, [_INDEX[c] for c in columns]]
-        return values[index, i0] * (1.0 - w) + values[index, i1] * w
+        if columns is None:
+            return self.values[index, i0] * (1.0 - w) + self.values[index, i1] * w
+        cols = np.array([_INDEX[c] for c in columns])  # gathered with the rows, as in SunTable.sample
+        index = index[..., None]
+        return self.values[index, i0[..., None], cols] * (1.0 - w) + self.values[index, i1[..., None], cols] * w
