@@ -157,15 +157,17 @@ class SolarSimulator:
             if np.any(counts[self._task_valid[i]] == 0):
                 raise ValueError(f"task_cell_m={cell} is too coarse: a task region holds no cell centre")
         self._samples = math.ceil(self.robot.translate_range[1] / cell) + 1
+        self._along = np.linspace(0.0, 1.0, self._samples)  # where along a move its cells are sampled
 
     def _cover(self, rows: np.ndarray, x0, y0, x1, y1) -> None:
         """Mark the coverage cells at points spaced at most a cell apart along the moves."""
         cell = self.params.task_cell_m
-        f = np.linspace(0.0, 1.0, self._samples)
+        f = self._along
         px = x0[:, None] + (x1 - x0)[:, None] * f
         py = y0[:, None] + (y1 - y0)[:, None] * f
-        ix = np.clip((px / cell).astype(np.int64), 0, self._gx - 1)
-        iy = np.clip((py / cell).astype(np.int64), 0, self._gy - 1)
+        # Integer cell indices clamped to the grid (np.clip's generic path costs more).
+        ix = np.minimum(np.maximum((px / cell).astype(np.int64), 0), self._gx - 1)
+        iy = np.minimum(np.maximum((py / cell).astype(np.int64), 0), self._gy - 1)
         campus = self.campus[rows][:, None]
         compact = self._cell_index[campus, iy * self._gx + ix]
         # A straight path leaves a cell once: repeats are consecutive samples.
