@@ -103,3 +103,20 @@ def test_a_set_of_tables_looks_each_robot_up_in_its_own_day(table):
         tables.sample(np.array([2]), 0.0)
     with pytest.raises(ValueError, match="days"):
         SunTableSet([table, SunTable(days=1)])
+
+
+def test_columns_asked_for_are_those_of_the_whole_lookup(table):
+    tables = SunTableSet([table, SunTable(date="2026-12-21", days=2)])
+    rng = np.random.default_rng(3)
+    t = rng.uniform(0.0, 2 * 86_400.0, (5, 3))
+    index = rng.integers(0, 2, (5, 3))
+    columns = ("poa_global", "elevation", "sun_x")
+    picked = [COLUMNS.index(c) for c in columns]
+    part = table.sample(t, columns)
+    assert part.shape == (5, 3, 3)
+    np.testing.assert_array_equal(part, table.sample(t)[..., picked])
+    part = tables.sample(index, t, columns)
+    assert part.shape == (5, 3, 3)
+    np.testing.assert_array_equal(part, tables.sample(index, t)[..., picked])
+    np.testing.assert_array_equal(tables.sample(index[0], 3600.0, ("ghi",)),
+                                  tables.sample(index[0], 3600.0)[..., [COLUMNS.index("ghi")]])

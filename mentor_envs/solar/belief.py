@@ -44,9 +44,9 @@ _RUN_ROBOTS = 6
 
 
 def _runs(index: np.ndarray) -> np.ndarray | None:
-    """Bounds ``k0 < k1 < ...`` of the contiguous runs of a strictly increasing ``index``
-    (run ``j`` is ``index[k_j:k_j+1]``, robots ``index[k_j]`` on), or ``None`` when
-    ``index`` is not increasing or its runs are too short to pay for a call each."""
+    """Bounds ``b`` of the contiguous runs of a strictly increasing ``index``: run ``j`` is
+    ``index[b[j]:b[j + 1]]``, robots ``index[b[j]]`` onwards. ``None`` when ``index`` is not
+    increasing or its runs are too short to pay for a call each."""
     if index.ndim != 1 or len(index) == 0:
         return None
     step = np.diff(index)
