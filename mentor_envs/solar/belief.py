@@ -47,7 +47,7 @@ def _runs(index: np.ndarray) -> np.ndarray | None:
     """Bounds ``b`` of the contiguous runs of a strictly increasing ``index``: run ``j`` is
     ``index[b[j]:b[j + 1]]``, robots ``index[b[j]]`` onwards. ``None`` when ``index`` is not
     increasing or its runs are too short to pay for a call each."""
-    if index.ndim != 1 or len(index) == 0:
+    if index.ndim != 1 or len(index) == 0 or not np.issubdtype(index.dtype, np.integer):
         return None
     step = np.diff(index)
     if len(step) and step.min() < 1:
