@@ -34,7 +34,7 @@ from mentor_envs.robots import RobotSpec
 from mentor_envs.solar.battery import BatteryBank
 from mentor_envs.solar.belief import SolarBelief
 from mentor_envs.solar.campus import CampusScenario, CampusSuite
-from mentor_envs.solar.shadows import shaded
+from mentor_envs.solar.shadows import shaded_valid, validate_buildings
 from mentor_envs.solar.sun import COLUMNS, SECONDS_PER_DAY, SunTable, SunTableSet
 from mentor_envs.solar.task import (
     BELIEF_MEAN_RANGE,
@@ -95,6 +95,7 @@ class SolarSimulator:
             self._rects[i, :len(b)] = b[:, :4]
             self._tasks[i, :len(c.tasks)] = c.task_array
             self._task_valid[i, :len(c.tasks)] = True
+        validate_buildings(self._buildings)  # once: every step looks them up unchecked
         self._build_cells()
         self._scenario_campus = suite.campus_index
         self._start = np.array([s.start for s in suite], dtype=np.float64)
@@ -156,15 +157,17 @@ class SolarSimulator:
             if np.any(counts[self._task_valid[i]] == 0):
                 raise ValueError(f"task_cell_m={cell} is too coarse: a task region holds no cell centre")
         self._samples = math.ceil(self.robot.translate_range[1] / cell) + 1
+        self._along = np.linspace(0.0, 1.0, self._samples)  # where along a move its cells are sampled
 
     def _cover(self, rows: np.ndarray, x0, y0, x1, y1) -> None:
         """Mark the coverage cells at points spaced at most a cell apart along the moves."""
         cell = self.params.task_cell_m
-        f = np.linspace(0.0, 1.0, self._samples)
+        f = self._along
         px = x0[:, None] + (x1 - x0)[:, None] * f
         py = y0[:, None] + (y1 - y0)[:, None] * f
-        ix = np.clip((px / cell).astype(np.int64), 0, self._gx - 1)
-        iy = np.clip((py / cell).astype(np.int64), 0, self._gy - 1)
+        # Integer cell indices clamped to the grid (np.clip's generic path costs more).
+        ix = np.minimum(np.maximum((px / cell).astype(np.int64), 0), self._gx - 1)
+        iy = np.minimum(np.maximum((py / cell).astype(np.int64), 0), self._gy - 1)
         campus = self.campus[rows][:, None]
         compact = self._cell_index[campus, iy * self._gx + ix]
         # A straight path leaves a cell once: repeats are consecutive samples.
@@ -234,7 +237,7 @@ class SolarSimulator:
         sun = self.sun.sample(sid, t)
         direct, diffuse = sun[:, _COL["poa_direct"]], sun[:, _COL["poa_diffuse"]]
         azimuth = np.degrees(np.arctan2(sun[:, _COL["sun_x"]], sun[:, _COL["sun_y"]]))
-        lit = ~shaded(x, y, self._buildings[campus], sun[:, _COL["elevation"]], azimuth)
+        lit = ~shaded_valid(x, y, self._buildings[campus], sun[:, _COL["elevation"]], azimuth)
         factor = cloud_factor(self.clouds.cover_at(sid, x, y, t))
         clear = direct + diffuse
         actual = factor * (lit * direct + diffuse)
