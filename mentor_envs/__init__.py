@@ -6,6 +6,11 @@
 Both have an ``entry_point`` (:class:`NavigationEnv`) and a ``vector_entry_point``
 (:class:`NavigationVectorEnv`, built by ``gymnasium.make_vec(id, num_envs=N)``).
 See ``docs/navigation.md``.
+
+* ``mentor/SolarExploration-v0``: the energy-autonomy task, a solar-powered UGV exploring
+  a campus over a day while keeping its battery above a threshold (single env
+  :class:`mentor_envs.solar.env.SolarExplorationEnv`, native vector env
+  :class:`mentor_envs.solar.vector_env.SolarExplorationVectorEnv`; ``docs/solar.md``).
 """
 
 from __future__ import annotations

@@ -147,6 +147,11 @@ class SolarExplorationEnv(gym.Env):
     """
 
     metadata = {"render_modes": ["human", "rgb_array"], "render_fps": RENDER_FPS}
+    #: What a trained policy is reported on (:mod:`mentor_envs.catalog`): every scenario-day
+    #: of these suites, and these final-info values.
+    report_suites = ("train", "unseen")
+    report_info_keys = ("is_success", "task_completion", "uncertainty_reduction", "constraint_violation",
+                        "min_charge_wh")
 
     def __init__(self, scenarios: CampusSuite | str = "train", decision_s: float = 120.0,
                  episode_hours: float = 24.0, k_task: float = 1.0, k_map: float = 1.0,
