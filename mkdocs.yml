@@ -24,6 +24,7 @@ nav:
   - User guide:
       - The trainer: trainer.md
       - Navigation environments: navigation.md
+      - The energy-autonomy task: solar.md
       - Baselines: baselines.md
   - Method: method.md
   - Architecture: architecture.md
@@ -31,6 +32,7 @@ nav:
   - API reference:
       - MENTOR: api/trainer.md
       - Configuration: api/config.md
+      - Objectives and constraints: api/objectives.md
       - Environments: api/envs.md
 
 # docs/results/ holds the raw outputs of the measured runs (summaries, CSV, figures) that
