@@ -9,7 +9,7 @@ import gymnasium as gym
 import numpy as np
 
 from mentor_envs.layouts import ScenarioSuite
-from mentor_envs.rendering import NavigationRenderer
+from mentor_envs.rendering import NavigationRenderer, RendererOwner
 from mentor_envs.robots import RobotSpec, get_robot, with_action_ranges
 from mentor_envs.simulation import TIME_LIMIT, BatchSimulator, action_space, check_sensor_memory, observation_space, resolve_suite
 
@@ -43,7 +43,7 @@ def scenario_option(value, n_scenarios: int, shape: tuple[int, ...] = ()) -> np.
     return arr.astype(np.int64)
 
 
-class NavigationEnv(gym.Env):
+class NavigationEnv(RendererOwner, gym.Env):
     r"""
     ## Description
 
@@ -248,19 +248,10 @@ class NavigationEnv(gym.Env):
         if self.render_mode is None:
             gym.logger.warn("render() called without a render_mode; pass render_mode='rgb_array' or 'human'")
             return None
-        if self._renderer is None:
-            self._renderer = NavigationRenderer(self.render_mode, self.metadata["render_fps"])
         scenario = self.scenarios[self.scenario_index]
-        return self._renderer.draw(scenario.layout, self.robot, self.pose, self._sim.readings[0],
-                                   scenario.start, scenario.goal, self._path)
+        return self._renderer_for(NavigationRenderer).draw(scenario.layout, self.robot, self.pose, self._sim.readings[0],
+                                         scenario.start, scenario.goal, self._path)
 
     def close(self) -> None:
-        if self._renderer is not None:
-            self._renderer.close()
-            self._renderer = None
-
-    def __getstate__(self) -> dict:
-        state = self.__dict__.copy()
-        state["_renderer"] = None  # pygame surfaces do not pickle; it is rebuilt on demand
-        return state
+        self._close_renderer()
 

@@ -10,7 +10,7 @@ from gymnasium.vector.utils import batch_space
 
 from mentor_envs.layouts import ScenarioSuite
 from mentor_envs.navigation import NavigationEnv, check_sensor_noise, check_time_limit, scenario_option
-from mentor_envs.rendering import NavigationRenderer
+from mentor_envs.rendering import NavigationRenderer, RendererOwner
 from mentor_envs.robots import RobotSpec, get_robot, with_action_ranges
 from mentor_envs.simulation import TIME_LIMIT, BatchSimulator, action_space, check_sensor_memory, observation_space, resolve_suite
 
@@ -19,7 +19,7 @@ __all__ = ["NavigationVectorEnv"]
 END_KEYS = ("performance", "final_distance", "time_used", "collision")
 
 
-class NavigationVectorEnv(VectorEnv):
+class NavigationVectorEnv(RendererOwner, VectorEnv):
     """``num_envs`` copies of :class:`NavigationEnv` simulated as one batch.
 
     Sub-env ``i`` computes exactly what a :class:`NavigationEnv` on the same scenario
@@ -220,23 +220,15 @@ class NavigationVectorEnv(VectorEnv):
     def render(self):
         if self.render_mode is None:
             return None
-        if self._renderer is None:
-            self._renderer = NavigationRenderer(self.render_mode, self.metadata["render_fps"])
+        renderer = self._renderer_for(NavigationRenderer)
         frames = []
         sim = self._sim
         for i in self.render_envs:
             scenario = self.scenarios[int(sim.scenario[i])]
-            frames.append(self._renderer.draw(scenario.layout, self.robot,
-                                              (sim.x[i], sim.y[i], sim.heading[i]), sim.readings[i],
-                                              scenario.start, scenario.goal, self._paths.get(i, [])))
+            frames.append(renderer.draw(scenario.layout, self.robot,
+                                        (sim.x[i], sim.y[i], sim.heading[i]), sim.readings[i],
+                                        scenario.start, scenario.goal, self._paths.get(i, [])))
         return tuple(frames)
 
     def close_extras(self, **kwargs: Any) -> None:
-        if self._renderer is not None:
-            self._renderer.close()
-            self._renderer = None
-
-    def __getstate__(self) -> dict:
-        state = self.__dict__.copy()
-        state["_renderer"] = None
-        return state
+        self._close_renderer()

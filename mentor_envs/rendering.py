@@ -8,7 +8,8 @@ draws on an off-screen surface and needs no display, so it works headless.
 from __future__ import annotations
 
 import math
-from collections.abc import Sequence
+from collections.abc import Callable, Sequence
+from typing import Any
 
 import numpy as np
 from gymnasium.error import DependencyNotInstalled
@@ -16,7 +17,31 @@ from gymnasium.error import DependencyNotInstalled
 from mentor_envs.layouts import Layout
 from mentor_envs.robots import RobotSpec
 
-__all__ = ["NavigationRenderer"]
+__all__ = ["NavigationRenderer", "RendererOwner"]
+
+class RendererOwner:
+    """What an env that draws with pygame shares: its renderer is made on the first
+    ``render``, closed with the env, and left out when the env is pickled (pygame surfaces
+    do not pickle; it is made again on demand)."""
+
+    _renderer: Any = None
+
+    def _renderer_for(self, make: Callable[[str, int], Any]) -> Any:
+        """The renderer, made by ``make(render_mode, render_fps)`` the first time."""
+        if self._renderer is None:
+            self._renderer = make(self.render_mode, self.metadata["render_fps"])
+        return self._renderer
+
+    def _close_renderer(self) -> None:
+        if self._renderer is not None:
+            self._renderer.close()
+            self._renderer = None
+
+    def __getstate__(self) -> dict:
+        state = self.__dict__.copy()
+        state["_renderer"] = None
+        return state
+
 
 WINDOW_PIXELS = 600
 BACKGROUND = (250, 250, 245)

@@ -8,6 +8,7 @@ import gymnasium as gym
 import numpy as np
 
 from mentor_envs.navigation import scenario_option
+from mentor_envs.rendering import RendererOwner
 from mentor_envs.solar.campus import CampusSuite
 from mentor_envs.solar.rendering import SolarRenderer
 from mentor_envs.solar.robot import SOLAR_UGV
@@ -29,7 +30,7 @@ def draw_noise(rng: np.random.Generator, steps: int) -> np.ndarray:
     return rng.standard_normal(steps + 1)
 
 
-class SolarExplorationEnv(gym.Env):
+class SolarExplorationEnv(RendererOwner, gym.Env):
     r"""
     ## Description
 
@@ -218,17 +219,8 @@ class SolarExplorationEnv(gym.Env):
         if self.render_mode is None:
             gym.logger.warn("render() called without a render_mode; pass render_mode='rgb_array' or 'human'")
             return None
-        if self._renderer is None:
-            self._renderer = SolarRenderer(self.render_mode, self.metadata["render_fps"])
-        return self._renderer.draw(self._sim, 0, self._path)
+        return self._renderer_for(SolarRenderer).draw(self._sim, 0, self._path)
 
     def close(self) -> None:
-        if self._renderer is not None:
-            self._renderer.close()
-            self._renderer = None
-
-    def __getstate__(self) -> dict:
-        state = self.__dict__.copy()
-        state["_renderer"] = None
-        return state
+        self._close_renderer()
 

@@ -10,6 +10,7 @@ from gymnasium.vector import AutoresetMode, VectorEnv
 from gymnasium.vector.utils import batch_space
 
 from mentor_envs.navigation import scenario_option
+from mentor_envs.rendering import RendererOwner
 from mentor_envs.solar.campus import CampusSuite
 from mentor_envs.solar.env import RENDER_FPS, draw_noise, make_params
 from mentor_envs.solar.rendering import SolarRenderer
@@ -20,7 +21,7 @@ from mentor_envs.solar.task import INFO_KEYS, action_space, resolve_campus_suite
 __all__ = ["SolarExplorationVectorEnv"]
 
 
-class SolarExplorationVectorEnv(VectorEnv):
+class SolarExplorationVectorEnv(RendererOwner, VectorEnv):
     """``num_envs`` copies of :class:`~mentor_envs.solar.env.SolarExplorationEnv` as one batch.
 
     Sub-env ``i`` computes exactly what a single env computes when seeded as Gymnasium's
@@ -179,16 +180,8 @@ class SolarExplorationVectorEnv(VectorEnv):
     def render(self):
         if self.render_mode is None:
             return None
-        if self._renderer is None:
-            self._renderer = SolarRenderer(self.render_mode, self.metadata["render_fps"])
-        return tuple(self._renderer.draw(self._sim, i, self._paths.get(i, [])) for i in self.render_envs)
+        renderer = self._renderer_for(SolarRenderer)
+        return tuple(renderer.draw(self._sim, i, self._paths.get(i, [])) for i in self.render_envs)
 
     def close_extras(self, **kwargs: Any) -> None:
-        if self._renderer is not None:
-            self._renderer.close()
-            self._renderer = None
-
-    def __getstate__(self) -> dict:
-        state = self.__dict__.copy()
-        state["_renderer"] = None
-        return state
+        self._close_renderer()
