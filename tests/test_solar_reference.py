@@ -1,0 +1,82 @@
+"""The hand-written reference controller of the energy task: it survives whole spring days
+of the train suite, explores, and beats standing still; it is a policy like any other."""
+
+import datetime
+
+import numpy as np
+import pytest
+
+import mentor_envs  # noqa: F401
+from baselines.solar_reference import SolarReferenceController
+from mentor_envs.solar.campus import CampusSuite
+from mentor_trainer.assessment import evaluate_seeded, fresh_seeds
+
+ENV = "mentor/SolarExploration-v0"
+KEYS = ("task_completion", "min_charge_wh", "battery_empty", "constraint_violation")
+
+
+class DoNothing:
+    """Panels folded, no move: the robot only pays its always-on draw."""
+
+    def predict(self, observation, state=None, episode_start=None, deterministic=True):
+        obs = np.atleast_2d(observation)
+        actions = np.tile(np.array([0.0, -1.0, -1.0], dtype=np.float32), (len(obs), 1))
+        return actions, state
+
+
+def spring_days() -> list[int]:
+    suite = CampusSuite.builtin("train")
+    return [i for i, s in enumerate(suite) if datetime.date.fromisoformat(s.date).month in (3, 4, 5)]
+
+
+@pytest.fixture(scope="module")
+def spring_runs():
+    days = spring_days()
+    plan = dict(env_kwargs={"scenarios": "train"}, scenarios=days, info_keys=KEYS)
+    reference = evaluate_seeded(SolarReferenceController(), ENV, fresh_seeds(len(days)), **plan)
+    idle = evaluate_seeded(DoNothing(), ENV, fresh_seeds(len(days)), **plan)
+    return days, reference, idle
+
+
+def test_the_train_suite_has_spring_days():
+    assert len(spring_days()) >= 1
+
+
+def test_reference_survives_every_spring_day_of_the_train_suite(spring_runs):
+    days, reference, _ = spring_runs
+    steps = mentor_envs.solar.env.SolarExplorationEnv().episode_steps
+    min_charge = dict(zip(days, np.round(reference.info["min_charge_wh"], 2).tolist()))
+    assert (reference.lengths == steps).all(), f"episode lengths {reference.lengths.tolist()}, min charge {min_charge}"
+    assert not reference.info["battery_empty"].any(), f"min charge per scenario {min_charge}"
+    assert (reference.info["min_charge_wh"] > 0.0).all(), f"min charge per scenario {min_charge}"
+
+
+def test_reference_explores_and_beats_standing_still(spring_runs):
+    _, reference, idle = spring_runs
+    done, still = reference.info["task_completion"], idle.info["task_completion"]
+    assert (done > 0.0).all(), f"task completion {done.tolist()}"
+    assert done.mean() > still.mean(), f"reference {done.tolist()} vs standing still {still.tolist()}"
+
+
+def test_predict_takes_one_observation_or_a_batch():
+    import gymnasium as gym
+
+    env = gym.make(ENV)
+    obs, _ = env.reset(seed=0)
+    controller = SolarReferenceController()
+    one, state = controller.predict(obs, deterministic=True)
+    batch, _ = controller.predict(np.stack([obs, obs]))
+    env.close()
+    assert one.shape == (3,) and state is None
+    assert batch.shape == (2, 3)
+    assert env.action_space.contains(one)
+    np.testing.assert_array_equal(batch[0], one)
+    with pytest.raises(ValueError, match="observation"):
+        controller.predict(np.zeros(5))
+
+
+def test_reference_rejects_bad_parameters():
+    with pytest.raises(ValueError, match="extent"):
+        SolarReferenceController(extent=(0.0, 300.0))
+    with pytest.raises(ValueError, match="decision_s"):
+        SolarReferenceController(decision_s=-1.0)
