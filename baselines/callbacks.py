@@ -16,14 +16,15 @@ import numpy as np
 from stable_baselines3.common.callbacks import BaseCallback
 from stable_baselines3.common.logger import TensorBoardOutputFormat
 
-from baselines.suites import CURVE_SEED_OFFSET, SUCCESS_RETURN, SuiteResult, suite_env_kwargs
-from mentor_envs.catalog import is_navigation_env, suite_size
+from baselines.suites import CURVE_SEED_OFFSET, SUCCESS_RETURN, SuiteResult, held_out_suites, suite_env_kwargs
+from mentor_envs.catalog import suite_size
 from mentor_trainer.assessment import evaluate_seeded, fresh_seeds
 
 
 class SeededCurveCallback(BaseCallback):
     """Learning curve: every ``eval_freq`` env steps, evaluate the current policy with
-    :func:`evaluate_seeded` on fixed fresh seeds (navigation: the unseen suite) and record
+    :func:`evaluate_seeded` on fixed fresh seeds (an env with suites: its first held-out
+    suite, ``unseen``) and record
     ``(env steps, mean return, success rate)``; also logs ``eval/mean_reward`` and
     ``eval/success_rate`` like SB3's ``EvalCallback``.
 
@@ -34,7 +35,7 @@ class SeededCurveCallback(BaseCallback):
 
     :param env_id: the env to evaluate on.
     :param eval_freq: env steps between points.
-    :param n_episodes: episodes per point (navigation: capped at the unseen suite's size).
+    :param n_episodes: episodes per point (an env with suites: capped at the held-out suite's size).
     :param eval_interval_seconds: also take a point whenever this many more seconds of
         training (evaluation time excluded) have passed: for runs under a wall-time
         budget, whose env steps are not known in advance.
@@ -56,25 +57,31 @@ class SeededCurveCallback(BaseCallback):
         self._next_seconds = float("inf")
         self.points: list[tuple[int, float, float]] = []
         self.eval_seconds = 0.0
-        if is_navigation_env(env_id):
-            n = min(n_episodes, suite_size(env_id, scenarios="unseen"))
-            self._plan = {"env_kwargs": suite_env_kwargs(env_id, "unseen", env_kwargs), "scenarios": range(n)}
+        held_out = held_out_suites(env_id)
+        if held_out:
+            suite = held_out[0]
+            n = min(n_episodes, suite_size(env_id, scenarios=suite))
+            self._plan = {"env_kwargs": suite_env_kwargs(env_id, suite, env_kwargs), "scenarios": range(n)}
         else:
             n = n_episodes
             self._plan = {"env_kwargs": dict(env_kwargs or {}), "scenarios": None}
         self._seeds = fresh_seeds(n, offset=CURVE_SEED_OFFSET)
         self._next = 0
 
+    def point(self, policy: Any) -> tuple[float, float]:
+        """``(mean return, success rate)`` of ``policy`` (anything with SB3's ``predict``)
+        on this curve's seeds: one curve point, for a policy that does not train too."""
+        result = evaluate_seeded(policy, self.env_id, self._seeds, info_keys=("is_success",), **self._plan)
+        suite = SuiteResult.from_assessment("curve", result, SUCCESS_RETURN.get(self.env_id))
+        return suite.mean_return, suite.success_rate
+
     def _evaluate(self) -> None:
         started = time.perf_counter()
-        result = evaluate_seeded(
-            self.model, self.env_id, self._seeds, info_keys=("is_success",), **self._plan
-        )
-        suite = SuiteResult.from_assessment("curve", result, SUCCESS_RETURN.get(self.env_id))
+        mean_return, success_rate = self.point(self.model)
         steps = int(self.model.num_timesteps)
-        self.points.append((steps, suite.mean_return, suite.success_rate))
-        self.logger.record("eval/mean_reward", suite.mean_return)
-        self.logger.record("eval/success_rate", suite.success_rate)
+        self.points.append((steps, mean_return, success_rate))
+        self.logger.record("eval/mean_reward", mean_return)
+        self.logger.record("eval/success_rate", success_rate)
         self.logger.dump(steps)
         self.eval_seconds += time.perf_counter() - started
         while self._next <= steps:

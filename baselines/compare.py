@@ -8,6 +8,16 @@ With ``--budget-seconds S`` every run also stops after ``S`` seconds of training
 same :class:`baselines.callbacks.WallTimeBudget` for all): an equal-wall-time comparison,
 ``--budget-timesteps`` then being the cap.
 
+The energy task (``mentor/SolarExploration-v0``) is compared the same way, its train
+suite for training and its report suites (``train``, ``unseen``) for evaluation::
+
+    python -m baselines.compare --env mentor/SolarExploration-v0 \\
+        --algos mentor,ppo,sac,reference --seeds 5 --budget-timesteps 500000 --out runs/compare_solar
+
+with task completion and the share of episodes that kept the battery constraint beside
+the success rate (``is_success``), and ``reference``, the hand-written controller
+(:mod:`baselines.solar_reference`), evaluated untrained.
+
 For every algorithm and seed ``0 .. seeds-1``: train with the budget (each algorithm
 stops at its first update boundary past it; the steps it really used are reported),
 time the training (learning-curve evaluations excluded), save the final model, evaluate
@@ -51,33 +61,60 @@ from baselines.common import (
     load_hyperparameters,
     print_result,
 )
+from baselines.callbacks import SeededCurveCallback
+from baselines.solar_reference import SolarReferenceController
 from baselines.suites import NAVIGATION_ENV_KWARGS, check_train_suite, train_env_kwargs
-from mentor_envs.catalog import is_navigation_env
+from mentor_envs.catalog import is_navigation_env, report_info_keys
 from mentor_trainer.assessment import parse_env_kwargs
+from mentor_trainer.presets import PRESET_OBJECTIVES, PRESET_SCHEDULES, resolve_preset
 from mentor_trainer.run_directory import write_json, write_text_atomic
 
-ALGOS = ("mentor-single", "mentor-dual", "ppo", "sac")
+#: ``mentor``: MENTOR on its preset's own schedule and objectives (``mentor.yml``'s
+#: preset; ``tuned-solar``: the multi schedule on tasks and map under the battery
+#: constraint); ``mentor-single`` / ``-dual`` / ``-multi``: that schedule;
+#: ``reference``: the env's hand-written controller (:data:`REFERENCE_CONTROLLERS`), no training.
+ALGOS = ("mentor-single", "mentor-dual", "mentor-multi", "mentor", "ppo", "sac", "reference")
+
+#: The hand-written controller of each env that has one: ``reference`` runs it untrained.
+REFERENCE_CONTROLLERS = {"mentor/SolarExploration-v0": SolarReferenceController}
 
 
 # --- which algorithms apply where -----------------------------------------------------------
-def mentor_schedule(algo: str, env_id: str) -> tuple[str, list[str]]:
-    """MENTOR's ``schedule`` and ``objectives`` for ``algo`` (the thesis's two schedules,
-    ``docs/method.md``).
+def mentor_schedule(algo: str, env_id: str, preset: str | None = None) -> tuple[str, list[str]]:
+    """MENTOR's ``schedule`` and ``objectives`` for ``algo`` (the thesis's schedules,
+    ``docs/method.md``), ``preset`` the (resolved) preset of ``mentor.yml``.
 
-    Navigation: single stage on performance ``f``; dual stage on (performance,
-    experience gain). Benchmarks: single stage on the episode return.
+    Navigation: single stage on performance ``f``; dual stage, or multi, on (performance,
+    experience gain). Other envs: single stage on the episode return; multi on the
+    preset's objectives. ``mentor``: the preset's own schedule and objectives (where the
+    preset names none, the single stage above). Constraints are always the preset's.
     """
+    own = list(PRESET_OBJECTIVES.get(preset or "", ()))
+    if algo == "mentor" and own:
+        return PRESET_SCHEDULES.get(preset or "", "single"), own
     if not is_navigation_env(env_id):
+        if algo == "mentor-multi":
+            return "multi", own
         return "single", ["return"]
-    if algo == "mentor-dual":
-        return "dual", ["performance", "experience"]
+    if algo in ("mentor-dual", "mentor-multi"):
+        return algo.removeprefix("mentor-"), ["performance", "experience"]
     return "single", ["performance"]
 
 
-def skip_reason(algo: str, env_id: str) -> str | None:
-    """Why ``algo`` does not run on ``env_id`` (``None``: it runs)."""
+def mentor_preset(env_id: str, hyperparams: str | Path | None = None) -> str | None:
+    """The resolved preset of ``env_id``'s entry in ``<hyperparams>/mentor.yml``."""
+    return resolve_preset(load_hyperparameters("mentor", env_id, hyperparams).get("preset"), env_id)
+
+
+def skip_reason(algo: str, env_id: str, preset: str | None = None) -> str | None:
+    """Why ``algo`` does not run on ``env_id`` (``None``: it runs); ``preset``: MENTOR's
+    (resolved) preset, which says what ``mentor-multi`` optimises off navigation."""
     if algo not in ALGOS:
         raise ValueError(f"algos: unknown algorithm {algo!r}; choose from {', '.join(ALGOS)}")
+    if algo == "reference" and env_id not in REFERENCE_CONTROLLERS:
+        return f"no hand-written reference controller for this env (there is one for {', '.join(REFERENCE_CONTROLLERS)})"
+    if algo == "mentor-multi" and not is_navigation_env(env_id) and len(PRESET_OBJECTIVES.get(preset or "", ())) < 2:
+        return f"the multi schedule needs two objectives; MENTOR's preset {preset!r} names fewer"
     if algo == "sac":
         env = gym.make(env_id)
         continuous = isinstance(env.action_space, gym.spaces.Box)
@@ -109,11 +146,11 @@ def train_mentor(
     """Train MENTOR (single or dual stage) with the budget (env steps, and seconds of
     training when ``budget_seconds`` is given) and evaluate it; ``env_kwargs`` go to every env."""
     from mentor_trainer import MENTOR
-    from mentor_trainer.presets import PRESET_ENV_KWARGS, resolve_preset
+    from mentor_trainer.presets import PRESET_ENV_KWARGS
 
-    schedule, objectives = mentor_schedule(algo, env_id)
     settings = load_hyperparameters("mentor", env_id, hyperparams)
     preset = settings.pop("preset", None)
+    schedule, objectives = mentor_schedule(algo, env_id, resolve_preset(preset, env_id))
     implied = PRESET_ENV_KWARGS.get(resolve_preset(preset, env_id) or "", {})
     changed = {k: v for k, v in implied.items() if NAVIGATION_ENV_KWARGS.get(k, object()) != v}
     if changed:
@@ -162,6 +199,22 @@ def train_mentor(
         model.close()
 
 
+def run_reference(
+    env_id: str, seed: int, *, eval_episodes: int, train_eval_episodes: int | None, curve_episodes: int,
+    env_kwargs: dict[str, Any] | None = None,
+) -> RunResult:
+    """Evaluate ``env_id``'s hand-written controller as a trained model is evaluated: the
+    same suites, no training (0 env steps, 0 s), a learning curve of one point, no model file."""
+    controller = REFERENCE_CONTROLLERS[env_id]()
+    curve = SeededCurveCallback(env_id, eval_freq=1, n_episodes=curve_episodes, env_kwargs=env_kwargs)
+    curve.points.append((0, *curve.point(controller)))
+    return finish_run(
+        "reference", env_id, seed, controller, wall_seconds=0.0, curve=curve, model_path="",
+        eval_episodes=eval_episodes, train_eval_episodes=train_eval_episodes, env_kwargs=env_kwargs,
+        notes="hand-written rule (baselines/solar_reference.py), not trained; no network: 0 parameters, 0 FLOPs",
+    )
+
+
 def train_one(
     algo: str, env_id: str, seed: int, args: argparse.Namespace, out: Path, env_kwargs: dict[str, Any] | None = None
 ) -> RunResult:
@@ -176,6 +229,10 @@ def train_one(
         curve_points=args.curve_points,
         curve_episodes=args.curve_episodes,
     )
+    if algo == "reference":
+        return run_reference(env_id, seed, eval_episodes=args.eval_episodes,
+                             train_eval_episodes=args.train_eval_episodes, curve_episodes=args.curve_episodes,
+                             env_kwargs=env_kwargs)
     if algo.startswith("mentor"):
         return train_mentor(
             algo,
@@ -216,10 +273,15 @@ def train_one(
 def run_metrics(result: RunResult) -> dict[str, float]:
     """The numbers of one run that the table aggregates, by column name."""
     metrics: dict[str, float] = {}
+    keys = report_info_keys(result.env_id)
     for name, suite in result.suites.items():
         metrics[f"success_{name}"] = suite.success_rate
         if is_navigation_env(result.env_id):
             metrics[f"performance_{name}"] = suite.mean_performance
+        if "task_completion" in keys:
+            metrics[f"task_completion_{name}"] = suite.task_completion
+        if "constraint_violation" in keys:
+            metrics[f"constraint_held_{name}"] = suite.constraint_held
         metrics[f"return_{name}"] = suite.mean_return
     metrics.update(
         env_steps=float(result.env_steps),
@@ -249,6 +311,8 @@ def summarize(results: list[RunResult]) -> list[dict[str, Any]]:
 _HEADERS = {
     "success": "success {}",
     "performance": "f {}",
+    "task_completion": "task completion {}",
+    "constraint_held": "constraint held {}",
     "return": "return {}",
     "env_steps": "env steps",
     "wall_seconds": "wall s",
@@ -425,7 +489,8 @@ def compare_algorithms(args: argparse.Namespace, command: str | None = None) -> 
     configure_torch(args.torch_threads)
     out = Path(args.out or Path("runs") / "compare" / args.env.replace("/", "_"))
     out.mkdir(parents=True, exist_ok=True)
-    skipped = {a: reason for a in algos if (reason := skip_reason(a, args.env))}
+    preset = mentor_preset(args.env, args.hyperparams) if any(a.startswith("mentor") for a in algos) else None
+    skipped = {a: reason for a in algos if (reason := skip_reason(a, args.env, preset))}
     for algo, reason in skipped.items():
         print(f"compare: skipping {algo} on {args.env}: {reason}")
     results: list[RunResult] = []

@@ -27,11 +27,18 @@ def policy_size(model: Any) -> tuple[int, int]:
       with ``action_squashing="tanh"``, SAC) costs 12 per action dimension; clipping
       and argmax cost nothing.
 
+    A hand-written controller without a network (it defines ``policy_size()``, as
+    :class:`baselines.solar_reference.SolarReferenceController` does) reports its own
+    figures: no parameters and no FLOPs, since the rule counts networks' FLOPs only.
+
     MENTOR: the best genome (parameters = enabled connections, FLOPs =
     :func:`mentor_trainer.network.forward_flops` + the squashing). SB3: only the modules
     that ``policy.predict(obs, deterministic=True)`` runs (PPO: feature extractor, policy
     MLP, action head, not the value network; SAC: the actor, not the critics).
     """
+    if callable(getattr(model, "policy_size", None)):
+        parameters, flops = model.policy_size()
+        return int(parameters), int(flops)
     if hasattr(model, "best_genome"):
         return _mentor_size(model)
     return _sb3_size(model.policy)

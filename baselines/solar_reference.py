@@ -114,9 +114,17 @@ class SolarReferenceController:
     :param decision_s: the env's decision interval, s (only to count decisions from the clock).
     """
 
-    #: No trained weights: the policy-size rule reports no parameters and no FLOPs.
+    #: No trained weights, so no network: :func:`baselines.policy_size.policy_size`
+    #: counts network FLOPs only and reports ``(0, 0)`` for it; the rule's own work (a few
+    #: dozen comparisons, differences and angle functions per action) is not counted.
     parameters = 0
     flops = 0
+    #: Steps the controller trained for (none), as an SB3 model's ``num_timesteps``.
+    num_timesteps = 0
+
+    def policy_size(self) -> tuple[int, int]:
+        """``(parameters, FLOPs)`` of :func:`baselines.policy_size.policy_size`: ``(0, 0)``."""
+        return self.parameters, self.flops
 
     def __init__(self, battery: BatteryParams | None = None, extent: tuple[float, float] = (300.0, 300.0),
                  decision_s: float = 120.0) -> None:

@@ -3,6 +3,8 @@
 * the ``gymnasium.make`` kwargs of each suite (:func:`suite_env_kwargs`,
   :func:`train_env_kwargs`) and the suites an RL baseline may train on
   (:data:`TRAIN_SUITES`, :func:`check_train_suite`);
+* which envs have suites (:func:`has_suites`: the navigation envs and the energy task,
+  :func:`mentor_envs.catalog.report_suites`) and their held-out ones (:func:`held_out_suites`);
 * the suites a final policy is evaluated on (:func:`evaluation_suites`) and the
   evaluation itself (:func:`evaluate_suites`, through
   :func:`mentor_trainer.assessment.evaluate_seeded`), one :class:`SuiteResult` per suite.
@@ -16,7 +18,7 @@ from typing import Any
 import numpy as np
 
 import mentor_envs  # noqa: F401  (registers mentor/... ids)
-from mentor_envs.catalog import is_navigation_env, suite_size
+from mentor_envs.catalog import is_navigation_env, report_info_keys, report_suites, suite_size
 from mentor_envs.layouts import BUILTIN_SUITES
 from mentor_trainer.assessment import Assessment, evaluate_seeded, fresh_seeds
 
@@ -37,14 +39,29 @@ CURVE_SEED_OFFSET = 1_000_000
 NAVIGATION_ENV_KWARGS: dict[str, Any] = {"include_pose": False}
 
 
+def has_suites(env_id: str) -> bool:
+    """Whether ``env_id`` trains and reports on built-in suites of scenarios (the navigation
+    envs, the energy task: :func:`mentor_envs.catalog.report_suites`)."""
+    return bool(report_suites(env_id))
+
+
 def suite_env_kwargs(env_id: str, suite: str, env_kwargs: dict[str, Any] | None = None) -> dict[str, Any]:
-    """``gymnasium.make`` kwargs for ``suite`` (``"train"`` / ``"unseen"``) of a navigation env,
-    plus the user's ``env_kwargs`` (``--env-kwargs``; they win over the defaults, never
-    over ``scenarios``)."""
+    """``gymnasium.make`` kwargs for ``suite`` (``"train"`` / ``"unseen"``) of an env with
+    suites (navigation: with :data:`NAVIGATION_ENV_KWARGS`), plus the user's
+    ``env_kwargs`` (``--env-kwargs``; they win over the defaults, never over ``scenarios``)."""
     extra = dict(env_kwargs or {})
-    if not is_navigation_env(env_id):
+    if not has_suites(env_id):
         return extra
-    return {**NAVIGATION_ENV_KWARGS, **extra, "scenarios": suite}
+    defaults = NAVIGATION_ENV_KWARGS if is_navigation_env(env_id) else {}
+    return {**defaults, **extra, "scenarios": suite}
+
+
+def held_out_suites(env_id: str) -> tuple[str, ...]:
+    """The suites a final policy is tested on beside the train suite: navigation
+    :data:`TEST_SUITES`, another env with suites its report suites after the first."""
+    if is_navigation_env(env_id):
+        return TEST_SUITES
+    return report_suites(env_id)[1:]
 
 
 #: The navigation suites every final policy is tested on, beside the train suite.
@@ -57,7 +74,8 @@ def check_train_suite(env_id: str, suite: str) -> None:
     """A ``ValueError`` naming ``train-suite`` unless ``suite`` is one to train on for ``env_id``."""
     if not is_navigation_env(env_id):
         if suite != "train":
-            raise ValueError(f"train-suite applies to the navigation envs only; {env_id} trains on its own episodes, "
+            where = "its train suite" if has_suites(env_id) else "its own episodes"
+            raise ValueError(f"train-suite applies to the navigation envs only; {env_id} trains on {where}, "
                              f"got {suite!r}")
         return
     if suite not in TRAIN_SUITES:
@@ -81,6 +99,10 @@ class SuiteResult:
     mean_performance: float  # NaN for envs without a performance measure
     mean_return: float
     std_return: float
+    #: Mean final ``task_completion`` (NaN for envs that report none: the energy task does).
+    task_completion: float = float("nan")
+    #: Share of episodes whose final ``constraint_violation`` is 0 (NaN for envs without constraints).
+    constraint_held: float = float("nan")
 
     @classmethod
     def from_assessment(cls, suite: str, result: Assessment, success_return: float | None) -> SuiteResult:
@@ -90,7 +112,10 @@ class SuiteResult:
             success = (result.returns >= success_return).astype(float)
         else:
             success = np.full(len(result.returns), np.nan)
-        performance = result.info.get("performance", np.full(len(result.returns), np.nan))
+        nan = np.full(len(result.returns), np.nan)
+        performance = result.info.get("performance", nan)
+        violation = result.info.get("constraint_violation", nan)
+        held = (violation == 0.0).astype(float) if np.isfinite(violation).all() else nan
         return cls(
             suite=suite,
             episodes=len(result.returns),
@@ -98,6 +123,8 @@ class SuiteResult:
             mean_performance=float(np.mean(performance)),
             mean_return=result.mean_return,
             std_return=result.std_return,
+            task_completion=float(np.mean(result.info.get("task_completion", nan))),
+            constraint_held=float(np.mean(held)),
         )
 
 
@@ -109,13 +136,16 @@ def evaluation_suites(
     Navigation: ``train`` (the training scenarios, one episode each; the first
     ``train_episodes`` only if given), ``unseen`` (the thesis's test: a held-out layout's
     10 pairs) and ``unseen-large`` (50 pairs on 5 more held-out layouts).
-    Benchmarks: ``test``, ``n_episodes`` fresh seeds. Seeds are fresh (never used in
-    training) and the same for every algorithm. ``env_kwargs`` (the user's) go to every suite's env.
+    Another env with suites (the energy task): every scenario of each of its
+    :func:`~mentor_envs.catalog.report_suites` (``train``, ``unseen``), the train suite
+    cut as for navigation. Benchmarks: ``test``, ``n_episodes`` fresh seeds. Seeds are
+    fresh (never used in training) and the same for every algorithm. ``env_kwargs`` (the
+    user's) go to every suite's env.
     """
-    if not is_navigation_env(env_id):
+    if not has_suites(env_id):
         return {"test": {"seeds": fresh_seeds(n_episodes), "env_kwargs": dict(env_kwargs or {}), "scenarios": None}}
     suites = {}
-    for suite in ("train", *TEST_SUITES):
+    for suite in ("train", *held_out_suites(env_id)):
         n = suite_size(env_id, scenarios=suite)
         if suite == "train" and train_episodes is not None:
             n = min(n, train_episodes)
@@ -131,6 +161,7 @@ def evaluate_suites(
 ) -> dict[str, SuiteResult]:
     """Evaluate ``model`` (anything with SB3's ``predict``) on every suite of ``env_id``
     (its envs made with ``env_kwargs`` too)."""
+    info_keys = tuple(dict.fromkeys(("is_success", "performance", *report_info_keys(env_id))))
     results = {}
     for name, plan in evaluation_suites(env_id, n_episodes, train_episodes, env_kwargs).items():
         assessment = evaluate_seeded(
@@ -139,7 +170,7 @@ def evaluate_suites(
             plan["seeds"],
             env_kwargs=plan["env_kwargs"],
             scenarios=plan["scenarios"],
-            info_keys=("is_success", "performance"),
+            info_keys=info_keys,
         )
         results[name] = SuiteResult.from_assessment(name, assessment, SUCCESS_RETURN.get(env_id))
     return results
