@@ -99,10 +99,10 @@ class SuiteResult:
     mean_performance: float  # NaN for envs without a performance measure
     mean_return: float
     std_return: float
-    #: Mean final ``task_completion`` (NaN for envs that report none: the energy task does).
-    task_completion: float = float("nan")
-    #: Share of episodes whose final ``constraint_violation`` is 0 (NaN for envs without constraints).
-    constraint_held: float = float("nan")
+    #: Mean final ``task_completion`` (``None`` for envs that report none; the energy task does).
+    task_completion: float | None = None
+    #: Share of episodes whose final ``constraint_violation`` is 0 (``None`` for envs without constraints).
+    constraint_held: float | None = None
 
     @classmethod
     def from_assessment(cls, suite: str, result: Assessment, success_return: float | None) -> SuiteResult:
@@ -112,10 +112,9 @@ class SuiteResult:
             success = (result.returns >= success_return).astype(float)
         else:
             success = np.full(len(result.returns), np.nan)
-        nan = np.full(len(result.returns), np.nan)
-        performance = result.info.get("performance", nan)
-        violation = result.info.get("constraint_violation", nan)
-        held = (violation == 0.0).astype(float) if np.isfinite(violation).all() else nan
+        performance = result.info.get("performance", np.full(len(result.returns), np.nan))
+        completion = result.info.get("task_completion")
+        violation = result.info.get("constraint_violation")
         return cls(
             suite=suite,
             episodes=len(result.returns),
@@ -123,8 +122,8 @@ class SuiteResult:
             mean_performance=float(np.mean(performance)),
             mean_return=result.mean_return,
             std_return=result.std_return,
-            task_completion=float(np.mean(result.info.get("task_completion", nan))),
-            constraint_held=float(np.mean(held)),
+            task_completion=None if completion is None else float(np.mean(completion)),
+            constraint_held=None if violation is None else float(np.mean(violation == 0.0)),
         )
 
 
