@@ -8,6 +8,16 @@ With ``--budget-seconds S`` every run also stops after ``S`` seconds of training
 same :class:`baselines.callbacks.WallTimeBudget` for all): an equal-wall-time comparison,
 ``--budget-timesteps`` then being the cap.
 
+The energy task (``mentor/SolarExploration-v0``) is compared the same way, its train
+suite for training and its report suites (``train``, ``unseen``) for evaluation::
+
+    python -m baselines.compare --env mentor/SolarExploration-v0 \\
+        --algos mentor,ppo,sac,reference --seeds 5 --budget-timesteps 500000 --out runs/compare_solar
+
+with task completion and the share of episodes that kept the battery constraint beside
+the success rate (``is_success``), and ``reference``, the hand-written controller
+(:mod:`baselines.solar_reference`), evaluated untrained.
+
 For every algorithm and seed ``0 .. seeds-1``: train with the budget (each algorithm
 stops at its first update boundary past it; the steps it really used are reported),
 time the training (learning-curve evaluations excluded), save the final model, evaluate
@@ -28,7 +38,6 @@ it on the train and unseen suites (benchmarks: fresh seeds) through the one rule
 from __future__ import annotations
 
 import argparse
-import csv
 import json
 import platform
 import shlex
@@ -42,7 +51,7 @@ import gymnasium as gym
 import numpy as np
 
 from baselines import ppo, sac
-from baselines.callbacks import HyperparameterTextCallback, training_callbacks
+from baselines.callbacks import HyperparameterTextCallback, SeededCurveCallback, training_callbacks
 from baselines.common import (
     HYPERPARAMS_DIR,
     RunResult,
@@ -51,33 +60,60 @@ from baselines.common import (
     load_hyperparameters,
     print_result,
 )
+from baselines.compare_tables import curve_rows, markdown_table, plot_curves, run_metrics, summarize, write_csv
+from baselines.solar_reference import SolarReferenceController
 from baselines.suites import NAVIGATION_ENV_KWARGS, check_train_suite, train_env_kwargs
 from mentor_envs.catalog import is_navigation_env
 from mentor_trainer.assessment import parse_env_kwargs
+from mentor_trainer.presets import PRESET_OBJECTIVES, PRESET_SCHEDULES, resolve_preset
 from mentor_trainer.run_directory import write_json, write_text_atomic
 
-ALGOS = ("mentor-single", "mentor-dual", "ppo", "sac")
+#: ``mentor``: MENTOR on its preset's own schedule and objectives (``mentor.yml``'s
+#: preset; ``tuned-solar``: the multi schedule on tasks and map under the battery
+#: constraint); ``mentor-single`` / ``-dual`` / ``-multi``: that schedule;
+#: ``reference``: the env's hand-written controller (:data:`REFERENCE_CONTROLLERS`), no training.
+ALGOS = ("mentor-single", "mentor-dual", "mentor-multi", "mentor", "ppo", "sac", "reference")
+
+#: The hand-written controller of each env that has one: ``reference`` runs it untrained.
+REFERENCE_CONTROLLERS = {"mentor/SolarExploration-v0": SolarReferenceController}
 
 
 # --- which algorithms apply where -----------------------------------------------------------
-def mentor_schedule(algo: str, env_id: str) -> tuple[str, list[str]]:
-    """MENTOR's ``schedule`` and ``objectives`` for ``algo`` (the thesis's two schedules,
-    ``docs/method.md``).
+def mentor_schedule(algo: str, env_id: str, preset: str | None = None) -> tuple[str, list[str]]:
+    """MENTOR's ``schedule`` and ``objectives`` for ``algo`` (the thesis's schedules,
+    ``docs/method.md``), ``preset`` the (resolved) preset of ``mentor.yml``.
 
-    Navigation: single stage on performance ``f``; dual stage on (performance,
-    experience gain). Benchmarks: single stage on the episode return.
+    Navigation: single stage on performance ``f``; dual stage, or multi, on (performance,
+    experience gain). Other envs: single stage on the episode return; multi on the
+    preset's objectives. ``mentor``: the preset's own schedule and objectives (where the
+    preset names none, the single stage above). Constraints are always the preset's.
     """
+    own = list(PRESET_OBJECTIVES.get(preset or "", ()))
+    if algo == "mentor" and own:
+        return PRESET_SCHEDULES.get(preset or "", "single"), own
     if not is_navigation_env(env_id):
+        if algo == "mentor-multi":
+            return "multi", own
         return "single", ["return"]
-    if algo == "mentor-dual":
-        return "dual", ["performance", "experience"]
+    if algo in ("mentor-dual", "mentor-multi"):
+        return algo.removeprefix("mentor-"), ["performance", "experience"]
     return "single", ["performance"]
 
 
-def skip_reason(algo: str, env_id: str) -> str | None:
-    """Why ``algo`` does not run on ``env_id`` (``None``: it runs)."""
+def mentor_preset(env_id: str, hyperparams: str | Path | None = None) -> str | None:
+    """The resolved preset of ``env_id``'s entry in ``<hyperparams>/mentor.yml``."""
+    return resolve_preset(load_hyperparameters("mentor", env_id, hyperparams).get("preset"), env_id)
+
+
+def skip_reason(algo: str, env_id: str, preset: str | None = None) -> str | None:
+    """Why ``algo`` does not run on ``env_id`` (``None``: it runs); ``preset``: MENTOR's
+    (resolved) preset, which says what ``mentor-multi`` optimises off navigation."""
     if algo not in ALGOS:
         raise ValueError(f"algos: unknown algorithm {algo!r}; choose from {', '.join(ALGOS)}")
+    if algo == "reference" and env_id not in REFERENCE_CONTROLLERS:
+        return f"no hand-written reference controller for this env (there is one for {', '.join(REFERENCE_CONTROLLERS)})"
+    if algo == "mentor-multi" and not is_navigation_env(env_id) and len(PRESET_OBJECTIVES.get(preset or "", ())) < 2:
+        return f"the multi schedule needs two objectives; MENTOR's preset {preset!r} names fewer"
     if algo == "sac":
         env = gym.make(env_id)
         continuous = isinstance(env.action_space, gym.spaces.Box)
@@ -109,11 +145,11 @@ def train_mentor(
     """Train MENTOR (single or dual stage) with the budget (env steps, and seconds of
     training when ``budget_seconds`` is given) and evaluate it; ``env_kwargs`` go to every env."""
     from mentor_trainer import MENTOR
-    from mentor_trainer.presets import PRESET_ENV_KWARGS, resolve_preset
+    from mentor_trainer.presets import PRESET_ENV_KWARGS
 
-    schedule, objectives = mentor_schedule(algo, env_id)
     settings = load_hyperparameters("mentor", env_id, hyperparams)
     preset = settings.pop("preset", None)
+    schedule, objectives = mentor_schedule(algo, env_id, resolve_preset(preset, env_id))
     implied = PRESET_ENV_KWARGS.get(resolve_preset(preset, env_id) or "", {})
     changed = {k: v for k, v in implied.items() if NAVIGATION_ENV_KWARGS.get(k, object()) != v}
     if changed:
@@ -162,6 +198,22 @@ def train_mentor(
         model.close()
 
 
+def run_reference(
+    env_id: str, seed: int, *, eval_episodes: int, train_eval_episodes: int | None, curve_episodes: int,
+    env_kwargs: dict[str, Any] | None = None,
+) -> RunResult:
+    """Evaluate ``env_id``'s hand-written controller as a trained model is evaluated: the
+    same suites, no training (0 env steps, 0 s), a learning curve of one point, no model file."""
+    controller = REFERENCE_CONTROLLERS[env_id]()
+    curve = SeededCurveCallback(env_id, eval_freq=1, n_episodes=curve_episodes, env_kwargs=env_kwargs)
+    curve.points.append((0, *curve.point(controller)))
+    return finish_run(
+        "reference", env_id, seed, controller, wall_seconds=0.0, curve=curve, model_path="",
+        eval_episodes=eval_episodes, train_eval_episodes=train_eval_episodes, env_kwargs=env_kwargs,
+        notes="hand-written rule (baselines/solar_reference.py), not trained; no network: 0 parameters, 0 FLOPs",
+    )
+
+
 def train_one(
     algo: str, env_id: str, seed: int, args: argparse.Namespace, out: Path, env_kwargs: dict[str, Any] | None = None
 ) -> RunResult:
@@ -176,6 +228,10 @@ def train_one(
         curve_points=args.curve_points,
         curve_episodes=args.curve_episodes,
     )
+    if algo == "reference":
+        return run_reference(env_id, seed, eval_episodes=args.eval_episodes,
+                             train_eval_episodes=args.train_eval_episodes, curve_episodes=args.curve_episodes,
+                             env_kwargs=env_kwargs)
     if algo.startswith("mentor"):
         return train_mentor(
             algo,
@@ -210,130 +266,6 @@ def train_one(
     result.model_path = str(target)
     write_json(Path(run_args.out) / "result.json", result.to_dict())
     return result
-
-
-# --- tables -----------------------------------------------------------------------------------
-def run_metrics(result: RunResult) -> dict[str, float]:
-    """The numbers of one run that the table aggregates, by column name."""
-    metrics: dict[str, float] = {}
-    for name, suite in result.suites.items():
-        metrics[f"success_{name}"] = suite.success_rate
-        if is_navigation_env(result.env_id):
-            metrics[f"performance_{name}"] = suite.mean_performance
-        metrics[f"return_{name}"] = suite.mean_return
-    metrics.update(
-        env_steps=float(result.env_steps),
-        wall_seconds=result.wall_seconds,
-        parameters=float(result.parameters),
-        flops=float(result.flops),
-    )
-    return metrics
-
-
-def summarize(results: list[RunResult]) -> list[dict[str, Any]]:
-    """One row per algorithm (in run order): mean and std over seeds of every metric."""
-    rows = []
-    for algo in dict.fromkeys(r.algo for r in results):
-        runs = [run_metrics(r) for r in results if r.algo == algo]
-        row: dict[str, Any] = {"algo": algo, "seeds": len(runs)}
-        for key in runs[0]:
-            values = np.array([m[key] for m in runs], dtype=float)
-            row[f"{key}_mean"] = float(values.mean())
-            row[f"{key}_std"] = float(values.std())
-        notes = sorted({r.notes for r in results if r.algo == algo and r.notes})
-        row["notes"] = "; ".join(notes)
-        rows.append(row)
-    return rows
-
-
-_HEADERS = {
-    "success": "success {}",
-    "performance": "f {}",
-    "return": "return {}",
-    "env_steps": "env steps",
-    "wall_seconds": "wall s",
-    "parameters": "params",
-    "flops": "FLOPs",
-}
-
-
-def _header(metric: str) -> str:
-    for prefix, label in _HEADERS.items():
-        if metric == prefix:
-            return label
-        if metric.startswith(prefix + "_"):
-            return label.format(metric[len(prefix) + 1 :])
-    return metric
-
-
-def _cell(mean: float, std: float, metric: str) -> str:
-    if metric in ("env_steps", "parameters", "flops"):
-        return f"{mean:,.0f}" if std == 0 else f"{mean:,.0f} ± {std:,.0f}"
-    digits = 1 if metric.startswith(("return", "wall")) else 2
-    return f"{mean:.{digits}f} ± {std:.{digits}f}"
-
-
-def metric_names(rows: list[dict[str, Any]]) -> list[str]:
-    return [k[: -len("_mean")] for k in rows[0] if k.endswith("_mean")]
-
-
-def markdown_table(rows: list[dict[str, Any]]) -> str:
-    """The summary as a Markdown table, ``mean ± std`` over seeds."""
-    metrics = metric_names(rows)
-    lines = [
-        "| algo | seeds | " + " | ".join(_header(m) for m in metrics) + " |",
-        "|---|---|" + "---|" * len(metrics),
-    ]
-    for row in rows:
-        cells = [_cell(row[f"{m}_mean"], row[f"{m}_std"], m) for m in metrics]
-        lines.append(f"| {row['algo']} | {row['seeds']} | " + " | ".join(cells) + " |")
-    return "\n".join(lines)
-
-
-def _write_csv(path: Path, rows: list[dict[str, Any]]) -> None:
-    with path.open("w", newline="") as handle:
-        writer = csv.DictWriter(handle, fieldnames=list(rows[0]))
-        writer.writeheader()
-        writer.writerows(rows)
-
-
-# --- learning curves --------------------------------------------------------------------------
-def curve_rows(results: list[RunResult]) -> list[dict[str, Any]]:
-    return [
-        {"algo": r.algo, "seed": r.seed, "env_steps": steps, "mean_return": ret, "success_rate": success}
-        for r in results
-        for steps, ret, success in r.curve
-    ]
-
-
-def plot_curves(results: list[RunResult], path: Path, title: str) -> None:
-    """Evaluation return vs env steps, every algorithm; mean over seeds and a ±std band.
-
-    Seeds' points fall on different steps (MENTOR evaluates once per generation), so
-    each curve is interpolated onto a common grid before averaging.
-    """
-    import matplotlib
-
-    matplotlib.use("Agg")
-    import matplotlib.pyplot as plt
-
-    figure, axes = plt.subplots(figsize=(7, 4.2))
-    for algo in dict.fromkeys(r.algo for r in results):
-        runs = [np.array(r.curve, dtype=float) for r in results if r.algo == algo]
-        end = min(run[-1, 0] for run in runs)
-        grid = np.linspace(0.0, end, 50)
-        values = np.stack([np.interp(grid, run[:, 0], run[:, 1]) for run in runs])
-        mean, std = values.mean(axis=0), values.std(axis=0)
-        (line,) = axes.plot(grid, mean, label=f"{algo} ({len(runs)} seeds)")
-        axes.fill_between(grid, mean - std, mean + std, color=line.get_color(), alpha=0.2)
-    axes.set_xlabel("env steps")
-    axes.set_ylabel("evaluation return (mean over episodes)")
-    axes.set_title(title)
-    axes.grid(alpha=0.3)
-    axes.legend()
-    figure.tight_layout()
-    figure.savefig(path, dpi=120)
-    plt.close(figure)
 
 
 # --- CLI --------------------------------------------------------------------------------------
@@ -425,7 +357,8 @@ def compare_algorithms(args: argparse.Namespace, command: str | None = None) -> 
     configure_torch(args.torch_threads)
     out = Path(args.out or Path("runs") / "compare" / args.env.replace("/", "_"))
     out.mkdir(parents=True, exist_ok=True)
-    skipped = {a: reason for a in algos if (reason := skip_reason(a, args.env))}
+    preset = mentor_preset(args.env, args.hyperparams) if any(a.startswith("mentor") for a in algos) else None
+    skipped = {a: reason for a in algos if (reason := skip_reason(a, args.env, preset))}
     for algo, reason in skipped.items():
         print(f"compare: skipping {algo} on {args.env}: {reason}")
     results: list[RunResult] = []
@@ -438,9 +371,9 @@ def compare_algorithms(args: argparse.Namespace, command: str | None = None) -> 
         raise ValueError(f"none of the algorithms {algos} runs on {args.env}")
 
     rows = summarize(results)
-    _write_csv(out / "summary.csv", rows)
-    _write_csv(out / "runs.csv", [{"algo": r.algo, "seed": r.seed, **run_metrics(r), "notes": r.notes} for r in results])
-    _write_csv(out / "curves.csv", curve_rows(results))
+    write_csv(out / "summary.csv", rows)
+    write_csv(out / "runs.csv", [{"algo": r.algo, "seed": r.seed, **run_metrics(r), "notes": r.notes} for r in results])
+    write_csv(out / "curves.csv", curve_rows(results))
     write_json(out / "runs.json", [r.to_dict() for r in results])
     plot_curves(results, out / "curves.png", f"{args.env}, budget {budget_text(args)}")
     table = markdown_table(rows)
