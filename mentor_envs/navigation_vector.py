@@ -13,6 +13,7 @@ from mentor_envs.navigation import NavigationEnv, check_sensor_noise, check_time
 from mentor_envs.rendering import NavigationRenderer, RendererOwner
 from mentor_envs.robots import RobotSpec, get_robot, with_action_ranges
 from mentor_envs.simulation import TIME_LIMIT, BatchSimulator, action_space, check_sensor_memory, observation_space, resolve_suite
+from mentor_envs.vector_args import checked_vector_args
 
 __all__ = ["NavigationVectorEnv"]
 
@@ -83,14 +84,7 @@ class NavigationVectorEnv(RendererOwner, VectorEnv):
         render_mode: str | None = None,
         render_envs: tuple[int, ...] = (0,),
     ) -> None:
-        if int(num_envs) != num_envs or num_envs < 1:
-            raise ValueError(f"num_envs must be a positive integer, got {num_envs!r}")
-        try:
-            mode = AutoresetMode(autoreset_mode)
-        except ValueError:
-            mode = None
-        if mode not in (AutoresetMode.NEXT_STEP, AutoresetMode.DISABLED):
-            raise ValueError(f"autoreset_mode must be AutoresetMode.NEXT_STEP or DISABLED, got {autoreset_mode!r}")
+        mode = checked_vector_args(num_envs, autoreset_mode)
         if max_episode_steps is not None and (int(max_episode_steps) != max_episode_steps or max_episode_steps < 1):
             raise ValueError(f"max_episode_steps must be a positive integer or None, got {max_episode_steps!r}")
         if render_mode is not None and render_mode not in self.metadata["render_modes"]:

@@ -54,7 +54,8 @@ ROBOT = (255, 170, 0)
 RAY = (230, 60, 160)
 
 
-def _import_pygame():
+def import_pygame():
+    """pygame, or a :class:`gymnasium.error.DependencyNotInstalled` that says how to install it."""
     try:
         import pygame
     except ImportError as e:  # pragma: no cover - depends on the installation
@@ -74,7 +75,7 @@ class NavigationRenderer:
     def __init__(self, render_mode: str, render_fps: int) -> None:
         self.render_mode = render_mode
         self.render_fps = render_fps
-        self.pygame = _import_pygame()
+        self.pygame = import_pygame()
         self.window = None
         self.clock = None
 

@@ -16,8 +16,8 @@ import math
 from collections.abc import Sequence
 
 import numpy as np
-from gymnasium.error import DependencyNotInstalled
 
+from mentor_envs.rendering import import_pygame
 from mentor_envs.solar.shadows import shadow_polygons
 from mentor_envs.solar.sun import COLUMNS
 
@@ -39,17 +39,6 @@ _COL = {name: i for i, name in enumerate(COLUMNS)}
 _HEAT_CELLS = 30
 _CLOUD_CELLS = 20
 
-
-def _import_pygame():
-    try:
-        import pygame
-    except ImportError as e:  # pragma: no cover - depends on the installation
-        raise DependencyNotInstalled(
-            'pygame is not installed, run `pip install "pygame-ce"` (or `pip install "gymnasium[classic-control]"`)'
-        ) from e
-    return pygame
-
-
 def _heat(value: float) -> tuple[int, int, int]:
     """Dark blue (0.3) to yellow (1.0) through green: the clear-sky fraction."""
     u = min(max((value - 0.3) / 0.7, 0.0), 1.0)
@@ -65,7 +54,7 @@ class SolarRenderer:
 
     def __init__(self, render_mode: str, render_fps: int) -> None:
         self.render_mode, self.render_fps = render_mode, render_fps
-        self.pygame = _import_pygame()
+        self.pygame = import_pygame()
         self.window = None
         self.clock = None
         self.font = None

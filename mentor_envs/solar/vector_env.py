@@ -17,6 +17,7 @@ from mentor_envs.solar.rendering import SolarRenderer
 from mentor_envs.solar.robot import SOLAR_UGV
 from mentor_envs.solar.simulation import SolarSimulator
 from mentor_envs.solar.task import INFO_KEYS, action_space, resolve_campus_suite
+from mentor_envs.vector_args import checked_vector_args
 
 __all__ = ["SolarExplorationVectorEnv"]
 
@@ -52,14 +53,7 @@ class SolarExplorationVectorEnv(RendererOwner, VectorEnv):
                  belief_memory_s: float = 3600.0, battery=None, belief: dict | None = None,
                  autoreset_mode: AutoresetMode | str = AutoresetMode.NEXT_STEP, render_mode: str | None = None,
                  render_envs: tuple[int, ...] = (0,), max_episode_steps: int | None = None) -> None:
-        if isinstance(num_envs, bool) or int(num_envs) != num_envs or num_envs < 1:
-            raise ValueError(f"num_envs must be a positive integer, got {num_envs!r}")
-        try:
-            mode = AutoresetMode(autoreset_mode)
-        except ValueError:
-            mode = None
-        if mode not in (AutoresetMode.NEXT_STEP, AutoresetMode.DISABLED):
-            raise ValueError(f"autoreset_mode must be AutoresetMode.NEXT_STEP or DISABLED, got {autoreset_mode!r}")
+        mode = checked_vector_args(num_envs, autoreset_mode)
         if render_mode is not None and render_mode not in self.metadata["render_modes"]:
             raise ValueError(f"render_mode must be None or 'rgb_array', got {render_mode!r}")
         if max_episode_steps is not None:

@@ -1,0 +1,19 @@
+"""The argument checks the native vector envs share (navigation and the energy task)."""
+
+from __future__ import annotations
+
+from gymnasium.vector import AutoresetMode
+
+
+def checked_vector_args(num_envs: object, autoreset_mode: object) -> AutoresetMode:
+    """The native vector envs' shared argument checks: ``num_envs`` a positive integer and
+    ``autoreset_mode`` one they support; returns the mode as an :class:`AutoresetMode`."""
+    if isinstance(num_envs, bool) or int(num_envs) != num_envs or num_envs < 1:
+        raise ValueError(f"num_envs must be a positive integer, got {num_envs!r}")
+    try:
+        mode = AutoresetMode(autoreset_mode)
+    except ValueError:
+        mode = None
+    if mode not in (AutoresetMode.NEXT_STEP, AutoresetMode.DISABLED):
+        raise ValueError(f"autoreset_mode must be AutoresetMode.NEXT_STEP or DISABLED, got {autoreset_mode!r}")
+    return mode
