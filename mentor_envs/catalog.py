@@ -1,7 +1,8 @@
 """What kind of env an id names, asked once for the whole project.
 
 The trainer, the baselines, the command line and the benchmarks all need to know whether
-an env id is one of the navigation envs, how many scenarios a suite holds, and on which
+an env id is one of the navigation envs (or the energy-autonomy task, whose runs are
+plotted their own way), how many scenarios a suite holds, and on which
 suites and final-info values a trained policy is reported; they ask here rather than each
 probing the env their own way. An env class states the last two as the class attributes
 ``report_suites`` (the training suite first, then the held-out ones) and
@@ -44,6 +45,18 @@ def is_navigation_env(env_id: str | None) -> bool:
 
     entry = _entry_class(env_id)
     return entry is not None and issubclass(entry, NavigationEnv)
+
+
+def is_solar_env(env_id: str | None) -> bool:
+    """Whether ``env_id`` is registered with a :class:`mentor_envs.solar.env.SolarExplorationEnv`
+    entry point (the energy-autonomy task).
+
+    An id that is not registered, or ``None``, is not a solar env.
+    """
+    from mentor_envs.solar.env import SolarExplorationEnv
+
+    entry = _entry_class(env_id)
+    return entry is not None and issubclass(entry, SolarExplorationEnv)
 
 
 def report_suites(env_id: str | None) -> tuple[str, ...]:

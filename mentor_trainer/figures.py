@@ -11,6 +11,7 @@ when they go out of scope (no ``plt.close`` needed). matplotlib is imported on f
 
 from __future__ import annotations
 
+import os
 from collections.abc import Sequence
 from pathlib import Path
 from typing import TYPE_CHECKING, Any
@@ -35,14 +36,30 @@ def new_figure(figsize: tuple[float, float] = (6.4, 4.8)) -> Figure:
 
 
 def save_figure(fig: Figure, path: str | Path | None) -> None:
+    """Write ``fig`` to ``path`` (format from its suffix; ``None``: nothing), through a
+    temporary file in the same folder renamed into place."""
     if path is not None:
         path = Path(path)
         path.parent.mkdir(parents=True, exist_ok=True)
-        fig.savefig(path, dpi=SAVE_DPI)
+        temporary = path.with_name(f".{path.stem}.partial{path.suffix}")
+        try:
+            fig.savefig(temporary, dpi=SAVE_DPI)
+            os.replace(temporary, path)
+        finally:
+            temporary.unlink(missing_ok=True)
+
+
+_AXIS_LABELS = {
+    "performance": "performance F",
+    "experience": "experience gain G",
+    "return": "episode return",
+    "tasks": "task completion",
+    "map": "uncertainty reduction (share of U0)",
+}
 
 
 def axis_label(name: str) -> str:
-    return {"performance": "performance F", "experience": "experience gain G", "return": "episode return"}.get(name, name)
+    return _AXIS_LABELS.get(name, name)
 
 
 def plural(n: int, word: str) -> str:
@@ -76,6 +93,56 @@ def draw_pareto(ax: Axes, fitness: np.ndarray, ranks: np.ndarray, names: Sequenc
     marked.set_gid("pareto_front")
     cbar = ax.figure.colorbar(points, ax=ax, ticks=np.arange(top + 1) if top < 12 else None)
     cbar.set_label("non-dominated rank")
+    ax.set_xlabel(axis_label(names[i]))
+    ax.set_ylabel(axis_label(names[j]))
+    ax.grid(True, alpha=0.3)
+    ax.legend(loc="best", fontsize="small")
+
+
+def non_dominated_mask(points: np.ndarray) -> np.ndarray:
+    """``[n]`` bool: the rows of ``points`` ``[n, k]`` (maximised) that no other row
+    dominates (``>=`` everywhere and ``>`` somewhere); equal rows do not dominate each other."""
+    points = np.asarray(points, dtype=np.float64)
+    if len(points) == 0:
+        return np.zeros(0, dtype=bool)
+    ge = (points[:, None, :] >= points[None, :, :]).all(axis=2)
+    gt = (points[:, None, :] > points[None, :, :]).any(axis=2)
+    dominated = (ge & gt).any(axis=0)   # column j: some row i dominates j
+    return ~dominated
+
+
+def draw_constrained_front(ax: Axes, fitness: np.ndarray, violation: np.ndarray, names: Sequence[str],
+                           objectives=(0, 1)) -> None:
+    """Objective ``i`` vs ``j`` of a constrained population: feasible genomes (violation 0)
+    as blue dots, infeasible ones as crosses coloured by their violation, and the feasible
+    genomes that no other feasible genome dominates in these two objectives ringed in red
+    and connected. Artists carry the gids ``feasible``, ``infeasible`` and ``feasible_front``."""
+    i, j = objectives
+    violation = np.asarray(violation, dtype=np.float64)
+    if violation.shape != (len(fitness),):
+        raise ValueError(f"violation must be [P] = [{len(fitness)}], got shape {violation.shape}")
+    x, y = fitness[:, i], fitness[:, j]
+    feasible = violation <= 0.0
+    infeasible = ~feasible
+    dots = ax.scatter(x[feasible], y[feasible], s=30, color="tab:blue", alpha=0.8, edgecolors="none",
+                      label=f"feasible ({int(feasible.sum())})", zorder=2)
+    dots.set_gid("feasible")
+    colour = {"c": violation[infeasible], "cmap": "autumn_r"} if infeasible.any() else {"color": "tab:orange"}
+    crosses = ax.scatter(x[infeasible], y[infeasible], marker="x", s=34, linewidths=1.3,
+                         label=f"infeasible ({int(infeasible.sum())})", zorder=2, **colour)
+    crosses.set_gid("infeasible")
+    if infeasible.any():
+        crosses.set_clim(0.0, max(float(violation[infeasible].max()), 1e-12))
+        cbar = ax.figure.colorbar(crosses, ax=ax)
+        cbar.set_label("constraint violation of the infeasible")
+    rows = np.flatnonzero(feasible)
+    front = rows[non_dominated_mask(np.stack([x[rows], y[rows]], axis=1))] if len(rows) else rows
+    order = front[np.lexsort((-y[front], x[front]))]
+    ax.plot(x[order], y[order], color="tab:red", lw=1.2, zorder=3, label="_front_line", gid="front_line")
+    ringed = ax.scatter(x[front], y[front], s=80, facecolors="none", edgecolors="tab:red", linewidths=1.5,
+                        label=f"non-dominated feasible ({len(front)})" if len(front) else "no feasible genome",
+                        zorder=4)
+    ringed.set_gid("feasible_front")
     ax.set_xlabel(axis_label(names[i]))
     ax.set_ylabel(axis_label(names[j]))
     ax.grid(True, alpha=0.3)

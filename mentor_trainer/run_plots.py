@@ -8,7 +8,8 @@
   with the largest niche's share as a line.
 * :func:`plot_performance_vs_complexity`: performance vs network complexity (FLOPs ratio).
 * :func:`plot_run`: all that apply, as PNG files (the trajectory too, from
-  :mod:`mentor_trainer.trajectory`).
+  :mod:`mentor_trainer.trajectory`; for the energy-autonomy task the day plot and a
+  rendered frame, from :mod:`mentor_trainer.solar_plots`).
 """
 
 from __future__ import annotations
@@ -22,6 +23,7 @@ import numpy as np
 from mentor_trainer.figures import (
     axis_label,
     check_fitness,
+    draw_constrained_front,
     draw_niches,
     draw_pareto,
     integer_ticks,
@@ -39,19 +41,25 @@ from mentor_trainer.run_files import (
     source_name,
     stage_switch_position,
 )
+from mentor_trainer.solar_plots import check_frame_hour, plot_solar_day, record_solar_day, save_frame
 from mentor_trainer.trajectory import open_model, plot_trajectory
 
 if TYPE_CHECKING:  # pragma: no cover
     from matplotlib.figure import Figure
 
 PLOTS_DIR = "plots"
+SOLAR_DAY_FILE = "solar_day.png"
+SOLAR_FRAME_FILE = "solar_frame.png"
 _RUN_COLOURS = ("tab:blue", "tab:orange", "tab:green", "tab:red", "tab:purple", "tab:brown", "tab:pink", "tab:gray")
 
 
 def plot_pareto_front(run_dir_or_records: Any, generation: int = -1, save: str | Path | None = None) -> Figure:
-    """Performance (objective 0) vs experience gain (objective 1) of every genome of one
+    """Objective 0 (performance) vs objective 1 (experience gain) of every genome of one
     generation, coloured by non-dominated rank; the Pareto front (rank 0) is ringed in
-    red and connected.
+    red and connected. A run with constraints (its records hold ``genome_violation``)
+    is drawn by feasibility instead: feasible genomes (violation 0) as dots, infeasible
+    ones as crosses coloured by their violation, the non-dominated feasible genomes
+    ringed (:func:`mentor_trainer.figures.draw_constrained_front`).
 
     :param run_dir_or_records: a run directory or its list of generation records.
     :param generation: the generation number as recorded (from 1); negative counts from
@@ -68,10 +76,16 @@ def plot_pareto_front(run_dir_or_records: Any, generation: int = -1, save: str |
     fitness, ranks = check_fitness(record["genome_objectives"], record["genome_ranks"])
     fig = new_figure()
     ax = fig.add_subplot()
-    draw_pareto(ax, fitness, ranks, names)
+    constrained = "genome_violation" in record
+    if constrained:
+        violation = np.asarray(record["genome_violation"], dtype=np.float64)
+        draw_constrained_front(ax, fitness, violation, names)
+    else:
+        draw_pareto(ax, fitness, ranks, names)
     stage = record.get("stage")
     ax.set_title(f"{source_name(run_dir_or_records)}: generation {record['generation']}"
-                 + (f" (stage {stage})" if stage is not None else "") + f", {len(fitness)} genomes")
+                 + (f" (stage {stage})" if stage is not None else "") + f", {len(fitness)} genomes"
+                 + (f", {int(np.sum(violation <= 0.0))} feasible" if constrained else ""))
     save_figure(fig, save)
     return fig
 
@@ -209,6 +223,7 @@ def plot_run(
     *,
     scenario: int = 0,
     scenarios: Any = "unseen",
+    frame_hour: float = 12.0,
     log: Callable[[str], Any] | None = print,
 ) -> list[Path]:
     """Write every figure that applies to ``run_dir`` as PNG into ``out_dir`` (default
@@ -216,11 +231,16 @@ def plot_run(
 
     ``pareto_front.png`` (runs with two or more objectives), ``convergence.png`` (with the
     ``compare_with`` runs on the same axes), ``niche_sizes.png``,
-    ``performance_vs_complexity.png`` and ``trajectory.png`` (when ``model.zip`` is there
-    and its env is a navigation env). What is skipped is reported through ``log``
-    (``None``: silent).
+    ``performance_vs_complexity.png`` and, when ``model.zip`` is there, the model driven
+    through scenario ``scenario`` of the suite ``scenarios``: ``trajectory.png`` for a
+    navigation env; for the energy-autonomy task the day plot ``solar_day.png``
+    (:func:`mentor_trainer.solar_plots.plot_solar_day`) and ``solar_frame.png``, the
+    episode rendered at local time ``frame_hour``. For a run with constraints
+    ``pareto_front.png`` marks feasible and infeasible genomes. What is skipped is
+    reported through ``log`` (``None``: silent).
     """
     say = log or (lambda message: None)
+    frame_hour = check_frame_hour(frame_hour)
     run_dir = Path(run_dir)
     records = load_generations(run_dir)
     others = [Path(p) for p in compare_with]
@@ -249,12 +269,16 @@ def plot_run(
     if not model_path.is_file():
         say(f"skipped trajectory.png: no {MODEL_FILE} in {str(run_dir)!r}")
     else:
-        from mentor_envs.catalog import is_navigation_env
+        from mentor_envs.catalog import is_navigation_env, is_solar_env
 
         model, _ = open_model(model_path)
         try:
             if is_navigation_env(model.env_id):
                 emit("trajectory.png", lambda: plot_trajectory(model, scenario=scenario, scenarios=scenarios))
+            elif is_solar_env(model.env_id):
+                day = record_solar_day(model, scenario=scenario, scenarios=scenarios, frame_hour=frame_hour)
+                emit(SOLAR_DAY_FILE, lambda: plot_solar_day(day))
+                written.append(save_frame(day["frame"], out / SOLAR_FRAME_FILE))
             else:
                 say(f"skipped trajectory.png: {model.env_id or 'the env'} is not a navigation env")
         finally:
