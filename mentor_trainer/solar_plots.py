@@ -160,7 +160,8 @@ def _roll_out(model: Any, env: Any, scenario: int, scenarios: Any, frame_hour: f
 
 def _clock_label(hours: float, _position: Any = None) -> str:
     """``HH:MM`` of a local clock in hours, ``+Nd`` past the date's midnight."""
-    day, minute = divmod(int(round(hours * 60.0)), 1440)
+    # Floored as the frame's clock is (a hair up keeps whole-hour ticks on their hour).
+    day, minute = divmod(math.floor(hours * 60.0 + 1e-6), 1440)
     return f"{minute // 60:02d}:{minute % 60:02d}" + (f" +{day}d" if day else "")
 
 
