@@ -35,6 +35,7 @@ from mentor_trainer.reproduction import OUTPUT_ACTIVATION, Breeding, initial_pop
 from mentor_trainer.run_directory import append_generation, write_refinement
 from mentor_trainer.run_state import RunField, RunState, rebuild_arguments, resolve_seed
 from mentor_trainer.schedule import Budget, check_schedule
+from mentor_trainer.scoring import one_torch_thread
 from mentor_trainer.serialization import read_state, same_space, save_state
 from mentor_trainer.spaces import ActionAdapter, ObservationAdapter
 from mentor_trainer.training_env import open_training_env, preset_env_kwargs
@@ -228,7 +229,8 @@ class MENTOR:
                 f"observation must have shape {space_shape} or (n, *{space_shape}), got {tuple(obs.shape)}"
             )
         rows = self._best_network.select(np.zeros(len(batch), dtype=np.int64))
-        actions = self.action_adapter(rows.forward(self.observation_adapter(batch)))
+        with one_torch_thread():  # small batches: threads only add synchronisation
+            actions = self.action_adapter(rows.forward(self.observation_adapter(batch)))
         return (actions[0] if single else actions), None
 
     # --- training --------------------------------------------------------------------
