@@ -159,14 +159,20 @@ def check_fitness(fitness: Any, ranks: Any) -> tuple[np.ndarray, np.ndarray]:
     return fitness, ranks.astype(np.int64)
 
 
-def figure_pareto(fitness: Any, ranks: Any, names: Sequence[str] | None = None, title: str | None = None) -> Figure:
+def figure_pareto(fitness: Any, ranks: Any, names: Sequence[str] | None = None, title: str | None = None,
+                  violation: Any = None) -> Figure:
     """Objective 0 vs objective 1 of a population (``fitness`` ``[P, K]``, ``ranks`` ``[P]``,
-    0 = Pareto front), for ``logger.record(key, Figure(fig, close=True))``."""
+    0 = Pareto front), for ``logger.record(key, Figure(fig, close=True))``; with
+    ``violation`` (a constrained run's) feasible and infeasible genomes are told apart
+    (:func:`draw_constrained_front`)."""
     fitness, ranks = check_fitness(fitness, ranks)
     names = list(names) if names is not None else [f"objective {k}" for k in range(fitness.shape[1])]
     fig = new_figure()
     ax = fig.add_subplot()
-    draw_pareto(ax, fitness, ranks, names)
+    if violation is None:
+        draw_pareto(ax, fitness, ranks, names)
+    else:
+        draw_constrained_front(ax, fitness, violation, names)
     if title:
         ax.set_title(title)
     return fig

@@ -44,7 +44,8 @@ def log_generation(logger: Logger, stats: GenerationStats, measures: GenomeMeasu
     logger.record("time/total_timesteps", stats.num_timesteps, exclude="tensorboard")
     if figures and (stats.generation % FIGURE_INTERVAL == 0 or stats.generation == 1):
         if measures.fitness.shape[1] >= 2:
-            figure = figure_pareto(measures.fitness, measures.ranks, names=list(objective_names))
+            figure = figure_pareto(measures.fitness, measures.ranks, names=list(objective_names),
+                                   violation=measures.violation)
             logger.record("objectives/pareto_front", Figure(figure, close=True), exclude=_FIGURE_EXCLUDE)
         sizes = [{int(k): v for k, v in h["niche_sizes"].items()} for h in history]
         logger.record("niches/sizes", Figure(figure_niches(sizes), close=True), exclude=_FIGURE_EXCLUDE)
