@@ -13,7 +13,7 @@ from mentor_envs.navigation import NavigationEnv, check_sensor_noise, check_time
 from mentor_envs.rendering import NavigationRenderer, RendererOwner
 from mentor_envs.robots import RobotSpec, get_robot, with_action_ranges
 from mentor_envs.simulation import TIME_LIMIT, BatchSimulator, action_space, check_sensor_memory, observation_space, resolve_suite
-from mentor_envs.vector_args import checked_vector_args
+from mentor_envs.vector_args import checked_reset_mask, checked_vector_args
 
 __all__ = ["NavigationVectorEnv"]
 
@@ -128,13 +128,7 @@ class NavigationVectorEnv(RendererOwner, VectorEnv):
         super().reset(seed=seed)
         options = options or {}
         n = self.num_envs
-        mask = options.get("reset_mask")
-        if mask is None:
-            mask = np.ones(n, dtype=bool)
-        else:
-            mask = np.asarray(mask)
-            if mask.shape != (n,) or mask.dtype != np.bool_:
-                raise ValueError(f"options['reset_mask'] must be a bool array of shape ({n},), got {options['reset_mask']!r}")
+        mask = checked_reset_mask(options, n)
         if options.get("scenario") is not None:
             scenario = scenario_option(options["scenario"], len(self.scenarios), (n,))
         else:

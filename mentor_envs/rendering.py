@@ -19,6 +19,25 @@ from mentor_envs.robots import RobotSpec
 
 __all__ = ["NavigationRenderer", "RendererOwner"]
 
+def present(renderer: Any, surf: Any, size: tuple[int, int]) -> np.ndarray | None:
+    """Show ``surf`` in ``renderer``'s window (``human``, opened on first use, at its
+    ``render_fps``) and return None, or return it as an ``[H, W, 3]`` uint8 array
+    (``rgb_array``). ``renderer`` holds ``render_mode``, ``render_fps``, ``window`` and ``clock``."""
+    pygame = import_pygame()
+    if renderer.render_mode == "human":
+        if renderer.window is None:
+            pygame.init()
+            pygame.display.init()
+            renderer.window = pygame.display.set_mode(size)
+            renderer.clock = pygame.time.Clock()
+        renderer.window.blit(surf, (0, 0))
+        pygame.event.pump()
+        pygame.display.flip()
+        renderer.clock.tick(renderer.render_fps)
+        return None
+    return np.transpose(np.array(pygame.surfarray.pixels3d(surf)), axes=(1, 0, 2)).copy()
+
+
 class RendererOwner:
     """What an env that draws with pygame shares: its renderer is made on the first
     ``render``, closed with the env, and left out when the env is pickled (pygame surfaces
@@ -113,18 +132,7 @@ class NavigationRenderer:
         pygame.draw.polygon(surf, ROBOT, [px(*p) for p in corners])
         pygame.draw.line(surf, WALL, px(x, y), px(x + a * c, y + a * s), 2)  # heading mark
 
-        if self.render_mode == "human":
-            if self.window is None:
-                pygame.init()
-                pygame.display.init()
-                self.window = pygame.display.set_mode(size)
-                self.clock = pygame.time.Clock()
-            self.window.blit(surf, (0, 0))
-            pygame.event.pump()
-            pygame.display.flip()
-            self.clock.tick(self.render_fps)
-            return None
-        return np.transpose(np.array(pygame.surfarray.pixels3d(surf)), axes=(1, 0, 2)).copy()
+        return present(self, surf, size)
 
     def close(self) -> None:
         if self.window is not None:

@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import numpy as np
 from gymnasium.vector import AutoresetMode
 
 
@@ -17,3 +18,14 @@ def checked_vector_args(num_envs: object, autoreset_mode: object) -> AutoresetMo
     if mode not in (AutoresetMode.NEXT_STEP, AutoresetMode.DISABLED):
         raise ValueError(f"autoreset_mode must be AutoresetMode.NEXT_STEP or DISABLED, got {autoreset_mode!r}")
     return mode
+
+
+def checked_reset_mask(options: dict, n: int) -> np.ndarray:
+    """``options["reset_mask"]`` as a bool array of shape ``(n,)`` (all ``True`` when absent)."""
+    mask = options.get("reset_mask")
+    if mask is None:
+        return np.ones(n, dtype=bool)
+    mask = np.asarray(mask)
+    if mask.shape != (n,) or mask.dtype != np.bool_:
+        raise ValueError(f"options['reset_mask'] must be a bool array of shape ({n},), got {options['reset_mask']!r}")
+    return mask

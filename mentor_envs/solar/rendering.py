@@ -17,7 +17,7 @@ from collections.abc import Sequence
 
 import numpy as np
 
-from mentor_envs.rendering import import_pygame
+from mentor_envs.rendering import import_pygame, present
 from mentor_envs.solar.shadows import shadow_polygons
 from mentor_envs.solar.sun import COLUMNS
 
@@ -121,18 +121,7 @@ class SolarRenderer:
         self._robot(surf, sim, i, px, scale)
         self._strip(surf, sim, i)
 
-        if self.render_mode == "human":
-            if self.window is None:
-                pygame.init()
-                pygame.display.init()
-                self.window = pygame.display.set_mode((FRAME_SHAPE[1], FRAME_SHAPE[0]))
-                self.clock = pygame.time.Clock()
-            self.window.blit(surf, (0, 0))
-            pygame.event.pump()
-            pygame.display.flip()
-            self.clock.tick(self.render_fps)
-            return None
-        return np.transpose(np.array(pygame.surfarray.pixels3d(surf)), axes=(1, 0, 2)).copy()
+        return present(self, surf, (FRAME_SHAPE[1], FRAME_SHAPE[0]))
 
     def _robot(self, surf, sim, i, px, scale) -> None:
         # Drawn at least 12 pixels long (a 0.4 m body is under a pixel on a 300 m campus).

@@ -17,7 +17,7 @@ from mentor_envs.solar.rendering import SolarRenderer
 from mentor_envs.solar.robot import SOLAR_UGV
 from mentor_envs.solar.simulation import SolarSimulator
 from mentor_envs.solar.task import INFO_KEYS, action_space, resolve_campus_suite
-from mentor_envs.vector_args import checked_vector_args
+from mentor_envs.vector_args import checked_reset_mask, checked_vector_args
 
 __all__ = ["SolarExplorationVectorEnv"]
 
@@ -99,13 +99,7 @@ class SolarExplorationVectorEnv(RendererOwner, VectorEnv):
         elif self._rngs is None:
             self._rngs = [seeding.np_random(None)[0] for _ in range(n)]
         options = options or {}
-        mask = options.get("reset_mask")
-        if mask is None:
-            mask = np.ones(n, dtype=bool)
-        else:
-            mask = np.asarray(mask)
-            if mask.shape != (n,) or mask.dtype != np.bool_:
-                raise ValueError(f"options['reset_mask'] must be a bool array of shape ({n},), got {options['reset_mask']!r}")
+        mask = checked_reset_mask(options, n)
         scenario = None
         if options.get("scenario") is not None:
             scenario = scenario_option(options["scenario"], len(self.scenarios), (n,))
