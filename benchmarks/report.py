@@ -58,7 +58,13 @@ SECTIONS: dict[str, tuple[str, dict[str, str]]] = {
                    {"env_steps": "env steps", "train": "train", "unseen": "unseen (10 pairs)",
                     "unseen_large": "unseen-large (50 pairs)", "flops": "FLOPs per action"}),
     "gymnasium": ("Gymnasium tasks", {"return": "return on 100 fresh seeds"}),
+    "energy": ("Energy autonomy: a solar-powered robot exploring a campus",
+               {"tasks": "task completion (unseen)", "map": "uncertainty reduction (unseen)",
+                "constraint_held": "battery constraint held (unseen days)", "min_charge": "lowest charge, Wh",
+                "flops": "FLOPs per action", "wall_seconds": "wall s per run"}),
 }
+#: The sections :func:`draw` has a figure for.
+DRAWN = ("generalization", "comparison", "gymnasium")
 REQUIRED = ("section", "order", "task", "env_id", "algorithm", "budget", "commands", "machine", "metric", "label",
             "columns")
 RELATIONS = (">=", "<=")
@@ -341,7 +347,7 @@ def draw(sets: list[RowSet], figures_dir: Path) -> dict[str, Path]:
     with matplotlib.rc_context(matplotlib.rcParamsDefault):
         for section, (heading, _keys) in SECTIONS.items():
             members = [s for s in sets if s.meta["section"] == section]
-            if not members:
+            if not members or section not in DRAWN:
                 continue
             if section == "gymnasium":
                 envs = list(dict.fromkeys(s.meta["env_id"] for s in members))
@@ -382,7 +388,7 @@ def build(data_dir: Path, page: Path, figures_dir: Path, draw_figures: bool = Tr
     sets = load(data_dir)
     if draw_figures:
         draw(sets, figures_dir)
-    sections = [k for k in SECTIONS if any(s.meta["section"] == k for s in sets)]
+    sections = [k for k in SECTIONS if k in DRAWN and any(s.meta["section"] == k for s in sets)]
     links = {k: Path(os.path.relpath(Path(figures_dir) / f"{k}.png", Path(page).parent)).as_posix() for k in sections}
     return render(sets, links)
 
