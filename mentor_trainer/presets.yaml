@@ -220,16 +220,17 @@ tuned-swarm:
 
 tuned-solar:
   description: >-
-    The energy-autonomy task: task completion and the solar map's uncertainty reduction
-    as two objectives for the whole run, under the battery constraint (Deb's constrained
-    domination), each genome on three scenario-days and the best fifth on three more.
+    The energy-autonomy task: selection on task completion under the battery constraint
+    (Deb's constrained domination: feasible genomes first), with the solar map's
+    uncertainty reduction as a second objective that is computed, logged and drawn on the
+    front; each genome on three scenario-days and the best fifth on three more.
   env: mentor/SolarExploration-v0
   family: tuned
   generations: 50
   quick_generations: 15
   objectives: [tasks, map]
   constraints: [constraint_violation]
-  schedule: multi
+  schedule: single
   hyperparameters:
     population_size: 100
     episodes_per_genome: 3

@@ -189,7 +189,7 @@ def test_a_preset_says_what_it_optimises_and_the_arguments_win():
     model = MENTOR("mentor/SolarExploration-v0", preset="tuned", population_size=4, n_workers=0)
     assert [o.name for o in model.objectives] == ["tasks", "map"]
     assert [c.name for c in model.constraints] == ["constraint_violation"]
-    assert model.schedule == "multi"
+    assert model.schedule == "single"
     model.close()
     mine = MENTOR("mentor/SolarExploration-v0", preset="tuned", objectives=["tasks"], constraints=[],
                   schedule="single", population_size=4, n_workers=0)
