@@ -45,7 +45,7 @@ def test_solar_trains_on_the_train_suite_and_is_evaluated_on_its_report_suites()
 
 
 def test_mentor_takes_the_presets_own_schedule_on_the_solar_env():
-    assert compare.mentor_schedule("mentor", SOLAR, "tuned-solar") == ("multi", ["tasks", "map"])
+    assert compare.mentor_schedule("mentor", SOLAR, "tuned-solar") == ("single", ["tasks", "map"])
     assert compare.mentor_schedule("mentor-multi", SOLAR, "tuned-solar") == ("multi", ["tasks", "map"])
     assert compare.skip_reason("mentor-dual", SOLAR, "tuned-solar") is not None
     assert compare.skip_reason("reference", SOLAR) is None
