@@ -1,8 +1,8 @@
 """Quality on the energy task: MENTOR (``tuned-solar``) vs the hand-written reference
 controller (and PPO / SAC at MENTOR's wall time) on the unseen campuses and days.
 
-For seeds ``0 .. K-1``: train MENTOR with the ``tuned-solar`` preset (the multi schedule
-on task completion and map uncertainty reduction under the battery constraint) for
+For seeds ``0 .. K-1``: train MENTOR with the ``tuned-solar`` preset (selection on task
+completion under the battery constraint, map uncertainty reduction logged) for
 ``--generations`` generations, writing its ``generations.jsonl``; replay on every
 scenario-day of the ``unseen`` suite (one of them cloudy) its best genome and the
 members of its final feasible front (the last generation's rank-0 genomes with no

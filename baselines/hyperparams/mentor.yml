@@ -37,8 +37,8 @@ LunarLander-v3:
   top_extra_episodes: 2
   n_workers: 1
 
-# The energy task's tuned preset (tasks and map on the multi schedule under the battery
-# constraint; population 100, 3 scenario-days per genome, 3 more for the best fifth),
+# The energy task's tuned preset (selection on tasks under the battery constraint, map logged;
+# population 100, 3 scenario-days per genome, 3 more for the best fifth),
 # cut like the others to fit budgets of a few hundred thousand env steps: population
 # 40, 2 scenario-days per genome (+2 for the top 20%); a genome's day is 720 env steps.
 mentor/SolarExploration-v0:
