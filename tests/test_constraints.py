@@ -131,7 +131,8 @@ def test_the_run_directory_keeps_every_genomes_violation(tmp_path):
     assert violation.shape == (12,) and (violation >= 0).all()
     feasible = violation == 0
     assert lines[-1]["constraints"]["feasible_share"] == feasible.mean()
-    # Constrained ranks: every feasible genome ranks before every infeasible one.
+    # Constrained ranks: every feasible genome ranks before every infeasible one (this
+    # seed's generation holds both, so the comparison is never vacuous).
     ranks = np.array(lines[-1]["genome_ranks"])
-    if feasible.any() and (~feasible).any():
-        assert ranks[feasible].max() < ranks[~feasible].min()
+    assert feasible.any() and (~feasible).any()
+    assert ranks[feasible].max() < ranks[~feasible].min()
