@@ -26,6 +26,8 @@ The full experiment (tens of minutes a seed on 2 cores)::
 
     python benchmarks/solar_quality.py --seeds 5 --generations 50 --rl
 
+or split over two processes: ``--seeds 3 --csv a.csv`` beside ``--first-seed 3 --seeds 2 --csv b.csv``.
+
 A check that it runs (a minute)::
 
     python benchmarks/solar_quality.py --seeds 1 --generations 1 --population 4 --episodes-per-genome 1
@@ -34,6 +36,7 @@ A check that it runs (a minute)::
 from __future__ import annotations
 
 import argparse
+import csv
 import json
 import tempfile
 import time
@@ -141,9 +144,21 @@ def format_table(rows: list[dict[str, Any]]) -> str:
     return "\n".join(lines)
 
 
+def write_csv(rows: list[dict[str, Any]], path: Path) -> None:
+    """The rows as CSV (the :data:`COLUMNS`), written to a temporary file and renamed."""
+    path.parent.mkdir(parents=True, exist_ok=True)
+    partial = path.with_name(path.name + ".partial")
+    with partial.open("w", newline="") as handle:
+        writer = csv.DictWriter(handle, fieldnames=COLUMNS, extrasaction="ignore")
+        writer.writeheader()
+        writer.writerows(rows)
+    partial.replace(path)
+
+
 def main(argv: list[str] | None = None) -> int:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    parser.add_argument("--seeds", type=int, default=5, help="MENTOR (and RL) seeds 0 .. K-1")
+    parser.add_argument("--seeds", type=int, default=5, help="MENTOR (and RL) seeds FIRST .. FIRST+K-1")
+    parser.add_argument("--first-seed", type=int, default=0, help="the first seed (to split seeds over processes)")
     parser.add_argument("--generations", type=int, default=50, help="MENTOR generations per seed")
     parser.add_argument("--population", type=int, default=None, help="population size (default: the preset's)")
     parser.add_argument("--episodes-per-genome", type=int, default=None, help="default: the preset's")
@@ -151,7 +166,10 @@ def main(argv: list[str] | None = None) -> int:
     parser.add_argument("--n-workers", type=int, default=0, help="MENTOR's evaluation workers")
     parser.add_argument("--rl", action="store_true", help="also PPO and SAC at each seed's MENTOR wall time")
     parser.add_argument("--out", default="runs/solar_quality", help="folder for the RL runs")
+    parser.add_argument("--csv", default=None, help="also write the rows to this CSV file")
     args = parser.parse_args(argv)
+    if args.first_seed < 0:
+        parser.error(f"--first-seed must be >= 0, got {args.first_seed}")
     for name in ("seeds", "generations", "front_max"):
         if getattr(args, name) < 1:
             parser.error(f"--{name.replace('_', '-')} must be >= 1, got {getattr(args, name)}")
@@ -159,12 +177,14 @@ def main(argv: list[str] | None = None) -> int:
     rows = [{"policy": "reference", "seed": "-", **unseen_report(SolarReferenceController()), "FLOPs": 0,
              "wall s": 0.0}]
     notes = []
-    for seed in range(args.seeds):
+    for seed in range(args.first_seed, args.first_seed + args.seeds):
         mentor, wall, note = mentor_rows(seed, args)
         rows += mentor
         notes.append(note)
         if args.rl:
             rows += [rl_row(algo, seed, wall, Path(args.out)) for algo in ("ppo", "sac")]
+        if args.csv:  # after every seed, so that a long run that is cut off keeps what it measured
+            write_csv(rows, Path(args.csv))
     print(f"{ENV}, suite {SUITE!r}: every scenario-day once, fresh seeds\n")
     print(format_table(rows))
     print("\n" + "\n".join(notes))
