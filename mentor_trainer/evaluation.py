@@ -5,24 +5,26 @@ One call runs E episodes at once, episode e by network row ``genome_index[e]``, 
 suite). Each env step evaluates the networks of all running episodes in one batched
 forward pass; finished episodes are masked, never stepped again.
 
-Two backends, picked by :func:`make_runner`:
+Two loops, in this process or inside each worker of
+:class:`~mentor_trainer.process_pool.ShardedRunner` (:func:`mentor_trainer.runners.make_runner`
+picks the backend):
 
 * :class:`VectorEnvRunner` -- envs registered with a ``vector_entry_point`` that
-  accepts ``autoreset_mode`` (the navigation tasks): built with ``gymnasium.make_vec``;
-  all E episodes are sub-envs of one native batched env in ``AutoresetMode.DISABLED``,
-  which stops simulating finished sub-envs. With more than one worker the episodes are
-  dealt round-robin to W processes, each running its share as one native batched env
-  (:class:`ShardedRunner` with ``native_vector=True``): the array simulator runs on one
-  core per process, so W processes step up to W times as many robots per second (less in
-  practice: each process waits for its longest episode; docs/architecture.md).
-* :class:`ShardedRunner` -- every other env (LunarLander, Pendulum, ...): the episodes
-  are dealt round-robin to W worker processes; each worker receives the compiled
-  weights of its genomes once per call and runs its episodes to the end, with one
-  batched forward pass over its running episodes per env step. Nothing crosses a
-  process boundary per step: exchanging observations every step would cost more than
-  the steps themselves once only a few long episodes are left. Gymnasium's
-  ``AsyncVectorEnv`` is not used: it runs one process per sub-env (hundreds for a
-  generation) and steps finished sub-envs too; ``benchmarks/throughput.py`` compares it.
+  accepts ``autoreset_mode`` (the navigation and energy tasks): built with
+  ``gymnasium.make_vec``; all E episodes are sub-envs of one native batched env in
+  ``AutoresetMode.DISABLED``, which stops simulating finished sub-envs. With more than
+  one worker the episodes are dealt round-robin to W processes, each running its share
+  as one native batched env: the array simulator runs on one core per process, so W
+  processes step up to W times as many robots per second (less in practice: each
+  process waits for its longest episode; docs/architecture.md).
+* :class:`EnvShard` -- every other env (LunarLander, Pendulum, ...): single envs, one
+  per running episode, with one batched forward pass over the running episodes per env
+  step. Gymnasium's ``AsyncVectorEnv`` is not used: it runs one process per sub-env
+  (hundreds for a generation) and steps finished sub-envs too;
+  ``benchmarks/throughput.py`` compares it.
+
+Every result carries an :class:`EvaluationTiming`: the seconds inside the env, in the
+forward pass and in the loop's own bookkeeping.
 
 Both produce identical results for the same requests: every episode is seeded, and
 nothing depends on which process ran it. One exception: a native vector env takes one
@@ -35,15 +37,13 @@ on the split at all.
 
 from __future__ import annotations
 
-import multiprocessing as mp
-import os
+import time
 from collections.abc import Callable, Sequence
 from dataclasses import dataclass, field
 from typing import Any
 
 import gymnasium as gym
 import numpy as np
-import torch
 
 from mentor_trainer.network import BatchedNetwork
 from mentor_trainer.spaces import IOSettings
@@ -66,13 +66,50 @@ class EpisodeResults:
     lengths: np.ndarray
     info: dict[str, np.ndarray] = field(default_factory=dict)
     transitions: list[np.ndarray] | None = None
+    timing: EvaluationTiming = field(default_factory=lambda: EvaluationTiming())
 
     @property
     def total_steps(self) -> int:
         return int(self.lengths.sum())
 
 
-class _EpisodeBook:
+@dataclass
+class EvaluationTiming:
+    """Where an evaluation's seconds went, summed over the processes that ran episodes.
+
+    :param env: inside the env's ``reset`` and ``step`` (a vector env's whole step).
+    :param forward: the batched forward pass with the observation and action adapters.
+    :param busy: the processes' whole share of the work: ``env + forward`` plus the
+        bookkeeping (episode books, batch compaction, moving results).
+    :param wall: wall-clock seconds of the evaluation, seen by the caller.
+    :param processes: how many processes ran episodes (in parallel).
+    """
+
+    env: float = 0.0
+    forward: float = 0.0
+    busy: float = 0.0
+    wall: float = 0.0
+    processes: int = 1
+
+    def __add__(self, other: EvaluationTiming) -> EvaluationTiming:
+        """Two evaluations run one after the other."""
+        return EvaluationTiming(self.env + other.env, self.forward + other.forward, self.busy + other.busy,
+                                self.wall + other.wall, max(self.processes, other.processes))
+
+    @property
+    def env_share(self) -> float:
+        """The share of the processes' time (``processes x wall``) spent inside the env:
+        1 would be an evaluation that costs no more than stepping the envs."""
+        return self.env / max(self.processes * self.wall, 1e-12)
+
+    def split(self) -> dict[str, float]:
+        """Process-seconds by part: ``env``, ``forward``, ``bookkeeping`` and ``idle``
+        (processes waiting for the slowest one, and the caller's own share)."""
+        return {"env": self.env, "forward": self.forward, "bookkeeping": max(self.busy - self.env - self.forward, 0.0),
+                "idle": max(self.processes * self.wall - self.busy, 0.0)}
+
+
+class EpisodeBook:
     """Returns, lengths, final infos and transitions of running episodes."""
 
     def __init__(self, n_episodes: int, info_keys: Sequence[str], record_transitions: bool) -> None:
@@ -97,7 +134,7 @@ class _EpisodeBook:
             )
             self._owners.append(episodes)
 
-    def results(self) -> EpisodeResults:
+    def results(self, timing: EvaluationTiming) -> EpisodeResults:
         transitions = None
         if self._record:
             n = len(self.returns)
@@ -108,7 +145,7 @@ class _EpisodeBook:
                 transitions = np.split(rows[order], bounds)
             else:
                 transitions = [np.zeros((0, 0)) for _ in range(n)]
-        return EpisodeResults(self.returns, self.lengths, self.info, transitions)
+        return EpisodeResults(self.returns, self.lengths, self.info, transitions, timing)
 
 
 def make_native_vector_env(env_id: str, num_envs: int, env_kwargs: dict[str, Any] | None = None) -> gym.vector.VectorEnv:
@@ -162,14 +199,19 @@ class VectorEnvRunner:
         info_keys: Sequence[str] = (),
         record_transitions: bool = False,
     ) -> EpisodeResults:
+        clock = time.perf_counter
+        started = clock()
+        env_seconds = forward_seconds = 0.0
         n = len(seeds)
         env = self._env(n)
         nets = network.select(genome_index)
-        book = _EpisodeBook(n, info_keys, record_transitions)
+        book = EpisodeBook(n, info_keys, record_transitions)
         options = None if scenarios is None else {"scenario": np.asarray(scenarios, dtype=np.int64)}
         # Native vector envs take one seed for the batch (Gymnasium's convention for
         # vector_entry_point envs); the scenario of every sub-env is set explicitly.
+        t0 = clock()
         obs, _ = env.reset(seed=int(seeds[0]), options=options)
+        env_seconds += clock() - t0
         episodes = np.arange(n)
         rows = episodes  # the episodes whose networks `nets` holds, in row order
         actions = np.zeros((n, *self.action_adapter.space.shape), dtype=self.action_adapter.space.dtype)
@@ -182,8 +224,13 @@ class VectorEnvRunner:
                 keep = running[rows]
                 nets, rows = nets.select(np.flatnonzero(keep)), rows[keep]
             # Finished sub-envs ignore their actions (AutoresetMode.DISABLED).
+            t0 = clock()
             actions[rows] = self.action_adapter(nets.forward(self.observation_adapter(obs[rows])))
+            t1 = clock()
             next_obs, rewards, terminated, truncated, info = env.step(actions)
+            t2 = clock()
+            forward_seconds += t1 - t0
+            env_seconds += t2 - t1
             done = (terminated | truncated)[running]
             stepped = episodes[running]
             book.record(stepped, np.asarray(rewards, dtype=np.float64)[running], done)
@@ -195,7 +242,8 @@ class VectorEnvRunner:
                     has = finished[np.asarray(mask)[finished]]
                     book.info[key][has] = np.asarray(info[key], dtype=np.float64)[has]
             obs = next_obs
-        return book.results()
+        elapsed = clock() - started
+        return book.results(EvaluationTiming(env_seconds, forward_seconds, elapsed, elapsed))
 
     def close(self) -> None:
         for env in self._envs.values():
@@ -203,7 +251,7 @@ class VectorEnvRunner:
         self._envs.clear()
 
 
-class _EnvShard:
+class EnvShard:
     """Single envs made on demand, each running one episode at a time (in a worker)."""
 
     def __init__(self, make_env: Callable[[], gym.Env], io: IOSettings = IOSettings()) -> None:
@@ -223,25 +271,38 @@ class _EnvShard:
         record_transitions: bool,
     ) -> EpisodeResults:
         """Run episode k with ``network`` row ``genome_index[k]`` until all have ended."""
+        clock = time.perf_counter
+        started = clock()
+        env_seconds = forward_seconds = 0.0
         n = len(seeds)
         while len(self.envs) < n:
             self.envs.append(self.make_env())
-        book = _EpisodeBook(n, info_keys, record_transitions)
+        book = EpisodeBook(n, info_keys, record_transitions)
         observations = []
+        t0 = clock()
         for k in range(n):
             options = None if scenarios is None else {"scenario": int(scenarios[k])}
             obs, _ = self.envs[k].reset(seed=int(seeds[k]), options=options)
             observations.append(obs)
+        env_seconds += clock() - t0
         obs_all = np.stack(observations)
         running = np.arange(n)  # episodes still running, in the row order of `nets`
         nets = network.select(genome_index)
+        discrete = self.action_adapter.discrete
         while len(running):
+            t0 = clock()
             actions = self.action_adapter(nets.forward(self.observation_adapter(obs_all[running])))
+            forward_seconds += clock() - t0
+            # Discrete actions as Python ints: a Discrete space checks an int in a fraction
+            # of the time it takes for a numpy integer, and the env does the same with both.
+            step_actions = actions.tolist() if discrete else actions
             rewards = np.empty(len(running))
             done = np.zeros(len(running), dtype=bool)
             previous = obs_all[running].copy() if record_transitions else None
-            for j, k in enumerate(running):
-                obs, reward, terminated, truncated, info = self.envs[k].step(actions[j])
+            for j, k in enumerate(running.tolist()):
+                t0 = clock()
+                obs, reward, terminated, truncated, info = self.envs[k].step(step_actions[j])
+                env_seconds += clock() - t0
                 obs_all[k] = obs
                 rewards[j] = reward
                 if terminated or truncated:
@@ -257,225 +318,10 @@ class _EnvShard:
                 running = running[keep]
                 # Drop finished rows so the forward pass only covers running episodes.
                 nets = nets.select(np.flatnonzero(keep))
-        return book.results()
+        elapsed = clock() - started
+        return book.results(EvaluationTiming(env_seconds, forward_seconds, elapsed, elapsed))
 
     def close(self) -> None:
         for env in self.envs:
             env.close()
         self.envs.clear()
-
-
-def _make_from_spec(spec: gym.envs.registration.EnvSpec, kwargs: dict[str, Any]) -> Callable[[], gym.Env]:
-    def make() -> gym.Env:
-        return gym.make(spec, disable_env_checker=True, **kwargs)
-
-    return make
-
-
-def _worker_main(conn: Any, spec: gym.envs.registration.EnvSpec, kwargs: dict[str, Any],
-                 io: IOSettings, native_vector: bool = False) -> None:
-    # One core per worker: torch's own thread pool would only fight the other workers.
-    torch.set_num_threads(1)
-    shard: _EnvShard | VectorEnvRunner
-    # The spec itself, not its id: make_vec imports the entry point's module, so a worker
-    # started by "spawn" finds the mentor/ envs without importing mentor_envs first.
-    shard = VectorEnvRunner(spec, kwargs, io) if native_vector else _EnvShard(_make_from_spec(spec, kwargs), io)
-    try:
-        while True:
-            command, payload = conn.recv()
-            if command == "run":
-                network, genome_index, seeds, scenarios, info_keys, record_transitions = payload
-                try:
-                    conn.send(("ok", shard.run(network, genome_index, seeds, scenarios, info_keys=info_keys,
-                                               record_transitions=record_transitions)))
-                except Exception as error:  # report env errors to the trainer, keep serving
-                    conn.send(("error", f"{type(error).__name__}: {error}"))
-            elif command == "close":
-                break
-    except (EOFError, KeyboardInterrupt):
-        pass
-    finally:
-        shard.close()
-        conn.close()
-
-
-class ShardedRunner:
-    """Episodes spread over ``n_workers`` processes (0: single envs in this process).
-
-    :param make_env: makes one env; used in this process when ``n_workers == 0``.
-    :param spec: the env's spec; workers make their envs from it (so it needs an
-        importable entry point). Required when ``n_workers > 0``.
-    :param native_vector: each worker runs its episodes as sub-envs of one native vector
-        env (:class:`VectorEnvRunner`) instead of single envs; needs ``n_workers > 0``.
-    """
-
-    def __init__(
-        self,
-        make_env: Callable[[], gym.Env],
-        *,
-        spec: gym.envs.registration.EnvSpec | None = None,
-        env_kwargs: dict[str, Any] | None = None,
-        n_workers: int = 0,
-        io: IOSettings = IOSettings(),
-        native_vector: bool = False,
-    ) -> None:
-        if native_vector and n_workers < 1:
-            raise ValueError(f"native_vector needs n_workers >= 1 (0 is VectorEnvRunner in this process), got {n_workers}")
-        self._inline = _EnvShard(make_env, io) if n_workers == 0 else None
-        probe = self._inline.envs[0] if self._inline else make_env()
-        self.observation_adapter, self.action_adapter = io.adapters(probe.observation_space, probe.action_space)
-        if self._inline is None:
-            probe.close()
-        self._workers: list[Any] = []
-        self._processes: list[mp.Process] = []
-        if n_workers > 0:
-            if spec is None:
-                raise ValueError("n_workers > 0 needs an env with a spec (made by gymnasium.make or an id)")
-            # "fork" (Linux's default, as in Gymnasium's AsyncVectorEnv) starts workers in
-            # milliseconds and needs no ``if __name__ == "__main__"`` guard in user scripts.
-            methods = mp.get_all_start_methods()
-            context = mp.get_context("fork" if "fork" in methods else "spawn")
-            for _ in range(n_workers):
-                parent, child = context.Pipe()
-                process = context.Process(target=_worker_main,
-                                          args=(child, spec, dict(env_kwargs or {}), io, native_vector), daemon=True)
-                process.start()
-                child.close()
-                self._workers.append(parent)
-                self._processes.append(process)
-
-    @property
-    def n_workers(self) -> int:
-        return len(self._processes)
-
-    def run(
-        self,
-        network: BatchedNetwork,
-        genome_index: np.ndarray,
-        seeds: np.ndarray,
-        scenarios: np.ndarray | None = None,
-        *,
-        info_keys: Sequence[str] = (),
-        record_transitions: bool = False,
-    ) -> EpisodeResults:
-        genome_index = np.asarray(genome_index)
-        seeds = np.asarray(seeds)
-        scenarios = None if scenarios is None else np.asarray(scenarios)
-        info_keys = tuple(info_keys)
-        if self._inline is not None:
-            return self._inline.run(network, genome_index, seeds, scenarios, info_keys, record_transitions)
-        n = len(seeds)
-        shards = [np.arange(w, n, len(self._workers)) for w in range(len(self._workers))]
-        busy = []
-        for worker, episodes in zip(self._workers, shards, strict=True):
-            if len(episodes) == 0:
-                continue
-            genomes, local = np.unique(genome_index[episodes], return_inverse=True)
-            sc = None if scenarios is None else scenarios[episodes]
-            worker.send(("run", (network.select(genomes), local, seeds[episodes], sc, info_keys, record_transitions)))
-            busy.append((worker, episodes))
-        book = _EpisodeBook(n, info_keys, False)
-        transitions: list[np.ndarray] | None = [np.zeros((0, 0))] * n if record_transitions else None
-        errors = []
-        for worker, episodes in busy:
-            status, part = worker.recv()
-            if status != "ok":
-                errors.append(part)
-                continue
-            book.returns[episodes] = part.returns
-            book.lengths[episodes] = part.lengths
-            for key in info_keys:
-                book.info[key][episodes] = part.info[key]
-            if transitions is not None:
-                for k, episode in enumerate(episodes):
-                    transitions[episode] = part.transitions[k]
-        if errors:
-            raise RuntimeError(f"an env raised in a worker process: {errors[0]}")
-        results = book.results()
-        results.transitions = transitions
-        return results
-
-    def close(self) -> None:
-        if self._inline is not None:
-            self._inline.close()
-        for worker in self._workers:
-            try:
-                worker.send(("close", ()))
-            except (BrokenPipeError, OSError):
-                pass
-            worker.close()
-        for process in self._processes:
-            process.join(timeout=5)
-            if process.is_alive():
-                process.terminate()
-        self._processes.clear()
-        self._workers = []
-
-
-def default_n_workers() -> int:
-    """One worker process per CPU core available to this process."""
-    try:
-        return max(1, len(os.sched_getaffinity(0)))
-    except AttributeError:  # pragma: no cover - not Linux
-        return max(1, os.cpu_count() or 1)
-
-
-Runner = VectorEnvRunner | ShardedRunner
-
-
-def make_runner(env: str | gym.Env | gym.vector.VectorEnv, env_kwargs: dict[str, Any] | None, n_workers: int | None,
-                io: IOSettings = IOSettings()) -> Runner:
-    """The fastest backend for ``env`` (an id, an Env or a VectorEnv's spec).
-
-    Every backend and worker builds its observation and action adapters from ``io``.
-
-    :raises ValueError: for an unknown env id or an env this trainer cannot run.
-    """
-    env_kwargs = dict(env_kwargs or {})
-    if isinstance(env, str):
-        if env.startswith("mentor/"):
-            # The project's own envs register on import: a saved navigation model loads in a
-            # script that never imported mentor_envs.
-            import mentor_envs  # noqa: F401
-        try:
-            spec = gym.spec(env)
-        except gym.error.Error as error:
-            raise ValueError(f"env: unknown Gymnasium env id {env!r} ({error})") from error
-    else:
-        spec = getattr(env, "spec", None)
-        if spec is not None and not env_kwargs:
-            # An instance made by gymnasium.make: rebuild copies from its spec, with its kwargs.
-            env_kwargs = dict(spec.kwargs)
-            spec = _spec_without_kwargs(spec)
-    workers = default_n_workers() if n_workers is None else n_workers
-    if spec is not None and spec.vector_entry_point is not None:
-        try:
-            runner = VectorEnvRunner(spec.id, env_kwargs, io)  # also the probe: does it take autoreset_mode?
-        except TypeError:
-            # A native vector env without AutoresetMode.DISABLED (e.g. Gymnasium's
-            # CartPoleVectorEnv) cannot seed sub-envs one by one or leave finished ones
-            # unstepped: run its single envs instead.
-            pass
-        else:
-            if workers <= 1:
-                return runner
-            runner.close()
-            return ShardedRunner(_make_from_spec(spec, env_kwargs), spec=spec, env_kwargs=env_kwargs, n_workers=workers,
-                                 io=io, native_vector=True)
-    if spec is not None:
-        return ShardedRunner(_make_from_spec(spec, env_kwargs), spec=spec, env_kwargs=env_kwargs, n_workers=workers,
-                             io=io)
-    if isinstance(env, gym.Env):
-        # No spec: the only way to get more copies is to copy this instance (in process).
-        import copy
-
-        template = copy.deepcopy(env)
-        return ShardedRunner(lambda: copy.deepcopy(template), n_workers=0, io=io)
-    raise ValueError(f"env must be a Gymnasium env id or a gymnasium.Env, got {type(env).__name__}")
-
-
-def _spec_without_kwargs(spec: gym.envs.registration.EnvSpec) -> gym.envs.registration.EnvSpec:
-    import dataclasses
-
-    return dataclasses.replace(spec, kwargs={})
-

@@ -17,10 +17,10 @@ from typing import Any
 import numpy as np
 import torch
 
-from mentor_trainer.evaluation import Runner, make_runner
 from mentor_trainer.genome import Genome, GenomeLayout
 from mentor_trainer.network import BatchedNetwork, compile_population
 from mentor_trainer.objectives import GenerationRecord, Objective, total_violation
+from mentor_trainer.runners import Runner, make_runner
 from mentor_trainer.spaces import IOSettings
 
 #: Episode seeds are drawn from ``[0, SEED_LIMIT)``.

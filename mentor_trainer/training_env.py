@@ -14,9 +14,9 @@ from typing import Any
 import gymnasium as gym
 
 from mentor_trainer.config import MENTORConfig
-from mentor_trainer.evaluation import Runner, make_runner
 from mentor_trainer.genome import GenomeLayout
 from mentor_trainer.presets import PRESET_ENV_KWARGS
+from mentor_trainer.runners import Runner, make_runner
 from mentor_trainer.scoring import Evaluator, Suite
 from mentor_trainer.spaces import IOSettings
 

@@ -1,0 +1,76 @@
+"""The evaluation backend for an env: :func:`make_runner`.
+
+* :class:`~mentor_trainer.evaluation.VectorEnvRunner`: envs whose ``vector_entry_point``
+  takes ``autoreset_mode`` (the navigation and energy tasks), in this process;
+* :class:`~mentor_trainer.process_pool.ShardedRunner`: worker processes, each with single
+  envs or, for those envs, a native vector env of its own; or single envs in this process.
+"""
+
+from __future__ import annotations
+
+from typing import Any
+
+import gymnasium as gym
+
+from mentor_trainer.evaluation import VectorEnvRunner
+from mentor_trainer.process_pool import ShardedRunner, default_n_workers, make_from_spec
+from mentor_trainer.spaces import IOSettings
+
+Runner = VectorEnvRunner | ShardedRunner
+
+
+def make_runner(env: str | gym.Env | gym.vector.VectorEnv, env_kwargs: dict[str, Any] | None, n_workers: int | None,
+                io: IOSettings = IOSettings()) -> Runner:
+    """The fastest backend for ``env`` (an id, an Env or a VectorEnv's spec).
+
+    Every backend and worker builds its observation and action adapters from ``io``.
+
+    :raises ValueError: for an unknown env id or an env this trainer cannot run.
+    """
+    env_kwargs = dict(env_kwargs or {})
+    if isinstance(env, str):
+        if env.startswith("mentor/"):
+            # The project's own envs register on import: a saved navigation model loads in a
+            # script that never imported mentor_envs.
+            import mentor_envs  # noqa: F401
+        try:
+            spec = gym.spec(env)
+        except gym.error.Error as error:
+            raise ValueError(f"env: unknown Gymnasium env id {env!r} ({error})") from error
+    else:
+        spec = getattr(env, "spec", None)
+        if spec is not None and not env_kwargs:
+            # An instance made by gymnasium.make: rebuild copies from its spec, with its kwargs.
+            env_kwargs = dict(spec.kwargs)
+            spec = _spec_without_kwargs(spec)
+    workers = default_n_workers() if n_workers is None else n_workers
+    if spec is not None and spec.vector_entry_point is not None:
+        try:
+            runner = VectorEnvRunner(spec.id, env_kwargs, io)  # also the probe: does it take autoreset_mode?
+        except TypeError:
+            # A native vector env without AutoresetMode.DISABLED (e.g. Gymnasium's
+            # CartPoleVectorEnv) cannot seed sub-envs one by one or leave finished ones
+            # unstepped: run its single envs instead.
+            pass
+        else:
+            if workers <= 1:
+                return runner
+            runner.close()
+            return ShardedRunner(make_from_spec(spec, env_kwargs), spec=spec, env_kwargs=env_kwargs, n_workers=workers,
+                                 io=io, native_vector=True)
+    if spec is not None:
+        return ShardedRunner(make_from_spec(spec, env_kwargs), spec=spec, env_kwargs=env_kwargs, n_workers=workers,
+                             io=io)
+    if isinstance(env, gym.Env):
+        # No spec: the only way to get more copies is to copy this instance (in process).
+        import copy
+
+        template = copy.deepcopy(env)
+        return ShardedRunner(lambda: copy.deepcopy(template), n_workers=0, io=io)
+    raise ValueError(f"env must be a Gymnasium env id or a gymnasium.Env, got {type(env).__name__}")
+
+
+def _spec_without_kwargs(spec: gym.envs.registration.EnvSpec) -> gym.envs.registration.EnvSpec:
+    import dataclasses
+
+    return dataclasses.replace(spec, kwargs={})
