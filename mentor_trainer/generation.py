@@ -53,6 +53,10 @@ class GenerationStats:
     time_split: dict[str, float]
     #: Per constraint its mean violation, and ``feasible_share``; empty without constraints.
     constraints: dict[str, float] = field(default_factory=dict)
+    #: The evaluation's process-seconds by part (``env``, ``forward``, ``bookkeeping``,
+    #: ``idle``: see :class:`mentor_trainer.evaluation.EvaluationTiming`) and ``env_share``,
+    #: the share of the evaluating processes' time spent inside the env.
+    evaluation_split: dict[str, float] = field(default_factory=dict)
 
     def to_dict(self) -> dict[str, Any]:
         data = dict(self.__dict__)
@@ -237,6 +241,7 @@ def _run_generation(setup: GenerationSetup, breeding: Breeding, population: list
             "niching_selection_variation": variation_seconds,
         },
         constraints=_constraint_summary(setup, record, violation),
+        evaluation_split={} if record.timing is None else {**record.timing.split(), "env_share": record.timing.env_share},
     )
     measures = GenomeMeasures(
         keys=np.array([g.key for g in population]),

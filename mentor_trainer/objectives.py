@@ -46,6 +46,8 @@ class GenerationRecord:
     :param phase: per episode, 0 for the episodes every genome ran, 1 for the top
         genomes' extra episodes.
     :param rng: the run's generator, for objectives that sub-sample.
+    :param timing: where the evaluation's seconds went
+        (:class:`mentor_trainer.evaluation.EvaluationTiming`), when it was measured.
     """
 
     n_genomes: int
@@ -56,6 +58,7 @@ class GenerationRecord:
     transitions: list[np.ndarray] | None = None
     phase: np.ndarray | None = None
     rng: np.random.Generator | None = None
+    timing: Any = None
 
     def per_genome_mean(self, values: np.ndarray) -> np.ndarray:
         """Mean of a per-episode quantity over each genome's episodes (thesis eq. 3.3)."""

@@ -41,6 +41,8 @@ def log_generation(logger: Logger, stats: GenerationStats, measures: GenomeMeasu
     logger.record("time/evaluations", stats.episodes)
     logger.record("time/fps", int(stats.steps_per_second))
     logger.record("time/generation_seconds", stats.generation_seconds)
+    if stats.evaluation_split:
+        logger.record("time/env_share", stats.evaluation_split["env_share"])
     logger.record("time/total_timesteps", stats.num_timesteps, exclude="tensorboard")
     if figures and (stats.generation % FIGURE_INTERVAL == 0 or stats.generation == 1):
         if measures.fitness.shape[1] >= 2:

@@ -93,6 +93,7 @@ def merge_records(first: GenerationRecord, second: GenerationRecord) -> Generati
         transitions=None if first.transitions is None else [*first.transitions, *second.transitions],
         phase=np.concatenate([first.phase, second.phase]),
         rng=first.rng,
+        timing=None if first.timing is None or second.timing is None else first.timing + second.timing,
     )
 
 
@@ -147,6 +148,7 @@ class Evaluator:
         return GenerationRecord(
             network.batch_size, genome_index, result.returns, result.lengths, result.info,
             transitions=result.transitions, phase=np.full(len(genome_index), phase, dtype=np.int64), rng=rng,
+            timing=result.timing,
         )
 
     def score(

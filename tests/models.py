@@ -10,7 +10,7 @@ def small_model(env="CartPole-v1", seed=0, **kwargs):
 
 
 def history_without_times(model):
-    drop = {"eval_seconds", "generation_seconds", "steps_per_second", "time_split"}
+    drop = {"eval_seconds", "generation_seconds", "steps_per_second", "time_split", "evaluation_split"}
     return [{k: v for k, v in h.items() if k not in drop} for h in model.history]
 
 

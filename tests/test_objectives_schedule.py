@@ -15,7 +15,7 @@ TINY = dict(population_size=10, episodes_per_genome=3, top_extra_episodes=2, top
 
 
 def strip_times(history):
-    drop = {"eval_seconds", "generation_seconds", "steps_per_second", "time_split"}
+    drop = {"eval_seconds", "generation_seconds", "steps_per_second", "time_split", "evaluation_split"}
     return [{k: v for k, v in h.items() if k not in drop} for h in history]
 
 
