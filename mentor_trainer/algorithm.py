@@ -19,6 +19,7 @@ from typing import Any
 
 import gymnasium as gym
 import numpy as np
+import torch
 from stable_baselines3.common.callbacks import BaseCallback, CallbackList, ConvertCallback
 from stable_baselines3.common.logger import Logger
 from stable_baselines3.common.utils import configure_logger
@@ -167,6 +168,11 @@ class MENTOR:
     @property
     def output_activation(self) -> int:
         return OUTPUT_ACTIVATION
+
+    @property
+    def device(self) -> torch.device:
+        """Where the batched forward pass and the experience MSTs run (``device=``)."""
+        return torch.device(self.config.device)
 
     def _breeding(self) -> Breeding:
         return Breeding(self.config, self.rng, self.registry, self._run.keys)

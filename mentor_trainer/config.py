@@ -14,6 +14,8 @@ import math
 from dataclasses import dataclass
 from typing import Any
 
+import torch
+
 from mentor_trainer.genome import ACTIVATIONS
 from mentor_trainer.spaces import ACTION_SQUASHINGS, OBSERVATION_SCALINGS, SENSOR_ENCODINGS
 
@@ -158,6 +160,11 @@ class MENTORConfig:
         one, in this process). See :mod:`mentor_trainer.evaluation`.
     :param max_nodes: capacity of a compiled network; a genome with more nodes is an
         error, reported, never truncated.
+    :param device: torch device of the batched forward pass and of the experience MSTs
+        (``"cpu"``, ``"cuda"``, ``"cuda:1"``, ``"mps"``). A device other than the CPU runs
+        the forward pass in this process (``n_workers`` 0, or 1 for native vector
+        envs): worker processes cannot share it. Not saved with the model: loading gives
+        ``"cpu"`` unless ``MENTOR.load(..., device=...)`` says otherwise.
     """
 
     population_size: int = 150
@@ -216,6 +223,7 @@ class MENTORConfig:
     sensor_encoding: str = "distance"
     n_workers: int | None = None
     max_nodes: int = 512
+    device: str = "cpu"
 
     def __post_init__(self) -> None:
         _check_int("population_size", self.population_size, minimum=2)
@@ -246,6 +254,7 @@ class MENTORConfig:
         _check_int("max_nodes", self.max_nodes, minimum=2)
         if self.n_workers is not None:
             _check_int("n_workers", self.n_workers, minimum=0)
+        _check_device(self.device, self.n_workers)
         for name in _PROBABILITIES:
             value = getattr(self, name)
             if not isinstance(value, (int, float)) or not 0.0 <= float(value) <= 1.0 or math.isnan(value):
@@ -317,6 +326,25 @@ class MENTORConfig:
     def replace(self, **changes: Any) -> MENTORConfig:
         """A copy with some fields changed (validated again)."""
         return self.from_dict({**self.to_dict(), **changes})
+
+
+def _check_device(device: object, n_workers: int | None) -> None:
+    """``device`` names a torch device that is there; off the CPU, no worker processes."""
+    if not isinstance(device, str):
+        raise ValueError(f"device must be a torch device name such as 'cpu' or 'cuda', got {device!r}")
+    try:
+        parsed = torch.device(device)
+    except (RuntimeError, ValueError) as error:
+        raise ValueError(f"device must be a torch device name such as 'cpu' or 'cuda', got {device!r} ({error})") from None
+    if parsed.type == "cpu":
+        return
+    if parsed.type == "cuda" and not torch.cuda.is_available():
+        raise ValueError(f"device={device!r}, but torch finds no CUDA device here; use device='cpu'")
+    if parsed.type == "mps" and not torch.backends.mps.is_available():
+        raise ValueError(f"device={device!r}, but torch finds no MPS device here; use device='cpu'")
+    if n_workers is not None and n_workers > 1:
+        raise ValueError(
+            f"device={device!r} runs the forward pass in this process: n_workers must be 0 or 1 (or None), got {n_workers}")
 
 
 def _check_int(name: str, value: Any, *, minimum: int) -> None:

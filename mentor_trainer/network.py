@@ -61,30 +61,42 @@ class BatchedNetwork:
     :param activation_masks: ``(activation id, bool mask [B, M])`` for every
         non-linear activation present.
     :param depth: number of synchronous updates (the deepest network's depth).
+    :param depths: every row's own depth ``[B]`` (``None``: all ``depth``).
     """
 
     weights: torch.Tensor
     activation_masks: list[tuple[int, torch.Tensor]]
     depth: int
     layout: GenomeLayout
+    depths: np.ndarray | None = None
 
     @property
     def batch_size(self) -> int:
         return self.weights.shape[0]
 
     def select(self, rows: np.ndarray | torch.Tensor) -> BatchedNetwork:
-        """The networks of ``rows`` (repeats allowed): one row per env that runs them."""
-        index = torch.as_tensor(np.asarray(rows), dtype=torch.long)
+        """The networks of ``rows`` (repeats allowed): one row per env that runs them.
+
+        The selection keeps only the updates and activations its rows need: the deepest
+        selected row's depth (more updates leave a network at its fixed point, bit for
+        bit) and the activations some selected row uses (an unused one changes nothing).
+        A batch that shrinks as episodes end, down to the few longest ones, so costs less
+        per step, with the same outputs."""
+        rows = np.asarray(rows)
+        index = torch.as_tensor(rows, dtype=torch.long).to(self.weights.device)
+        masks = [(a, m.index_select(0, index)) for a, m in self.activation_masks]
+        depths = None if self.depths is None else self.depths[rows]
         return BatchedNetwork(
             weights=self.weights.index_select(0, index),
-            activation_masks=[(a, m.index_select(0, index)) for a, m in self.activation_masks],
-            depth=self.depth,
+            activation_masks=[(a, m) for a, m in masks if bool(m.any())],
+            depth=self.depth if depths is None or len(depths) == 0 else max(int(depths.max()), 1),
             layout=self.layout,
+            depths=depths,
         )
 
     @torch.no_grad()
     def forward(self, observations: torch.Tensor | np.ndarray) -> torch.Tensor:
-        """Outputs ``[B, n_outputs]`` for observations ``[B, n_inputs]`` (row b -> net b)."""
+        """Outputs ``[B, n_outputs]`` (on the CPU) for observations ``[B, n_inputs]`` (row b -> net b)."""
         if isinstance(observations, torch.Tensor):
             observations = observations.detach().cpu().numpy()
         obs = np.asarray(observations)
@@ -108,7 +120,7 @@ class BatchedNetwork:
                 activated = torch.where(mask, _TORCH_ACTIVATIONS[activation](z), activated)
             h = activated + clamp
         out = self.layout.output_ids
-        return h[:, out.start : out.stop]
+        return h[:, out.start : out.stop].cpu()
 
 
 def hidden_slots(genome: Genome, layout: GenomeLayout) -> dict[int, int]:
@@ -121,9 +133,11 @@ def hidden_slots(genome: Genome, layout: GenomeLayout) -> dict[int, int]:
 
 
 def compile_population(
-    genomes: list[Genome], layout: GenomeLayout, *, max_nodes: int = 512, dtype: torch.dtype = torch.float32
+    genomes: list[Genome], layout: GenomeLayout, *, max_nodes: int = 512, dtype: torch.dtype = torch.float32,
+    device: str | torch.device = "cpu",
 ) -> BatchedNetwork:
-    """Compile genomes into one :class:`BatchedNetwork` (row p = genome p).
+    """Compile genomes into one :class:`BatchedNetwork` (row p = genome p), its tensors on
+    ``device`` (the forward pass runs there; its outputs come back to the CPU).
 
     :raises ValueError: if a genome has more than ``max_nodes`` nodes (capacity is
         reported, never silently truncated) or a cycle.
@@ -141,7 +155,7 @@ def compile_population(
     n_slots = -(-n_slots // SLOT_ALIGNMENT) * SLOT_ALIGNMENT
     rows, dst, src, values = [], [], [], []
     activations = np.zeros((len(genomes), n_slots), dtype=np.int64)
-    depth = 0
+    depths = np.ones(len(genomes), dtype=np.int64)
     for p, genome in enumerate(genomes):
         slots = hidden_slots(genome, layout)
         for node in genome.nodes.values():
@@ -152,16 +166,17 @@ def compile_population(
                 dst.append(slots[c.out_node])
                 src.append(slots[c.in_node])
                 values.append(c.weight)
-        depth = max(depth, genome.depth())
+        depths[p] = max(genome.depth(), 1)
     weights = np.zeros((len(genomes), n_slots, n_slots), dtype=np.float64)
     np.add.at(weights, (np.array(rows, dtype=np.int64), np.array(dst, dtype=np.int64), np.array(src, dtype=np.int64)), values)
     masks = []
     for activation in np.unique(activations):
         if ACTIVATIONS[int(activation)] == "linear":
             continue
-        masks.append((int(activation), torch.as_tensor(activations == activation)))
+        masks.append((int(activation), torch.as_tensor(activations == activation, device=device)))
     return BatchedNetwork(
-        weights=torch.as_tensor(weights, dtype=dtype), activation_masks=masks, depth=max(depth, 1), layout=layout
+        weights=torch.as_tensor(weights, dtype=dtype, device=device), activation_masks=masks, depth=int(depths.max()), layout=layout,
+        depths=depths,
     )
 
 

@@ -146,6 +146,7 @@ class ExperienceGain:
         self._scale: np.ndarray | None = None
         self._proximity: Any = None  # the model's ObservationAdapter when it encodes proximities
         self._n_sensors = 0
+        self._device: Any = "cpu"
 
     def setup(self, model: object) -> None:
         obs_space = model.observation_space  # type: ignore[attr-defined]
@@ -159,6 +160,7 @@ class ExperienceGain:
         self._scale = np.concatenate(
             [_bound_widths(obs_space)[:n_sensors], _bound_widths(act_space), _bound_widths(obs_space)[:n_sensors]]
         )
+        self._device = getattr(model, "device", "cpu")
         adapter = getattr(model, "observation_adapter", None)
         self._proximity = adapter if adapter is not None and adapter.proximity_sensors >= n_sensors else None
         if self._proximity is not None:
@@ -189,7 +191,7 @@ class ExperienceGain:
             raise ValueError("ExperienceGain.setup(model) must run before it is used")
         rng = record.rng if record.rng is not None else np.random.default_rng(0)
         point_sets = [subsample_points(rng, self.points(record, p), self.max_points) for p in range(record.n_genomes)]
-        return batched_mst_lengths(point_sets)
+        return batched_mst_lengths(point_sets, self._device)
 
 
 def _bound_widths(space: object) -> np.ndarray:

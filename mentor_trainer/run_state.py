@@ -21,7 +21,7 @@ from mentor_trainer.scoring import SEED_LIMIT
 from mentor_trainer.validation import ChampionArchive
 
 #: What loading a model may set for the loaded run.
-LOAD_ARGUMENTS = ("constraints", "n_workers", "objectives", "tensorboard_log", "verbose")
+LOAD_ARGUMENTS = ("constraints", "device", "n_workers", "objectives", "tensorboard_log", "verbose")
 
 
 def resolve_seed(seed: Any) -> int:
@@ -149,6 +149,8 @@ def rebuild_arguments(state: dict[str, Any], env: Any, options: dict[str, Any]) 
     config_data = dict(state["config"])
     if "n_workers" in options:
         config_data["n_workers"] = options.pop("n_workers")
+    # The device is this machine's, not the model's: a model trained on a GPU loads anywhere.
+    config_data["device"] = options.pop("device", "cpu")
     saved_env = state["env"]
     if env is None:
         if saved_env["id"] is None:

@@ -107,6 +107,7 @@ class Evaluator:
     :param env_id: the env id another suite's env is made from.
     :param n_workers: worker processes of another suite's runner.
     :param io: how every runner maps observations and actions.
+    :param device: the torch device of the compiled networks' forward pass.
     """
 
     layout: GenomeLayout
@@ -115,9 +116,10 @@ class Evaluator:
     env_id: str | None = None
     n_workers: int | None = 0
     io: IOSettings = IOSettings()
+    device: str = "cpu"
 
     def compile(self, genomes: Sequence[Genome]) -> BatchedNetwork:
-        return compile_population(list(genomes), self.layout, max_nodes=self.max_nodes)
+        return compile_population(list(genomes), self.layout, max_nodes=self.max_nodes, device=self.device)
 
     def run(
         self,

@@ -158,7 +158,9 @@ def open_training_env(env: str | gym.Env, env_id: str | None, env_kwargs: dict[s
     """
     facts = probe_env(env, env_kwargs)
     io = io_settings(config, facts, env)
-    runner = make_runner(env, env_kwargs, config.n_workers, io)
+    # Off the CPU the forward pass runs in this process (MENTORConfig.device).
+    workers = 0 if config.n_workers is None and config.device != "cpu" else config.n_workers
+    runner = make_runner(env, env_kwargs, workers, io)
     layout = GenomeLayout(runner.observation_adapter.n_inputs, runner.action_adapter.n_outputs)
     training = Suite(None, facts.scenario_count)
     try:
@@ -168,5 +170,5 @@ def open_training_env(env: str | gym.Env, env_id: str | None, env_kwargs: dict[s
     except ValueError:
         runner.close()  # its worker processes may already run
         raise
-    evaluator = Evaluator(layout, config.max_nodes, runner, env_id, config.n_workers, io)
+    evaluator = Evaluator(layout, config.max_nodes, runner, env_id, workers, io, config.device)
     return TrainingEnv(facts, runner, layout, evaluator, training, validation, refinement)
