@@ -175,8 +175,8 @@ def compile_population(
             continue
         masks.append((int(activation), torch.as_tensor(activations == activation, device=device)))
     return BatchedNetwork(
-        weights=torch.as_tensor(weights, dtype=dtype, device=device), activation_masks=masks, depth=int(depths.max()), layout=layout,
-        depths=depths,
+        weights=torch.as_tensor(weights, dtype=dtype, device=device), activation_masks=masks, depth=int(depths.max()),
+        layout=layout, depths=depths,
     )
 
 
