@@ -26,7 +26,10 @@ The full experiment (tens of minutes a seed on 2 cores)::
 
     python benchmarks/solar_quality.py --seeds 5 --generations 50 --rl
 
-or split over two processes: ``--seeds 3 --csv a.csv`` beside ``--first-seed 3 --seeds 2 --csv b.csv``.
+or split over two processes: ``--seeds 3 --csv a.csv`` beside ``--first-seed 3 --seeds 2 --csv b.csv``;
+``--rl --rl-seconds S --no-mentor`` trains only PPO and SAC, for ``S`` seconds each (MENTOR's
+wall time measured alone on the machine, where two processes side by side would slow
+MENTOR's runs and so lengthen the RL budgets).
 
 A check that it runs (a minute)::
 
@@ -165,11 +168,18 @@ def main(argv: list[str] | None = None) -> int:
     parser.add_argument("--front-max", type=int, default=10, help="front members replayed per seed, at most")
     parser.add_argument("--n-workers", type=int, default=0, help="MENTOR's evaluation workers")
     parser.add_argument("--rl", action="store_true", help="also PPO and SAC at each seed's MENTOR wall time")
+    parser.add_argument("--rl-seconds", type=float, default=None,
+                        help="PPO's and SAC's budget in seconds instead (e.g. MENTOR's wall time measured alone on the machine)")
+    parser.add_argument("--no-mentor", action="store_true", help="only the reference and the RL rows (with --rl-seconds)")
     parser.add_argument("--out", default="runs/solar_quality", help="folder for the RL runs")
     parser.add_argument("--csv", default=None, help="also write the rows to this CSV file")
     args = parser.parse_args(argv)
     if args.first_seed < 0:
         parser.error(f"--first-seed must be >= 0, got {args.first_seed}")
+    if args.no_mentor and args.rl_seconds is None:
+        parser.error("--no-mentor needs --rl-seconds (the RL budget is otherwise MENTOR's wall time)")
+    if args.rl_seconds is not None and not args.rl_seconds > 0:
+        parser.error(f"--rl-seconds must be > 0, got {args.rl_seconds}")
     for name in ("seeds", "generations", "front_max"):
         if getattr(args, name) < 1:
             parser.error(f"--{name.replace('_', '-')} must be >= 1, got {getattr(args, name)}")
@@ -178,9 +188,12 @@ def main(argv: list[str] | None = None) -> int:
              "wall s": 0.0}]
     notes = []
     for seed in range(args.first_seed, args.first_seed + args.seeds):
-        mentor, wall, note = mentor_rows(seed, args)
-        rows += mentor
-        notes.append(note)
+        wall = args.rl_seconds
+        if not args.no_mentor:
+            mentor, mentor_wall, note = mentor_rows(seed, args)
+            rows += mentor
+            notes.append(note)
+            wall = mentor_wall if wall is None else wall
         if args.rl:
             rows += [rl_row(algo, seed, wall, Path(args.out)) for algo in ("ppo", "sac")]
         if args.csv:  # after every seed, so that a long run that is cut off keeps what it measured
