@@ -54,8 +54,9 @@ class GenerationStats:
     #: Per constraint its mean violation, and ``feasible_share``; empty without constraints.
     constraints: dict[str, float] = field(default_factory=dict)
     #: The evaluation's process-seconds by part (``env``, ``forward``, ``bookkeeping``,
-    #: ``idle``: see :class:`mentor_trainer.evaluation.EvaluationTiming`) and ``env_share``,
-    #: the share of the evaluating processes' time spent inside the env.
+    #: ``idle``: see :class:`mentor_trainer.evaluation.EvaluationTiming`), ``env_share``
+    #: (the share of the evaluating processes' time spent inside the env), ``wall`` (the
+    #: runs' wall-clock seconds) and ``processes``.
     evaluation_split: dict[str, float] = field(default_factory=dict)
 
     def to_dict(self) -> dict[str, Any]:
@@ -168,6 +169,7 @@ def _run_generation(setup: GenerationSetup, breeding: Breeding, population: list
         t0 = time.perf_counter()
         columns.append(np.asarray(objective(record), dtype=np.float64))
         objective_seconds[objective.name] = time.perf_counter() - t0
+    t0 = time.perf_counter()  # selection (the ranks and scores), niching and variation
     fitness = np.stack(columns, axis=1)
     if not np.all(np.isfinite(fitness)):
         raise ValueError("an objective returned NaN or inf; objectives must be finite")
@@ -186,7 +188,6 @@ def _run_generation(setup: GenerationSetup, breeding: Breeding, population: list
     ranked = best_first(fitness[:, 0], violation, candidates)
     best = int(ranked[0])
 
-    t0 = time.perf_counter()
     niche_of = assign_niches(population, niche_state, {
         "excess_coefficient": cfg.compatibility_excess_coefficient,
         "disjoint_coefficient": cfg.compatibility_disjoint_coefficient,
@@ -241,7 +242,9 @@ def _run_generation(setup: GenerationSetup, breeding: Breeding, population: list
             "niching_selection_variation": variation_seconds,
         },
         constraints=_constraint_summary(setup, record, violation),
-        evaluation_split={} if record.timing is None else {**record.timing.split(), "env_share": record.timing.env_share},
+        evaluation_split={} if record.timing is None else {**record.timing.split(), "env_share": record.timing.env_share,
+                                                            "wall": record.timing.wall,
+                                                            "processes": float(record.timing.processes)},
     )
     measures = GenomeMeasures(
         keys=np.array([g.key for g in population]),
