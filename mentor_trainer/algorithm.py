@@ -24,6 +24,7 @@ from stable_baselines3.common.logger import Logger
 from stable_baselines3.common.utils import configure_logger
 
 from mentor_trainer.config import MENTORConfig
+from mentor_trainer.export import PolicyModule, export_policy, policy_module
 from mentor_trainer.generation import GenerationSetup, GenerationStats, run_generation
 from mentor_trainer.genome import Genome, GenomeLayout
 from mentor_trainer.network import BatchedNetwork
@@ -232,6 +233,24 @@ class MENTOR:
         with one_torch_thread():  # small batches: threads only add synchronisation
             actions = self.action_adapter(rows.forward(self.observation_adapter(batch)))
         return (actions[0] if single else actions), None
+
+    def policy_module(self) -> PolicyModule:
+        """The best genome's policy as a plain ``torch.nn.Module``, observation encoding and
+        action post-processing included: float32 observations ``[B, obs_dim]`` in, the
+        actions :meth:`predict` returns out (docs/export.md).
+
+        :raises ValueError: the model has no best genome yet.
+        """
+        return policy_module(self)
+
+    def export(self, path: str | Path, format: str = "onnx") -> Path:
+        """Write :meth:`policy_module` to ``path`` as ``"onnx"`` (input ``"observation"``,
+        output ``"action"``, dynamic batch) or ``"pt2"`` (``torch.export``), atomically
+        (:func:`mentor_trainer.export.export_policy`; docs/export.md).
+
+        :raises ValueError: an unknown ``format``, a folder that does not exist, no best genome.
+        """
+        return export_policy(self, path, format)
 
     # --- training --------------------------------------------------------------------
     def learn(

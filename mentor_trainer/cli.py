@@ -1,11 +1,12 @@
-"""The ``mentor`` command line: ``mentor train``, ``evaluate`` and ``plot``, plus the
-commands other packages add (``mentor compare``, from ``baselines``).
+"""The ``mentor`` command line: ``mentor train``, ``evaluate``, ``plot`` and ``export``, plus
+the commands other packages add (``mentor compare``, from ``baselines``).
 
 ``mentor train`` evolves a controller, saves ``model.zip``, ``history.json`` and
 ``generations.jsonl`` in the run directory (TensorBoard logs beside them), then replays
 the best genome on fresh seeds -- or, for a navigation env, on every scenario of its
 train and unseen suites -- and prints the result. ``mentor evaluate MODEL`` does the
-replay alone; ``mentor plot RUN_DIR`` draws the thesis's figures from a run.
+replay alone; ``mentor plot RUN_DIR`` draws the thesis's figures from a run; ``mentor
+export MODEL`` writes the policy as an ONNX or ``.pt2`` file (docs/export.md).
 
 Other packages add commands through the entry-point group :data:`COMMAND_GROUP`: an
 entry point ``NAME = "module:register"`` names a function ``register(subparsers)`` that
@@ -34,7 +35,7 @@ from mentor_trainer.schedule import SCHEDULES
 
 #: The entry-point group of the commands other packages add to ``mentor``.
 COMMAND_GROUP = "mentor.commands"
-BUILTIN_COMMANDS = ("train", "evaluate", "plot")
+BUILTIN_COMMANDS = ("train", "evaluate", "plot", "export")
 
 DEFAULT_ENV = "LunarLander-v3"
 #: The full run of a preset that records no generation count of its own
@@ -209,6 +210,21 @@ def _evaluate(args: argparse.Namespace) -> int:
     return 0
 
 
+def _export(args: argparse.Namespace) -> int:
+    import mentor_envs  # noqa: F401  (registers mentor/... ids)
+    from mentor_trainer import MENTOR
+    from mentor_trainer.export import FORMAT_SUFFIXES
+
+    out = Path(args.out) if args.out else Path(args.model).with_suffix(FORMAT_SUFFIXES[args.format])
+    model = MENTOR.load(args.model, n_workers=0)
+    try:
+        path = model.export(out, format=args.format)
+    finally:
+        model.close()
+    print(f"wrote {path} ({args.format}; input 'observation', output 'action': docs/export.md)")
+    return 0
+
+
 # --- the parser ---------------------------------------------------------------------------------
 def command_entry_points() -> dict[str, EntryPoint]:
     """The commands other packages add (entry-point group :data:`COMMAND_GROUP`), by name.
@@ -239,8 +255,8 @@ def build_parser(argv: Sequence[str] | None = None) -> argparse.ArgumentParser:
     ``argv=None`` loads them all.
     """
     parser = argparse.ArgumentParser(
-        prog="mentor", description="Train, evaluate and plot MENTOR runs, and the commands other packages add.",
-        epilog=f"Commands besides train, evaluate and plot come from installed packages (entry-point group "
+        prog="mentor", description="Train, evaluate, plot and export MENTOR runs, and the commands other packages add.",
+        epilog=f"Commands besides train, evaluate, plot and export come from installed packages (entry-point group "
         f"{COMMAND_GROUP}; this project's own: compare). A command missing from an editable install appears "
         "after reinstalling it (pip install -e .).",
     )
@@ -293,6 +309,15 @@ def build_parser(argv: Sequence[str] | None = None) -> argparse.ArgumentParser:
                           "every scenario runs once and the episodes are counted by outcome: success, collision, time-out")
     evaluate.add_argument("--json", action="store_true", help="print the result as one JSON object")
     evaluate.set_defaults(func=_evaluate)
+
+    export = commands.add_parser(
+        "export", help="write a saved model's policy as ONNX or a torch.export program (.pt2)",
+        description="Write the best genome's policy, with the observation encoding and the action post-processing, "
+        "as one file: input 'observation' float32 [batch, obs_dim], output 'action' (docs/export.md).")
+    export.add_argument("model", help="a model.zip written by mentor train or MENTOR.save")
+    export.add_argument("--format", choices=("onnx", "pt2"), default="onnx", help="onnx (default) or pt2")
+    export.add_argument("--out", default=None, help="file to write (default: the model path with .onnx or .pt2)")
+    export.set_defaults(func=_export)
 
     from mentor_trainer.plotting import add_plot_arguments
 
