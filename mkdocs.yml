@@ -26,6 +26,7 @@ nav:
       - Navigation environments: navigation.md
       - The energy-autonomy task: solar.md
       - Baselines: baselines.md
+      - Exported policies: export.md
   - Method: method.md
   - Architecture: architecture.md
   - Results: results.md

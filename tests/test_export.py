@@ -66,9 +66,9 @@ def exported(request, tmp_path_factory):
     folder = tmp_path_factory.mktemp(request.param)
     onnx_path = model.export(folder / "policy.onnx")
     pt2_path = model.export(folder / "policy.pt2", format="pt2")
-    session = ort.InferenceSession(str(onnx_path), providers=["CPUExecutionProvider"])
+    runtime = ort.InferenceSession(str(onnx_path), providers=["CPUExecutionProvider"])
     program = torch.export.load(str(pt2_path)).module()
-    yield SimpleNamespace(name=request.param, model=model, onnx=onnx_path, program=program, session=session)
+    yield SimpleNamespace(name=request.param, model=model, onnx=onnx_path, program=program, runtime=runtime)
     model.close()
 
 
@@ -94,7 +94,7 @@ def test_the_onnx_file_is_valid_with_the_documented_names(exported):
 def test_onnxruntime_gives_the_actions_of_predict(exported, batch):
     obs = observations(exported.model, batch, seed=batch)
     expected, _ = exported.model.predict(obs.reshape(batch, *exported.model.observation_space.shape))
-    (actions,) = exported.session.run([OUTPUT_NAME], {INPUT_NAME: obs})
+    (actions,) = exported.runtime.run([OUTPUT_NAME], {INPUT_NAME: obs})
     assert len(actions) == batch
     assert_same_actions(actions, expected)
 
@@ -124,12 +124,12 @@ def _episode(model, act, seed):
 
 
 def test_an_episode_with_onnxruntime_is_the_episode_of_predict(exported):
-    model, session = exported.model, exported.session
+    model, runtime = exported.model, exported.runtime
     if exported.name == "solar":
         pytest.skip("the energy-autonomy env's episodes are slow to step; its parity is checked on batches")
 
     def onnx_action(obs):
-        (action,) = session.run([OUTPUT_NAME], {INPUT_NAME: np.asarray(obs, dtype=np.float32).reshape(1, -1)})
+        (action,) = runtime.run([OUTPUT_NAME], {INPUT_NAME: np.asarray(obs, dtype=np.float32).reshape(1, -1)})
         return action[0] if model.action_adapter.discrete else action[0].reshape(model.action_space.shape)
 
     def predicted(obs):
