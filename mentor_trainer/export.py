@@ -20,6 +20,7 @@ or as a ``torch.export`` program (``.pt2``), both with a dynamic batch dimension
 
 from __future__ import annotations
 
+import json
 import logging
 import os
 import tempfile
@@ -42,6 +43,8 @@ EXPORT_FORMATS = ("onnx", "pt2")
 FORMAT_SUFFIXES = {"onnx": ".onnx", "pt2": ".pt2"}
 #: The exported graph's input and output names.
 INPUT_NAME, OUTPUT_NAME = "observation", "action"
+#: The ``.pt2`` extra file that holds :func:`policy_metadata` (JSON).
+METADATA_FILE = "mentor.json"
 #: The ONNX opset the files are written with.
 ONNX_OPSET = 18
 
@@ -211,7 +214,23 @@ def _batch_dimension() -> dict[str, dict[int, Any]]:
     return {INPUT_NAME: {0: torch.export.Dim.DYNAMIC}}
 
 
-def _write_onnx(module: PolicyModule, example: torch.Tensor, destination: str) -> None:
+def policy_metadata(model: Any, module: PolicyModule) -> dict[str, str]:
+    """What the written file says about its policy (ONNX ``metadata_props``; ``.pt2``:
+    the extra file ``mentor.json``): the env, its spaces and the IO settings."""
+    observations, actions = model.observation_adapter, model.action_adapter
+    return {
+        "mentor.env_id": str(model.env_id),
+        "mentor.observation_space": str(observations.space),
+        "mentor.action_space": str(actions.space),
+        "mentor.observation_scaling": observations.scaling,
+        "mentor.sensor_encoding": observations.sensor_encoding,
+        "mentor.proximity_sensors": str(observations.proximity_sensors),
+        "mentor.action_squashing": actions.squashing,
+        "mentor.depth": str(module.depth),
+    }
+
+
+def _write_onnx(module: PolicyModule, example: torch.Tensor, destination: str, metadata: dict[str, str]) -> None:
     try:
         import onnx  # noqa: F401
         import onnxscript  # noqa: F401
@@ -230,12 +249,13 @@ def _write_onnx(module: PolicyModule, example: torch.Tensor, destination: str) -
                                         opset_version=ONNX_OPSET, verbose=False)
     finally:
         registration.setLevel(level)
+    program.model.metadata_props.update(metadata)
     program.save(destination, external_data=False)
 
 
-def _write_pt2(module: PolicyModule, example: torch.Tensor, destination: str) -> None:
+def _write_pt2(module: PolicyModule, example: torch.Tensor, destination: str, metadata: dict[str, str]) -> None:
     program = torch.export.export(module, (example,), dynamic_shapes=_batch_dimension())
-    torch.export.save(program, destination)
+    torch.export.save(program, destination, extra_files={METADATA_FILE: json.dumps(metadata)})
 
 
 def export_policy(model: Any, path: str | Path, format: str = "onnx") -> Path:
@@ -256,7 +276,7 @@ def export_policy(model: Any, path: str | Path, format: str = "onnx") -> Path:
     handle, temporary = tempfile.mkstemp(dir=path.parent, prefix=f".{path.name}.", suffix=f".tmp{FORMAT_SUFFIXES[format]}")
     os.close(handle)
     try:
-        (_write_onnx if format == "onnx" else _write_pt2)(module, example, temporary)
+        (_write_onnx if format == "onnx" else _write_pt2)(module, example, temporary, policy_metadata(model, module))
         os.replace(temporary, path)
     finally:
         if os.path.exists(temporary):

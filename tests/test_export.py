@@ -1,6 +1,7 @@
 """Exported policies (mentor_trainer.export): the ONNX file, the .pt2 program and the torch
 module give the actions ``predict`` gives, encoding and squashing included."""
 
+import json
 from types import SimpleNamespace
 
 import gymnasium as gym
@@ -13,7 +14,7 @@ import torch
 import mentor_envs  # noqa: F401  (registers mentor/... ids)
 from mentor_trainer import MENTOR
 from mentor_trainer.cli import main
-from mentor_trainer.export import EXPORT_FORMATS, INPUT_NAME, OUTPUT_NAME, export_policy
+from mentor_trainer.export import EXPORT_FORMATS, INPUT_NAME, METADATA_FILE, OUTPUT_NAME, export_policy
 from mentor_trainer.genome import ACTIVATIONS, NodeKind
 from mentor_trainer.variation import add_edge, add_node
 
@@ -67,8 +68,10 @@ def exported(request, tmp_path_factory):
     onnx_path = model.export(folder / "policy.onnx")
     pt2_path = model.export(folder / "policy.pt2", format="pt2")
     runtime = ort.InferenceSession(str(onnx_path), providers=["CPUExecutionProvider"])
-    program = torch.export.load(str(pt2_path)).module()
-    yield SimpleNamespace(name=request.param, model=model, onnx=onnx_path, program=program, runtime=runtime)
+    extra = {METADATA_FILE: ""}
+    program = torch.export.load(str(pt2_path), extra_files=extra).module()
+    yield SimpleNamespace(name=request.param, model=model, onnx=onnx_path, program=program, runtime=runtime,
+                          pt2_metadata=json.loads(extra[METADATA_FILE]))
     model.close()
 
 
@@ -88,6 +91,18 @@ def test_the_onnx_file_is_valid_with_the_documented_names(exported):
     assert batch.dim_param and not batch.HasField("dim_value")  # a dynamic batch size
     if exported.model.action_adapter.discrete:
         assert "ArgMax" in {node.op_type for node in proto.graph.node}
+
+
+def test_both_files_say_which_env_and_settings_they_are_for(exported):
+    model = exported.model
+    onnx_metadata = {p.key: p.value for p in onnx.load(str(exported.onnx)).metadata_props}
+    for metadata in (onnx_metadata, exported.pt2_metadata):
+        assert metadata["mentor.env_id"] == model.env_id
+        assert metadata["mentor.action_space"] == str(model.action_space)
+        assert metadata["mentor.observation_scaling"] == model.config.observation_scaling
+        assert metadata["mentor.sensor_encoding"] == model.config.sensor_encoding
+        assert metadata["mentor.action_squashing"] == model.config.action_squashing
+        assert int(metadata["mentor.depth"]) == model.best_genome.depth()
 
 
 @pytest.mark.parametrize("batch", [1, 256])
