@@ -140,8 +140,6 @@ def _episode(model, act, seed):
 
 def test_an_episode_with_onnxruntime_is_the_episode_of_predict(exported):
     model, runtime = exported.model, exported.runtime
-    if exported.name == "solar":
-        pytest.skip("the energy-autonomy env's episodes are slow to step; its parity is checked on batches")
 
     def onnx_action(obs):
         (action,) = runtime.run([OUTPUT_NAME], {INPUT_NAME: np.asarray(obs, dtype=np.float32).reshape(1, -1)})
