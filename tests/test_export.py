@@ -155,6 +155,20 @@ def test_an_episode_with_onnxruntime_is_the_episode_of_predict(exported):
     assert onnx_return == pytest.approx(predict_return, rel=1e-5, abs=1e-5)
 
 
+def test_a_discrete_observation_is_one_hot_encoded_inside(tmp_path):
+    model = grown_model("FrozenLake-v1")
+    try:
+        states = np.arange(model.observation_space.n)
+        expected, _ = model.predict(states)
+        assert len(set(expected.tolist())) > 1  # the states lead to different actions
+        inputs = torch.as_tensor(states, dtype=torch.float32).reshape(-1, 1)  # [B, 1]: the integer observation
+        program = torch.export.load(str(model.export(tmp_path / "lake.pt2", format="pt2"))).module()
+        for policy in (model.policy_module(), program):
+            np.testing.assert_array_equal(policy(inputs).numpy(), expected)
+    finally:
+        model.close()
+
+
 # --- the command and bad input ----------------------------------------------------------------
 @pytest.fixture(scope="module")
 def lander(tmp_path_factory):
