@@ -35,7 +35,7 @@ from mentor_trainer.reproduction import OUTPUT_ACTIVATION, Breeding, initial_pop
 from mentor_trainer.run_directory import append_generation, write_refinement
 from mentor_trainer.run_state import RunField, RunState, rebuild_arguments, resolve_seed
 from mentor_trainer.schedule import Budget, check_schedule
-from mentor_trainer.scoring import one_torch_thread
+from mentor_trainer.scoring import on_ray, one_torch_thread, ray_settings
 from mentor_trainer.serialization import read_state, same_space, save_state
 from mentor_trainer.spaces import ActionAdapter, ObservationAdapter
 from mentor_trainer.training_env import open_training_env, preset_env_kwargs
@@ -71,7 +71,12 @@ class MENTOR:
     :param verbose: 0 silent, 1 a table per generation (SB3's stdout logger).
     :param run_dir: folder for ``generations.jsonl`` (every genome's objectives, Pareto
         ranks, niches and complexity, one line per generation); ``None``: not written.
-    :param hyperparameters: any field of :class:`mentor_trainer.config.MENTORConfig`.
+    :param hyperparameters: any field of :class:`mentor_trainer.config.MENTORConfig`;
+        among them where the episodes run: ``backend="local"`` (this machine's processes,
+        ``n_workers``) or ``backend="ray"`` (Ray actors, docs/cluster.md) with
+        ``ray_address`` (``None``: a Ray of this machine's cores, started when none is
+        initialised; ``"auto"`` or ``"host:port"``: join a cluster), ``ray_actors``
+        (``None``: one per CPU of the cluster) and ``ray_shard_episodes``.
     """
 
     def __init__(
@@ -115,7 +120,11 @@ class MENTOR:
         self.env_kwargs = preset_env_kwargs(preset, env, env_kwargs)
         self.env_id: str | None = env_name
         self._env_source = env
-        self._env = open_training_env(env, env_name, self.env_kwargs, self.config, restoring=not _setup_population)
+        ray = ray_settings(self.config)
+        self._env = open_training_env(env, env_name, self.env_kwargs, self.config if ray is None else
+                                      self.config.replace(n_workers=0), restoring=not _setup_population)
+        if ray is not None:  # the in-process runner has probed the env; Ray actors run its episodes
+            self._env = on_ray(self._env, env, self.env_kwargs, self.config.n_workers, ray, not _setup_population)
         self.n_sensors = self._env.facts.n_sensors
         self.observation_adapter: ObservationAdapter = self._env.runner.observation_adapter
         self.action_adapter: ActionAdapter = self._env.runner.action_adapter
@@ -426,7 +435,8 @@ class MENTOR:
         return cls.from_state(read_state(path), env, **kwargs)
 
     def close(self) -> None:
-        """Stop worker processes and close envs."""
+        """Stop worker processes (or Ray actors) and close envs; a Ray the model started
+        is shut down (one the user initialised never is)."""
         self._env.runner.close()
         if self._vec_env is not None:
             self._vec_env.close()

@@ -11,6 +11,7 @@ from __future__ import annotations
 
 import dataclasses
 import math
+import re
 from dataclasses import dataclass
 from typing import Any
 
@@ -158,6 +159,17 @@ class MENTORConfig:
         one, in this process). See :mod:`mentor_trainer.evaluation`.
     :param max_nodes: capacity of a compiled network; a genome with more nodes is an
         error, reported, never truncated.
+    :param backend: where the episodes run: ``"local"`` (this machine's processes,
+        ``n_workers``) or ``"ray"`` (Ray actors on this machine or a cluster, see
+        :mod:`mentor_trainer.ray_backend` and docs/cluster.md; needs the ``ray`` extra).
+    :param ray_address: with ``backend="ray"``: ``None`` starts a Ray of this machine's
+        cores when Ray is not initialised in this process yet; ``"auto"`` (the cluster
+        ``ray start`` runs on this machine) or ``"host:port"`` joins a cluster.
+    :param ray_actors: with ``backend="ray"``: Ray actors stepping the envs, one CPU each
+        (``None``: one per CPU of the cluster).
+    :param ray_shard_episodes: with ``backend="ray"``: episodes per shard, the unit of
+        work an actor takes; with ``sensor_noise`` the noise draws follow the shards, so
+        the same seed and ``ray_shard_episodes`` give the same run on any number of actors.
     """
 
     population_size: int = 150
@@ -216,6 +228,10 @@ class MENTORConfig:
     sensor_encoding: str = "distance"
     n_workers: int | None = None
     max_nodes: int = 512
+    backend: str = "local"
+    ray_address: str | None = None
+    ray_actors: int | None = None
+    ray_shard_episodes: int = 32
 
     def __post_init__(self) -> None:
         _check_int("population_size", self.population_size, minimum=2)
@@ -246,6 +262,7 @@ class MENTORConfig:
         _check_int("max_nodes", self.max_nodes, minimum=2)
         if self.n_workers is not None:
             _check_int("n_workers", self.n_workers, minimum=0)
+        _check_backend(self)
         for name in _PROBABILITIES:
             value = getattr(self, name)
             if not isinstance(value, (int, float)) or not 0.0 <= float(value) <= 1.0 or math.isnan(value):
@@ -322,3 +339,20 @@ class MENTORConfig:
 def _check_int(name: str, value: Any, *, minimum: int) -> None:
     if isinstance(value, bool) or not isinstance(value, int) or value < minimum:
         raise ValueError(f"{name} must be an integer >= {minimum}, got {value!r}")
+
+
+#: Values of ``backend``.
+BACKENDS = ("local", "ray")
+_RAY_ADDRESS = re.compile(r"(ray://)?[^\s:/]+:\d+")
+
+
+def _check_backend(config: MENTORConfig) -> None:
+    if config.backend not in BACKENDS:
+        raise ValueError(f"backend must be one of {BACKENDS}, got {config.backend!r}")
+    address = config.ray_address
+    if address is not None and not (address == "auto" or (isinstance(address, str) and _RAY_ADDRESS.fullmatch(address))):
+        raise ValueError(f"ray_address must be None (a Ray of this machine), 'auto' (the cluster `ray start` runs here) "
+                         f"or 'host:port' of a cluster's head, got {address!r}")
+    if config.ray_actors is not None:
+        _check_int("ray_actors", config.ray_actors, minimum=1)
+    _check_int("ray_shard_episodes", config.ray_shard_episodes, minimum=1)

@@ -9,6 +9,7 @@ their scores differ by the genomes alone.
 
 from __future__ import annotations
 
+import dataclasses
 from collections.abc import Iterator, Sequence
 from contextlib import contextmanager
 from dataclasses import dataclass
@@ -21,10 +22,49 @@ from mentor_trainer.evaluation import Runner, make_runner
 from mentor_trainer.genome import Genome, GenomeLayout
 from mentor_trainer.network import BatchedNetwork, compile_population
 from mentor_trainer.objectives import GenerationRecord, Objective, total_violation
+from mentor_trainer.ray_backend import RayRunner, RaySettings, require_ray
 from mentor_trainer.spaces import IOSettings
 
 #: Episode seeds are drawn from ``[0, SEED_LIMIT)``.
 SEED_LIMIT = 2**31 - 1
+
+#: What runs a model's episodes: a local backend's runner or Ray actors.
+AnyRunner = Runner | RayRunner
+
+
+def open_runner(env: Any, env_kwargs: dict[str, Any] | None, n_workers: int | None, io: IOSettings,
+                ray: RaySettings | None = None) -> AnyRunner:
+    """The runner of ``env``: the local backend's (:func:`~mentor_trainer.evaluation.make_runner`)
+    or, with ``ray`` settings, a :class:`~mentor_trainer.ray_backend.RayRunner`."""
+    if ray is None:
+        return make_runner(env, env_kwargs, n_workers, io)
+    return RayRunner(env, env_kwargs, io, ray)
+
+
+def ray_settings(config: Any) -> RaySettings | None:
+    """The Ray settings of a :class:`~mentor_trainer.config.MENTORConfig` (``None``: the local backend)."""
+    if config.backend != "ray":
+        return None
+    return RaySettings(config.ray_address, config.ray_actors, config.ray_shard_episodes)
+
+
+def on_ray(training_env: Any, env: Any, env_kwargs: dict[str, Any], n_workers: int | None, settings: RaySettings,
+           restoring: bool) -> Any:
+    """A model's opened env (a :class:`~mentor_trainer.training_env.TrainingEnv`) with its
+    runner, also the evaluator's, replaced by a :class:`~mentor_trainer.ray_backend.RayRunner`;
+    the local runner it had is closed.
+
+    :raises ImportError: Ray is not installed (checked for a new model; a loaded one
+        needs Ray only when it runs episodes).
+    """
+    try:
+        if not restoring:
+            require_ray()
+        runner = RayRunner(env, env_kwargs, training_env.evaluator.io, settings)
+    finally:
+        training_env.runner.close()
+    evaluator = dataclasses.replace(training_env.evaluator, runner=runner, n_workers=n_workers, ray=settings)
+    return dataclasses.replace(training_env, runner=runner, evaluator=evaluator)
 
 
 @contextmanager
@@ -106,14 +146,17 @@ class Evaluator:
     :param env_id: the env id another suite's env is made from.
     :param n_workers: worker processes of another suite's runner.
     :param io: how every runner maps observations and actions.
+    :param ray: another suite's runner runs on Ray actors with these settings (``None``:
+        the local backend).
     """
 
     layout: GenomeLayout
     max_nodes: int
-    runner: Runner
+    runner: AnyRunner
     env_id: str | None = None
     n_workers: int | None = 0
     io: IOSettings = IOSettings()
+    ray: RaySettings | None = None
 
     def compile(self, genomes: Sequence[Genome]) -> BatchedNetwork:
         return compile_population(list(genomes), self.layout, max_nodes=self.max_nodes)
@@ -128,7 +171,7 @@ class Evaluator:
         rng: np.random.Generator,
         *,
         phase: int = 0,
-        runner: Runner | None = None,
+        runner: AnyRunner | None = None,
     ) -> GenerationRecord:
         """Every network row of ``rows`` runs the episodes of the plan (``seeds``,
         ``scenarios``) on ``runner`` (the training one by default), collecting what
@@ -156,7 +199,7 @@ class Evaluator:
         seeds: np.ndarray,
         scenarios: np.ndarray | None,
         rng: np.random.Generator,
-        runner: Runner | None = None,
+        runner: AnyRunner | None = None,
     ) -> tuple[np.ndarray, int]:
         """``objective`` of every genome over the same episodes, and the env steps taken."""
         fitness, _, steps = self.score_constrained(genomes, objective, (), seeds, scenarios, rng, runner)
@@ -170,7 +213,7 @@ class Evaluator:
         seeds: np.ndarray,
         scenarios: np.ndarray | None,
         rng: np.random.Generator,
-        runner: Runner | None = None,
+        runner: AnyRunner | None = None,
     ) -> tuple[np.ndarray, np.ndarray | None, int]:
         """As :meth:`score`, with every genome's total violation of ``constraints`` over
         the same episodes (``None`` without constraints)."""
@@ -182,13 +225,13 @@ class Evaluator:
         return fitness, violation, int(record.lengths.sum())
 
     @contextmanager
-    def suite_runner(self, suite: Suite) -> Iterator[Runner]:
+    def suite_runner(self, suite: Suite) -> Iterator[AnyRunner]:
         """The runner on ``suite``'s env: the training runner, or one made for the
         suite and closed on leaving (also when an error leaves)."""
         if suite.env_kwargs is None:
             yield self.runner
             return
-        runner = make_runner(self.env_id, suite.env_kwargs, self.n_workers, self.io)
+        runner = open_runner(self.env_id, suite.env_kwargs, self.n_workers, self.io, self.ray)
         try:
             yield runner
         finally:
