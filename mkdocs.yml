@@ -26,6 +26,7 @@ nav:
       - Navigation environments: navigation.md
       - The energy-autonomy task: solar.md
       - Baselines: baselines.md
+      - Running on a cluster: cluster.md
   - Method: method.md
   - Architecture: architecture.md
   - Results: results.md
