@@ -161,7 +161,8 @@ class MENTORConfig:
         error, reported, never truncated.
     :param backend: where the episodes run: ``"local"`` (this machine's processes,
         ``n_workers``) or ``"ray"`` (Ray actors on this machine or a cluster, see
-        :mod:`mentor_trainer.ray_backend` and docs/cluster.md; needs the ``ray`` extra).
+        :mod:`mentor_trainer.ray_backend` and docs/cluster.md; needs the ``ray`` extra;
+        ``n_workers`` is not used then).
     :param ray_address: with ``backend="ray"``: ``None`` starts a Ray of this machine's
         cores when Ray is not initialised in this process yet; ``"auto"`` (the cluster
         ``ray start`` runs on this machine) or ``"host:port"`` joins a cluster.

@@ -170,8 +170,8 @@ class _ShardActor:
 
     def run(self, network: dict[str, Any], genome_index: np.ndarray, seeds: np.ndarray, scenarios: np.ndarray | None,
             info_keys: tuple[str, ...], record_transitions: bool) -> tuple[str, Any]:
-        genomes, local = np.unique(genome_index, return_inverse=True)
         try:
+            genomes, local = np.unique(genome_index, return_inverse=True)
             result = self.shard.run(_network_rows(network, genomes), local, seeds, scenarios, info_keys=info_keys,
                                     record_transitions=record_transitions)
         except Exception as error:  # reported to the driver, which raises it; the actor keeps serving

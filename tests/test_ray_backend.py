@@ -18,19 +18,28 @@ from tests.models import genome_arrays, history_without_times, small_model
 ROOT = Path(__file__).resolve().parents[1]
 
 
-class ExitOnceCartPole(CartPoleEnv):
-    """CartPole whose process exits (as one killed would) at its 20th step in a Ray actor,
-    once per ``marker`` file; in the test process it is plain CartPole."""
+class ExitingCartPole(CartPoleEnv):
+    """CartPole whose process exits (as a killed one would) at an episode's 20th step in a
+    Ray actor, ``exits`` times in all (a file in ``folder`` per exit); in the test process
+    it is plain CartPole."""
 
-    def __init__(self, marker: str, driver_pid: int, render_mode=None):
+    def __init__(self, folder: str, exits: int, driver_pid: int, render_mode=None):
         super().__init__(render_mode=render_mode)
-        self.marker, self.driver_pid, self.steps = marker, driver_pid, 0
+        self.folder, self.exits, self.driver_pid, self.steps = Path(folder), exits, driver_pid, 0
+
+    def reset(self, *, seed=None, options=None):
+        self.steps = 0
+        return super().reset(seed=seed, options=options)
 
     def step(self, action):
         self.steps += 1
-        if self.steps == 20 and os.getpid() != self.driver_pid and not os.path.exists(self.marker):
-            Path(self.marker).write_text(str(os.getpid()))
-            os._exit(1)
+        if self.steps == 20 and os.getpid() != self.driver_pid:
+            for k in range(self.exits):
+                try:
+                    os.close(os.open(self.folder / f"exit-{k}", os.O_CREAT | os.O_EXCL))
+                except FileExistsError:
+                    continue
+                os._exit(1)
         return super().step(action)
 
 
@@ -39,7 +48,7 @@ class RaisingCartPole(CartPoleEnv):
         raise ValueError("the cart left the track")
 
 
-gym.register("tests/ExitOnceCartPole-v0", entry_point="tests.test_ray_backend:ExitOnceCartPole", max_episode_steps=500)
+gym.register("tests/ExitingCartPole-v0", entry_point="tests.test_ray_backend:ExitingCartPole", max_episode_steps=500)
 gym.register("tests/RaisingCartPole-v0", entry_point="tests.test_ray_backend:RaisingCartPole", max_episode_steps=500)
 
 
@@ -103,17 +112,18 @@ def test_with_sensor_noise_the_run_is_the_same_on_one_and_two_actors(ray_instanc
 
 
 def test_an_actor_killed_during_a_generation_changes_nothing(ray_instance, tmp_path):
-    marker = tmp_path / "exited"
-    env_kwargs = {"marker": str(marker), "driver_pid": os.getpid()}
-    unbroken = small_model("tests/ExitOnceCartPole-v0", seed=7, env_kwargs=env_kwargs)
+    # Two exits of the one actor: the first is met by Ray's restart and retry, the second,
+    # past the restarts, by a fresh actor that the shards are sent to again.
+    env_kwargs = {"folder": str(tmp_path), "exits": 2, "driver_pid": os.getpid()}
+    unbroken = small_model("tests/ExitingCartPole-v0", seed=7, env_kwargs=env_kwargs)
     unbroken.learn(n_generations=2)
-    model = small_model("tests/ExitOnceCartPole-v0", seed=7, env_kwargs=env_kwargs, backend="ray", ray_actors=2,
+    model = small_model("tests/ExitingCartPole-v0", seed=7, env_kwargs=env_kwargs, backend="ray", ray_actors=1,
                         ray_shard_episodes=6)
     try:
         model.learn(n_generations=2)
     finally:
         model.close()
-    assert marker.exists()  # an actor's process did exit mid-shard
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["exit-0", "exit-1"]  # the actor did exit, twice
     assert same_run(unbroken, model)
 
 
