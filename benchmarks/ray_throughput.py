@@ -132,7 +132,7 @@ def main() -> None:
 
     print(f"\nPopulation {args.population}, {args.generations} timed generations, {os.cpu_count()} cores, "
           f"ray_shard_episodes {args.shard_episodes}\n")
-    print("| env | method | env steps/s | generation s | vs raw (same processes) |")
+    print(f"| env | method | env steps/s | generation s | vs raw, {args.workers} processes |")
     print("|---|---|---:|---:|---:|")
     for env_id, name, rate, seconds, raw_w in rows:
         shown = "" if seconds is None else f"{seconds:.2f}"
