@@ -67,7 +67,9 @@ ACTOR_RESTARTS = 1
 TASK_RETRIES = 1
 #: How many times the driver sends one shard before the run fails.
 SHARD_ATTEMPTS = 3
-#: Shards queued per actor: the next one waits in the actor while it runs one.
+#: Shards queued per actor while more shards wait than there are actors: the next one
+#: waits in the actor while it runs one. Near the end of a request only idle actors take
+#: shards, so that none waits behind a busy actor while another is free.
 SHARDS_IN_FLIGHT = 2
 #: Seconds the actors have to start before the run fails (their CPUs may be taken).
 START_TIMEOUT_S = 300.0
@@ -321,7 +323,7 @@ class RayRunner:
         while queue or in_flight:
             while queue and not errors:
                 slot = int(np.argmin(load))
-                if load[slot] >= SHARDS_IN_FLIGHT:
+                if load[slot] >= (SHARDS_IN_FLIGHT if len(queue) > len(self._actors) else 1):
                     break
                 shard = queue.popleft()
                 actor = self._actors[slot]

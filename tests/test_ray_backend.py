@@ -158,6 +158,15 @@ def test_bad_backend_settings_are_refused(setting, message):
         small_model(**setting)
 
 
+def test_without_ray_installed_the_error_says_how_to_install_it(monkeypatch):
+    import importlib.util
+
+    find_spec = importlib.util.find_spec
+    monkeypatch.setattr(importlib.util, "find_spec", lambda name, *a: None if name == "ray" else find_spec(name, *a))
+    with pytest.raises(ImportError, match=r'pip install -e "\.\[ray\]"'):
+        small_model(backend="ray")
+
+
 def test_an_env_without_a_spec_is_refused():
     with pytest.raises(ValueError, match='backend="ray" needs an env id or an env made by gymnasium.make'):
         small_model(CartPoleEnv(), backend="ray")
@@ -190,8 +199,8 @@ def test_a_ray_the_trainer_started_is_shut_down_by_the_last_runner_to_close(monk
     assert calls == ["init", "shutdown"]
 
 
-def test_the_command_line_imports_no_ray():
-    code = ("import sys\nfrom mentor_trainer.cli import main\ntry:\n    main(['train', '--help'])\n"
+def test_the_package_and_the_command_line_import_no_ray():
+    code = ("import sys\nimport mentor_trainer\nfrom mentor_trainer.cli import main\ntry:\n    main(['train', '--help'])\n"
             "except SystemExit:\n    pass\nassert 'ray' not in sys.modules, 'ray imported'\n")
     result = subprocess.run([sys.executable, "-c", code], cwd=ROOT, capture_output=True, text=True, timeout=120,
                             env={**os.environ, "PYTHONPATH": str(ROOT)})
