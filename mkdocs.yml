@@ -27,6 +27,7 @@ nav:
       - The energy-autonomy task: solar.md
       - Baselines: baselines.md
       - Exported policies: export.md
+      - Running on a cluster: cluster.md
   - Method: method.md
   - Architecture: architecture.md
   - Results: results.md

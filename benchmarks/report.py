@@ -23,6 +23,12 @@ Adding a row set:
    optional ``"factor"`` (multiplies ``than``) and ``"statistic": "mean" | "max"``. A list of
    sets compares with the best of them (the highest mean for ``>=``, the lowest for ``<=``).
 3. Run ``python -m benchmarks.report`` and commit the data, the page and the figures.
+
+Speed measurements are tables a benchmark printed, side by side in one run: each folder of
+``docs/results/speed/`` (page order by name) holds ``table.md`` (the printed table, as it
+was printed) and ``meta.json`` with ``title``, ``commands``, ``machine`` and ``note`` (what
+the table shows, and how to read it), optionally ``figure`` (a path under
+``docs/results/figures/`` the benchmark drew). They go on the page under "Speed" as they are.
 """
 
 from __future__ import annotations
@@ -46,6 +52,8 @@ import numpy as np
 ROOT = Path(__file__).resolve().parents[1]
 DATA = ROOT / "docs" / "results" / "data"
 PAGE = ROOT / "docs" / "results.md"
+SPEED = ROOT / "docs" / "results" / "speed"
+SPEED_REQUIRED = ("title", "commands", "machine", "note")
 FIGURES = ROOT / "docs" / "results" / "figures"
 
 #: The page's sections in order: heading, and the keys (with their table headers) that a
@@ -267,13 +275,48 @@ MEANING = (
 )
 COMMANDS = ("Run from the repository root; each folder of `docs/results/data/` holds the rows of one entry and "
             "its `meta.json`, and the `hyperparams/` the command names.")
+SPEED_INTRO = ("Each table was printed by the benchmark below it, every row of it in the same run on the same "
+               "machine: compare rows within a table (ratios), not absolute figures across machines.")
 REPRODUCE = ("Install as the README says (`constraints.txt` pins torch, numpy and scipy), run a set's commands "
              "above, put its rows in a folder of `docs/results/data/` with a `meta.json` (the layout is in "
              "`docs/results/README.md` and in `benchmarks/report.py`), then regenerate this page:")
 
 
-def render(sets: list[RowSet], figure_links: dict[str, str]) -> str:
-    """The page's text for ``sets``; ``figure_links`` maps a section to its figure's path."""
+def load_speed(speed_dir: Path) -> list[tuple[dict, str]]:
+    """Every speed measurement under ``speed_dir`` (``meta.json`` and ``table.md``), by folder name."""
+    found = []
+    if not Path(speed_dir).is_dir():
+        return found
+    for folder in sorted(p for p in Path(speed_dir).iterdir() if p.is_dir()):
+        meta_path, table_path = folder / "meta.json", folder / "table.md"
+        if not meta_path.is_file() or not table_path.is_file():
+            raise ValueError(f"speed folder {folder}: needs meta.json and table.md")
+        meta = json.loads(meta_path.read_text())
+        missing = [k for k in SPEED_REQUIRED if k not in meta]
+        if missing:
+            raise ValueError(f"speed folder {folder}: meta.json lacks {missing}")
+        found.append((meta, table_path.read_text().strip()))
+    return found
+
+
+def speed_section(speed: list[tuple[dict, str]], page_dir: Path) -> list[str]:
+    """The page's "Speed" section: each stored table under its title, with its commands."""
+    if not speed:
+        return []
+    out = ["", "## Speed", "", SPEED_INTRO]
+    for meta, table in speed:
+        out += ["", f"### {meta['title']}", "", meta["note"], "", table, ""]
+        if "figure" in meta:
+            link = Path(os.path.relpath(ROOT / meta["figure"], page_dir)).as_posix()
+            out += [f"![{meta['title']}]({link})", ""]
+        out += [f"Machine: {meta['machine']}.", "", "```bash", *meta["commands"], "```"]
+    return out
+
+
+def render(sets: list[RowSet], figure_links: dict[str, str], speed: list[tuple[dict, str]] = (),
+           page_dir: Path = PAGE.parent) -> str:
+    """The page's text for ``sets``; ``figure_links`` maps a section to its figure's path;
+    ``speed`` holds the stored speed measurements (:func:`load_speed`)."""
     goals = goal_rows(sets)
     out = ["# Results", "", INTRO, "", "## What the figures mean", ""]
     out += [f"- {item}" for item in MEANING]
@@ -289,6 +332,7 @@ def render(sets: list[RowSet], figure_links: dict[str, str]) -> str:
         out += ["", f"## {heading}", ""] + _table(members, keys)
         if section in figure_links:
             out += ["", f"![{heading}]({figure_links[section]})"]
+    out += speed_section(speed, page_dir)
     out += ["", "## Commands, settings and machines", "", COMMANDS, ""] + _commands(sets)
     out += ["", "## How to reproduce", "", REPRODUCE, "",
             "```bash", "python -m benchmarks.report          # the page and docs/results/figures/",
@@ -382,15 +426,17 @@ def _atomic_write(path: Path, data: bytes) -> None:
     os.replace(tmp, path)
 
 
-def build(data_dir: Path, page: Path, figures_dir: Path, draw_figures: bool = True) -> str:
-    """The page's text for ``page`` from the rows in ``data_dir``; draws the figures into
-    ``figures_dir`` unless ``draw_figures`` is false (the page links them there either way)."""
+def build(data_dir: Path, page: Path, figures_dir: Path, draw_figures: bool = True, speed_dir: Path = SPEED) -> str:
+    """The page's text for ``page`` from the rows in ``data_dir`` and the speed tables in
+    ``speed_dir``; draws the figures into ``figures_dir`` unless ``draw_figures`` is false
+    (the page links them there either way)."""
     sets = load(data_dir)
+    speed = load_speed(speed_dir)
     if draw_figures:
         draw(sets, figures_dir)
     sections = [k for k in SECTIONS if k in DRAWN and any(s.meta["section"] == k for s in sets)]
     links = {k: Path(os.path.relpath(Path(figures_dir) / f"{k}.png", Path(page).parent)).as_posix() for k in sections}
-    return render(sets, links)
+    return render(sets, links, speed, Path(page).parent)
 
 
 def main(argv: list[str] | None = None) -> int:
@@ -398,18 +444,19 @@ def main(argv: list[str] | None = None) -> int:
     parser.add_argument("--data", type=Path, default=DATA, help="the row sets (default docs/results/data)")
     parser.add_argument("--page", type=Path, default=PAGE, help="the page to write (default docs/results.md)")
     parser.add_argument("--figures", type=Path, default=FIGURES, help="where the figures go")
+    parser.add_argument("--speed", type=Path, default=SPEED, help="the speed tables (default docs/results/speed)")
     parser.add_argument("--check", action="store_true",
                         help="write nothing; exit 1 when the page on disk differs from what the rows give")
     args = parser.parse_args(argv)
     if args.check:
-        text = build(args.data, args.page, args.figures, draw_figures=False)
+        text = build(args.data, args.page, args.figures, draw_figures=False, speed_dir=args.speed)
         current = args.page.read_text() if args.page.is_file() else None
         if current != text:
             print(f"{args.page} differs from what {args.data} gives: run python -m benchmarks.report", file=sys.stderr)
             return 1
         print(f"{args.page} is up to date")
         return 0
-    text = build(args.data, args.page, args.figures)
+    text = build(args.data, args.page, args.figures, speed_dir=args.speed)
     _atomic_write(args.page, text.encode())
     print(f"wrote {args.page} and {args.figures}/")
     return 0

@@ -73,7 +73,12 @@ class MENTOR:
     :param verbose: 0 silent, 1 a table per generation (SB3's stdout logger).
     :param run_dir: folder for ``generations.jsonl`` (every genome's objectives, Pareto
         ranks, niches and complexity, one line per generation); ``None``: not written.
-    :param hyperparameters: any field of :class:`mentor_trainer.config.MENTORConfig`.
+    :param hyperparameters: any field of :class:`mentor_trainer.config.MENTORConfig`;
+        among them where the episodes run: ``backend="local"`` (this machine's processes,
+        ``n_workers``) or ``backend="ray"`` (Ray actors, docs/cluster.md) with
+        ``ray_address`` (``None``: a Ray of this machine's cores, started when none is
+        initialised; ``"auto"`` or ``"host:port"``: join a cluster), ``ray_actors``
+        (``None``: one per CPU of the cluster) and ``ray_shard_episodes``.
     """
 
     def __init__(
@@ -451,7 +456,8 @@ class MENTOR:
         return cls.from_state(read_state(path), env, **kwargs)
 
     def close(self) -> None:
-        """Stop worker processes and close envs."""
+        """Stop worker processes (or Ray actors) and close envs; a Ray the model started
+        is shut down (one the user initialised never is)."""
         self._env.runner.close()
         if self._vec_env is not None:
             self._vec_env.close()

@@ -8,6 +8,7 @@ end and sends back their results. Nothing crosses a process boundary per step
 
 from __future__ import annotations
 
+import dataclasses
 import multiprocessing as mp
 import os
 import time
@@ -21,6 +22,31 @@ import torch
 from mentor_trainer.evaluation import EnvShard, EpisodeBook, EpisodeResults, EvaluationTiming, VectorEnvRunner
 from mentor_trainer.network import BatchedNetwork
 from mentor_trainer.spaces import IOSettings
+
+
+def resolve_spec(env: Any, env_kwargs: dict[str, Any] | None) -> tuple[gym.envs.registration.EnvSpec | None,
+                                                                     dict[str, Any]]:
+    """The spec other processes make ``env`` from (an id, or an env made by
+    ``gymnasium.make``; ``None`` for an instance without one) and the kwargs to make it with.
+
+    :raises ValueError: an unknown env id.
+    """
+    env_kwargs = dict(env_kwargs or {})
+    if isinstance(env, str):
+        if env.startswith("mentor/"):
+            # The project's own envs register on import: a saved navigation model loads in a
+            # script that never imported mentor_envs.
+            import mentor_envs  # noqa: F401
+        try:
+            return gym.spec(env), env_kwargs
+        except gym.error.Error as error:
+            raise ValueError(f"env: unknown Gymnasium env id {env!r} ({error})") from error
+    spec = getattr(env, "spec", None)
+    if spec is not None and not env_kwargs:
+        # An instance made by gymnasium.make: rebuild copies from its spec, with its kwargs.
+        env_kwargs = dict(spec.kwargs)
+        spec = dataclasses.replace(spec, kwargs={})
+    return spec, env_kwargs
 
 
 def make_from_spec(spec: gym.envs.registration.EnvSpec, kwargs: dict[str, Any]) -> Callable[[], gym.Env]:

@@ -21,7 +21,9 @@ from mentor_trainer.scoring import SEED_LIMIT
 from mentor_trainer.validation import ChampionArchive
 
 #: What loading a model may set for the loaded run.
-LOAD_ARGUMENTS = ("constraints", "device", "n_workers", "objectives", "tensorboard_log", "verbose")
+#: The run settings among them (config fields of this machine's, not of the model's).
+RUN_SETTINGS = ("backend", "device", "n_workers", "ray_actors", "ray_address", "ray_shard_episodes")
+LOAD_ARGUMENTS = ("constraints", "objectives", "tensorboard_log", "verbose", *RUN_SETTINGS)
 
 
 def resolve_seed(seed: Any) -> int:
@@ -147,10 +149,11 @@ def rebuild_arguments(state: dict[str, Any], env: Any, options: dict[str, Any]) 
         raise ValueError(f"MENTOR.load: unknown arguments {unknown}; allowed: {sorted(LOAD_ARGUMENTS)}")
     options = dict(options)
     config_data = dict(state["config"])
-    if "n_workers" in options:
-        config_data["n_workers"] = options.pop("n_workers")
     # The device is this machine's, not the model's: a model trained on a GPU loads anywhere.
-    config_data["device"] = options.pop("device", "cpu")
+    config_data["device"] = "cpu"
+    for name in RUN_SETTINGS:
+        if name in options:
+            config_data[name] = options.pop(name)
     saved_env = state["env"]
     if env is None:
         if saved_env["id"] is None:

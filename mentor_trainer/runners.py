@@ -3,7 +3,8 @@
 * :class:`~mentor_trainer.evaluation.VectorEnvRunner`: envs whose ``vector_entry_point``
   takes ``autoreset_mode`` (the navigation and energy tasks), in this process;
 * :class:`~mentor_trainer.process_pool.ShardedRunner`: worker processes, each with single
-  envs or, for those envs, a native vector env of its own; or single envs in this process.
+  envs or, for those envs, a native vector env of its own; or single envs in this process;
+* :class:`~mentor_trainer.ray_backend.RayRunner`: Ray actors (``backend="ray"``).
 """
 
 from __future__ import annotations
@@ -13,10 +14,30 @@ from typing import Any
 import gymnasium as gym
 
 from mentor_trainer.evaluation import VectorEnvRunner
-from mentor_trainer.process_pool import ShardedRunner, default_n_workers, make_from_spec
+from mentor_trainer.process_pool import ShardedRunner, default_n_workers, make_from_spec, resolve_spec
+from mentor_trainer.ray_backend import RayRunner, RaySettings
 from mentor_trainer.spaces import IOSettings
 
+#: A runner of the local backend.
 Runner = VectorEnvRunner | ShardedRunner
+#: What runs a model's episodes: a local backend's runner or Ray actors.
+AnyRunner = Runner | RayRunner
+
+
+def ray_settings(config: Any) -> RaySettings | None:
+    """The Ray settings of a :class:`~mentor_trainer.config.MENTORConfig` (``None``: the local backend)."""
+    if config.backend != "ray":
+        return None
+    return RaySettings(config.ray_address, config.ray_actors, config.ray_shard_episodes)
+
+
+def open_runner(env: Any, env_kwargs: dict[str, Any] | None, n_workers: int | None, io: IOSettings,
+                ray: RaySettings | None = None) -> AnyRunner:
+    """The runner of ``env``: the local backend's (:func:`make_runner`) or, with ``ray``
+    settings, a :class:`~mentor_trainer.ray_backend.RayRunner`."""
+    if ray is None:
+        return make_runner(env, env_kwargs, n_workers, io)
+    return RayRunner(env, env_kwargs, io, ray)
 
 
 def make_runner(env: str | gym.Env | gym.vector.VectorEnv, env_kwargs: dict[str, Any] | None, n_workers: int | None,
@@ -27,22 +48,7 @@ def make_runner(env: str | gym.Env | gym.vector.VectorEnv, env_kwargs: dict[str,
 
     :raises ValueError: for an unknown env id or an env this trainer cannot run.
     """
-    env_kwargs = dict(env_kwargs or {})
-    if isinstance(env, str):
-        if env.startswith("mentor/"):
-            # The project's own envs register on import: a saved navigation model loads in a
-            # script that never imported mentor_envs.
-            import mentor_envs  # noqa: F401
-        try:
-            spec = gym.spec(env)
-        except gym.error.Error as error:
-            raise ValueError(f"env: unknown Gymnasium env id {env!r} ({error})") from error
-    else:
-        spec = getattr(env, "spec", None)
-        if spec is not None and not env_kwargs:
-            # An instance made by gymnasium.make: rebuild copies from its spec, with its kwargs.
-            env_kwargs = dict(spec.kwargs)
-            spec = _spec_without_kwargs(spec)
+    spec, env_kwargs = resolve_spec(env, env_kwargs)
     workers = default_n_workers() if n_workers is None else n_workers
     if spec is not None and spec.vector_entry_point is not None:
         try:
@@ -68,9 +74,3 @@ def make_runner(env: str | gym.Env | gym.vector.VectorEnv, env_kwargs: dict[str,
         template = copy.deepcopy(env)
         return ShardedRunner(lambda: copy.deepcopy(template), n_workers=0, io=io)
     raise ValueError(f"env must be a Gymnasium env id or a gymnasium.Env, got {type(env).__name__}")
-
-
-def _spec_without_kwargs(spec: gym.envs.registration.EnvSpec) -> gym.envs.registration.EnvSpec:
-    import dataclasses
-
-    return dataclasses.replace(spec, kwargs={})

@@ -20,12 +20,12 @@ import torch
 from mentor_trainer.genome import Genome, GenomeLayout
 from mentor_trainer.network import BatchedNetwork, compile_population
 from mentor_trainer.objectives import GenerationRecord, Objective, total_violation
-from mentor_trainer.runners import Runner, make_runner
+from mentor_trainer.ray_backend import RaySettings
+from mentor_trainer.runners import AnyRunner, open_runner
 from mentor_trainer.spaces import IOSettings
 
 #: Episode seeds are drawn from ``[0, SEED_LIMIT)``.
 SEED_LIMIT = 2**31 - 1
-
 
 @contextmanager
 def one_torch_thread() -> Iterator[None]:
@@ -108,15 +108,18 @@ class Evaluator:
     :param n_workers: worker processes of another suite's runner.
     :param io: how every runner maps observations and actions.
     :param device: the torch device of the compiled networks' forward pass.
+    :param ray: another suite's runner runs on Ray actors with these settings (``None``:
+        the local backend).
     """
 
     layout: GenomeLayout
     max_nodes: int
-    runner: Runner
+    runner: AnyRunner
     env_id: str | None = None
     n_workers: int | None = 0
     io: IOSettings = IOSettings()
     device: str = "cpu"
+    ray: RaySettings | None = None
 
     def compile(self, genomes: Sequence[Genome]) -> BatchedNetwork:
         return compile_population(list(genomes), self.layout, max_nodes=self.max_nodes, device=self.device)
@@ -131,7 +134,7 @@ class Evaluator:
         rng: np.random.Generator,
         *,
         phase: int = 0,
-        runner: Runner | None = None,
+        runner: AnyRunner | None = None,
     ) -> GenerationRecord:
         """Every network row of ``rows`` runs the episodes of the plan (``seeds``,
         ``scenarios``) on ``runner`` (the training one by default), collecting what
@@ -160,7 +163,7 @@ class Evaluator:
         seeds: np.ndarray,
         scenarios: np.ndarray | None,
         rng: np.random.Generator,
-        runner: Runner | None = None,
+        runner: AnyRunner | None = None,
     ) -> tuple[np.ndarray, int]:
         """``objective`` of every genome over the same episodes, and the env steps taken."""
         fitness, _, steps = self.score_constrained(genomes, objective, (), seeds, scenarios, rng, runner)
@@ -174,7 +177,7 @@ class Evaluator:
         seeds: np.ndarray,
         scenarios: np.ndarray | None,
         rng: np.random.Generator,
-        runner: Runner | None = None,
+        runner: AnyRunner | None = None,
     ) -> tuple[np.ndarray, np.ndarray | None, int]:
         """As :meth:`score`, with every genome's total violation of ``constraints`` over
         the same episodes (``None`` without constraints)."""
@@ -186,13 +189,13 @@ class Evaluator:
         return fitness, violation, int(record.lengths.sum())
 
     @contextmanager
-    def suite_runner(self, suite: Suite) -> Iterator[Runner]:
+    def suite_runner(self, suite: Suite) -> Iterator[AnyRunner]:
         """The runner on ``suite``'s env: the training runner, or one made for the
         suite and closed on leaving (also when an error leaves)."""
         if suite.env_kwargs is None:
             yield self.runner
             return
-        runner = make_runner(self.env_id, suite.env_kwargs, self.n_workers, self.io)
+        runner = open_runner(self.env_id, suite.env_kwargs, self.n_workers, self.io, self.ray)
         try:
             yield runner
         finally:

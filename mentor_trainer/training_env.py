@@ -16,7 +16,8 @@ import gymnasium as gym
 from mentor_trainer.config import MENTORConfig
 from mentor_trainer.genome import GenomeLayout
 from mentor_trainer.presets import PRESET_ENV_KWARGS
-from mentor_trainer.runners import Runner, make_runner
+from mentor_trainer.ray_backend import require_ray
+from mentor_trainer.runners import AnyRunner, open_runner, ray_settings
 from mentor_trainer.scoring import Evaluator, Suite
 from mentor_trainer.spaces import IOSettings
 
@@ -140,7 +141,7 @@ class TrainingEnv:
     :class:`~mentor_trainer.scoring.Evaluator` on it and the suites episodes run on."""
 
     facts: EnvFacts
-    runner: Runner
+    runner: AnyRunner
     layout: GenomeLayout
     evaluator: Evaluator
     training_suite: Suite
@@ -160,7 +161,10 @@ def open_training_env(env: str | gym.Env, env_id: str | None, env_kwargs: dict[s
     io = io_settings(config, facts, env)
     # Off the CPU the forward pass runs in this process (MENTORConfig.device).
     workers = 0 if config.n_workers is None and config.device != "cpu" else config.n_workers
-    runner = make_runner(env, env_kwargs, workers, io)
+    ray = ray_settings(config)
+    if ray is not None and not restoring:
+        require_ray()  # a new model says at once that Ray is missing; a loaded one when it runs episodes
+    runner = open_runner(env, env_kwargs, workers, io, ray)
     layout = GenomeLayout(runner.observation_adapter.n_inputs, runner.action_adapter.n_outputs)
     training = Suite(None, facts.scenario_count)
     try:
@@ -170,5 +174,5 @@ def open_training_env(env: str | gym.Env, env_id: str | None, env_kwargs: dict[s
     except ValueError:
         runner.close()  # its worker processes may already run
         raise
-    evaluator = Evaluator(layout, config.max_nodes, runner, env_id, workers, io, config.device)
+    evaluator = Evaluator(layout, config.max_nodes, runner, env_id, workers, io, config.device, ray)
     return TrainingEnv(facts, runner, layout, evaluator, training, validation, refinement)

@@ -7,7 +7,7 @@ import pytest
 import torch
 
 from mentor_trainer.genome import ACTIVATIONS, NodeKind
-from mentor_trainer.network import compile_population, complexity, forward_flops, minimal_flops
+from mentor_trainer.network import BatchedNetwork, compile_population, complexity, forward_flops, minimal_flops
 from mentor_trainer.presets import make_config
 from mentor_trainer.variation import mutate
 from tests.test_genome_variation import LAYOUT, make_population
@@ -65,6 +65,23 @@ def test_select_repeats_rows_for_several_episodes():
     out = net.select(rows).forward(obs).numpy()
     for k, r in enumerate(rows):
         np.testing.assert_allclose(out[k], reference_forward(genomes[r], obs[k]), atol=1e-12)
+
+
+def test_a_selection_keeps_its_rows_outputs_bit_for_bit_with_fewer_updates_and_activations():
+    genomes = evolved_population(2)
+    net = compile_population(genomes, LAYOUT)
+    depths = [max(g.depth(), 1) for g in genomes]
+    shallow = [i for i, d in enumerate(depths) if d < max(depths)]
+    assert shallow  # some rows need fewer updates than the deepest one
+    obs = np.random.default_rng(2).normal(size=(len(shallow), LAYOUT.n_inputs)).astype(np.float32)
+    chosen = net.select(np.array(shallow))
+    assert chosen.depth == max(depths[i] for i in shallow) < net.depth
+    used = {a for a, m in chosen.activation_masks}
+    assert all(bool(m[np.array(shallow)].any()) == (a in used) for a, m in net.activation_masks)
+    # The whole population's updates and activations, on the same rows, as before selecting.
+    full = BatchedNetwork(chosen.weights, [(a, m[np.array(shallow)]) for a, m in net.activation_masks], net.depth,
+                          LAYOUT)
+    assert torch.equal(chosen.forward(obs), full.forward(obs))
 
 
 def test_capacity_overflow_is_reported():

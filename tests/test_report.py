@@ -121,3 +121,21 @@ def test_every_stored_set_names_a_versioned_env_and_its_commands():
         assert re.search(r"-v\d+$", s.meta["env_id"]), s.name
         assert s.meta["commands"] and all(c.strip() for c in s.meta["commands"]), s.name
         assert len(s.per_seed(next(iter(s.meta["columns"])))[0]) >= 1, s.name
+
+
+def test_speed_tables_go_on_the_page_as_printed_with_their_commands(tmp_path):
+    data, speed = tmp_path / "data", tmp_path / "speed"
+    _write_set(data / "pendulum-mentor-420-seconds", [{"seed": 0, "fresh_return_mean": -190.0}])
+    folder = speed / "a-throughput"
+    folder.mkdir(parents=True)
+    table = "| method | steps/s | vs raw |\n|---|---|---|\n| raw | 100 | 1.00 |\n| ours | 95 | 0.95 |"
+    (folder / "table.md").write_text(table + "\n")
+    meta = {"title": "Evaluation against raw stepping", "commands": ["python benchmarks/throughput.py"],
+            "machine": "test machine", "note": "Steps per second, side by side."}
+    (folder / "meta.json").write_text(json.dumps(meta))
+    text = report.build(data, tmp_path / "results.md", tmp_path / "figures", draw_figures=False, speed_dir=speed)
+    assert "## Speed" in text and "### Evaluation against raw stepping" in text
+    assert table in text and "python benchmarks/throughput.py" in text
+    (folder / "meta.json").write_text(json.dumps({k: v for k, v in meta.items() if k != "machine"}))
+    with pytest.raises(ValueError, match="machine"):
+        report.build(data, tmp_path / "results.md", tmp_path / "figures", draw_figures=False, speed_dir=speed)
