@@ -10,7 +10,13 @@ Measured in one run on the same machine, with the same number of processes:
 4. neat-python ``ParallelEvaluator(W)`` evaluating a population of the same size, one
    episode per genome, one generation at a time.
 
+Then where MENTOR's evaluating processes spent their time (the generations'
+``evaluation_split``, summed): inside the env, in the batched forward pass with the
+adapters, in the loop's bookkeeping, and idle (waiting for the slowest process, and for
+the trainer between calls); the env share is the first over the processes' whole time.
+
     python benchmarks/throughput.py --env LunarLander-v3 --workers 2 --population 150
+    python benchmarks/throughput.py --env mentor/UGVNavigation-v0 --preset tuned --skip-raw --skip-neat
 """
 
 from __future__ import annotations
@@ -65,17 +71,25 @@ def async_rate(env_id: str, workers: int, seconds: float) -> float:
     return rate
 
 
-def mentor_rate(env_id: str, workers: int, population: int, generations: int) -> tuple[float, int]:
+def mentor_rate(env_id: str, workers: int, population: int, generations: int,
+                preset: str | None = None) -> tuple[float, int, dict[str, float]]:
+    """MENTOR's median steps per second over the generations, their median env steps, and
+    the generations' evaluation split summed (process-seconds by part)."""
+    import mentor_envs  # noqa: F401  (registers mentor/... ids)
     from mentor_trainer import MENTOR
 
-    model = MENTOR(env_id, population_size=population, n_workers=workers, seed=0)
+    model = MENTOR(env_id, preset=preset, population_size=population, n_workers=workers, seed=0)
     try:
         model.learn(n_generations=generations)
         rates = [h["steps_per_second"] for h in model.history]
         steps = [h["env_steps"] for h in model.history]
+        split: dict[str, float] = {}
+        for h in model.history:
+            for key in ("env", "forward", "bookkeeping", "idle"):
+                split[key] = split.get(key, 0.0) + h["evaluation_split"][key]
     finally:
         model.close()
-    return statistics.median(rates), int(statistics.median(steps))
+    return statistics.median(rates), int(statistics.median(steps)), split
 
 
 _NEAT_ENV = None
@@ -134,13 +148,17 @@ def main() -> None:
     parser.add_argument("--generations", type=int, default=3)
     parser.add_argument("--seconds", type=float, default=10.0)
     parser.add_argument("--skip-neat", action="store_true")
+    parser.add_argument("--skip-raw", action="store_true", help="no raw and AsyncVectorEnv rows (vector envs)")
+    parser.add_argument("--preset", default=None, help="MENTOR's preset (e.g. tuned); default: the defaults")
     args = parser.parse_args()
 
     rows = []
-    raw = raw_rate(args.env, args.workers, args.seconds)
-    rows.append(("raw gym.make, random actions", raw))
-    rows.append(("gymnasium AsyncVectorEnv, random actions", async_rate(args.env, args.workers, args.seconds)))
-    mentor, steps = mentor_rate(args.env, args.workers, args.population, args.generations)
+    raw = None
+    if not args.skip_raw:
+        raw = raw_rate(args.env, args.workers, args.seconds)
+        rows.append(("raw gym.make, random actions", raw))
+        rows.append(("gymnasium AsyncVectorEnv, random actions", async_rate(args.env, args.workers, args.seconds)))
+    mentor, steps, split = mentor_rate(args.env, args.workers, args.population, args.generations, args.preset)
     rows.append((f"MENTOR evaluation (pop {args.population}, {steps} steps/gen)", mentor))
     if not args.skip_neat:
         neat = neat_rate(args.env, args.workers, args.population, args.generations)
@@ -150,7 +168,14 @@ def main() -> None:
     print(f"| {'method':<52} | {'steps/s':>9} | {'vs raw':>6} |")
     print(f"|{'-' * 54}|{'-' * 11}|{'-' * 8}|")
     for name, rate in rows:
-        print(f"| {name:<52} | {rate:>9.0f} | {rate / raw:>6.2f} |")
+        ratio = f"{rate / raw:>6.2f}" if raw else f"{'-':>6}"
+        print(f"| {name:<52} | {rate:>9.0f} | {ratio} |")
+    total = sum(split.values())
+    print(f"\nMENTOR's evaluating processes, {args.generations} generations: env share {split['env'] / total:.2f}")
+    print(f"| {'part':<12} | {'process s':>9} | {'share':>6} |")
+    print(f"|{'-' * 14}|{'-' * 11}|{'-' * 8}|")
+    for key, seconds in split.items():
+        print(f"| {key:<12} | {seconds:>9.2f} | {seconds / total:>6.2f} |")
 
 
 if __name__ == "__main__":

@@ -199,7 +199,7 @@ class VectorEnvRunner:
         info_keys: Sequence[str] = (),
         record_transitions: bool = False,
     ) -> EpisodeResults:
-        clock = time.perf_counter
+        clock = time.monotonic  # not perf_counter: time budgets read that one, and a test may drive it
         started = clock()
         env_seconds = forward_seconds = 0.0
         n = len(seeds)
@@ -271,7 +271,7 @@ class EnvShard:
         record_transitions: bool,
     ) -> EpisodeResults:
         """Run episode k with ``network`` row ``genome_index[k]`` until all have ended."""
-        clock = time.perf_counter
+        clock = time.monotonic  # not perf_counter: time budgets read that one, and a test may drive it
         started = clock()
         env_seconds = forward_seconds = 0.0
         n = len(seeds)

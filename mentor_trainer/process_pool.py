@@ -148,7 +148,7 @@ class ShardedRunner:
         info_keys = tuple(info_keys)
         if self._inline is not None:
             return self._inline.run(network, genome_index, seeds, scenarios, info_keys, record_transitions)
-        started = time.perf_counter()
+        started = time.monotonic()  # the loops' clock (evaluation.py)
         n = len(seeds)
         shards = [np.arange(w, n, len(self._workers)) for w in range(len(self._workers))]
         busy = []
@@ -180,7 +180,7 @@ class ShardedRunner:
                     transitions[episode] = part.transitions[k]
         if errors:
             raise RuntimeError(f"an env raised in a worker process: {errors[0]}")
-        timing.wall = time.perf_counter() - started
+        timing.wall = time.monotonic() - started
         results = book.results(timing)
         results.transitions = transitions
         return results

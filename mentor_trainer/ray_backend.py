@@ -40,6 +40,7 @@ starts it.
 from __future__ import annotations
 
 import importlib.util
+import time
 from collections import deque
 from collections.abc import Sequence
 from dataclasses import dataclass
@@ -49,7 +50,7 @@ import gymnasium as gym
 import numpy as np
 import torch
 
-from mentor_trainer.evaluation import EnvShard, EpisodeResults, VectorEnvRunner
+from mentor_trainer.evaluation import EnvShard, EpisodeResults, EvaluationTiming, VectorEnvRunner
 from mentor_trainer.network import BatchedNetwork
 from mentor_trainer.process_pool import default_n_workers, make_from_spec, resolve_spec
 from mentor_trainer.spaces import IOSettings
@@ -264,6 +265,7 @@ class RayRunner:
         :raises RuntimeError: an env raised (its error named), or a shard's actors kept dying.
         """
         ray = self._start()
+        started = time.monotonic()  # the loops' clock (evaluation.py)
         genome_index, seeds = np.asarray(genome_index), np.asarray(seeds)
         scenarios = None if scenarios is None else np.asarray(scenarios)
         info_keys = tuple(info_keys)
@@ -276,14 +278,19 @@ class RayRunner:
         returns, lengths = np.zeros(n, dtype=np.float64), np.zeros(n, dtype=np.int64)
         info = {key: np.full(n, np.nan) for key in info_keys}
         transitions: list[np.ndarray] | None = [np.zeros((0, 0))] * n if record_transitions else None
+        timing = EvaluationTiming(processes=len(self._actors))
         for episodes, part in zip(shards, parts):
+            timing.env += part.timing.env
+            timing.forward += part.timing.forward
+            timing.busy += part.timing.busy
             returns[episodes], lengths[episodes] = part.returns, part.lengths
             for key in info_keys:
                 info[key][episodes] = part.info[key]
             if transitions is not None:
                 for k, episode in enumerate(episodes):
                     transitions[episode] = part.transitions[k]
-        return EpisodeResults(returns, lengths, info, transitions)
+        timing.wall = time.monotonic() - started
+        return EpisodeResults(returns, lengths, info, transitions, timing)
 
     def _dispatch(self, ray: Any, tasks: list[tuple[Any, ...]]) -> list[EpisodeResults]:
         """Every task's result, in order: free actors take the next shard; a shard whose

@@ -140,7 +140,7 @@ def test_the_refinement_can_draw_its_episodes_afresh_from_another_suite(monkeypa
                    refinement_episodes=7)
     large = ScenarioSuite.builtin("train-large", "swarm_robot")
     calls = []
-    original = scoring.make_runner
+    original = scoring.open_runner
 
     def spying(env_id, env_kwargs, *args):
         runner = original(env_id, env_kwargs, *args)
@@ -162,7 +162,7 @@ def test_the_refinement_can_draw_its_episodes_afresh_from_another_suite(monkeypa
         return runner
 
     plans, closed = [], []
-    monkeypatch.setattr(scoring, "make_runner", spying)
+    monkeypatch.setattr(scoring, "open_runner", spying)
     model.learn(n_generations=4)
     # The refinement ran on train-large's env (and closed it), the model's kwargs otherwise.
     assert len(calls) == 1 and calls[0] == {**model.env_kwargs, "scenarios": "train-large"}

@@ -210,7 +210,7 @@ def test_an_error_during_the_pick_surfaces_as_it_is_and_the_pick_env_is_closed(m
 
     import mentor_trainer.scoring as scoring
 
-    monkeypatch.setattr(scoring, "make_runner", lambda *args, **kwargs: BrokenRunner())
+    monkeypatch.setattr(scoring, "open_runner", lambda *args, **kwargs: BrokenRunner())
     with pytest.raises(RuntimeError, match="the validation env broke"):
         model.learn(n_generations=1)
     assert BrokenRunner.closed
