@@ -95,7 +95,7 @@ def main() -> None:
     parser.add_argument("--actors", type=int, nargs="+", default=[1, 2], help="Ray actor counts (at least two)")
     parser.add_argument("--population", type=int, default=150)
     parser.add_argument("--generations", type=int, default=3, help="timed generations per run")
-    parser.add_argument("--shard-episodes", type=int, default=32)
+    parser.add_argument("--shard-episodes", type=int, default=128)
     parser.add_argument("--seconds", type=float, default=10.0, help="raw stepping time per measurement")
     args = parser.parse_args()
     if len(set(args.actors)) < 2:

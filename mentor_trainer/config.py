@@ -240,7 +240,7 @@ class MENTORConfig:
     backend: str = "local"
     ray_address: str | None = None
     ray_actors: int | None = None
-    ray_shard_episodes: int = 32
+    ray_shard_episodes: int = 128
 
     def __post_init__(self) -> None:
         _check_int("population_size", self.population_size, minimum=2)

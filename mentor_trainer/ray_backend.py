@@ -55,8 +55,11 @@ from mentor_trainer.network import BatchedNetwork
 from mentor_trainer.process_pool import default_n_workers, make_from_spec, resolve_spec
 from mentor_trainer.spaces import IOSettings
 
-#: Episodes per shard when the config does not say (``ray_shard_episodes``).
-SHARD_EPISODES = 32
+#: Episodes per shard when the config does not say (``ray_shard_episodes``). A shard runs
+#: as one batch whose last few long episodes step alone, and a native vector env steps its
+#: robots together: larger shards pay those costs less often, smaller ones spread over
+#: more actors (docs/cluster.md).
+SHARD_EPISODES = 128
 #: Ray restarts of a dead actor, and Ray's retries of the calls it was running.
 ACTOR_RESTARTS = 1
 TASK_RETRIES = 1
