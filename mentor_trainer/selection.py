@@ -109,11 +109,34 @@ def non_dominated_ranks(objectives: np.ndarray, violation: np.ndarray | None = N
         ``int64 [n]``: 0 for the first (non-dominated) front, 1 for the front that is
         non-dominated once front 0 is removed, and so on.
 
-    Cost: an ``[n, n]`` boolean dominance matrix (1 MB at n = 1000), O(k n^2) time.
+    Cost: with one objective a sort, O(n log n); with more an ``[n, n]`` boolean
+    dominance matrix (1 MB at n = 1000), O(k n^2) time.
     """
     F = _check_objectives(objectives)
     n = F.shape[0]
     v = _check_violation(violation, n)
+    if F.shape[1] == 1:
+        return _ranks_of_one_objective(F[:, 0], v)
+    return _ranks_by_domination(F, v)
+
+
+def _ranks_of_one_objective(f: np.ndarray, v: np.ndarray | None) -> np.ndarray:
+    """:func:`non_dominated_ranks` of one objective: domination is then a total preorder
+    (a smaller violation first, then a higher value), so a row's rank is the number of
+    distinct (violation, value) pairs before its own."""
+    v = np.zeros_like(f) if v is None else v
+    order = np.lexsort((-f, v))  # the last key first: violation, then the value descending
+    fs, vs = f[order], v[order]
+    # != rather than bytes: 0.0 and -0.0 are one value, as the domination test has it.
+    new = np.concatenate([[False], (fs[1:] != fs[:-1]) | (vs[1:] != vs[:-1])])
+    ranks = np.empty(len(f), dtype=np.int64)
+    ranks[order] = np.cumsum(new)
+    return ranks
+
+
+def _ranks_by_domination(F: np.ndarray, v: np.ndarray | None) -> np.ndarray:
+    """:func:`non_dominated_ranks` by the dominance matrix (NSGA-II's fast sort)."""
+    n = F.shape[0]
     # dominates[i, j]: row i dominates row j. Built one objective at a time so memory
     # stays [n, n] whatever k is.
     all_geq = np.ones((n, n), dtype=bool)
@@ -236,6 +259,22 @@ def _unconstrained_order(F: np.ndarray) -> np.ndarray:
     return np.lexsort((np.arange(n), -crowding, ranks))
 
 
+#: The largest ``n_select x candidates`` random matrix :func:`tournament_select` draws.
+DENSE_TOURNAMENT_DRAWS = 1 << 22
+
+
+def _distinct_draws(rng: np.random.Generator, m: int, rows: int, size: int) -> np.ndarray:
+    """``[rows, size]`` indices in ``[0, m)``, distinct within a row, uniform: rows with a
+    repeat are drawn again (rare when ``size`` is much smaller than ``m``)."""
+    drawn = rng.integers(0, m, size=(rows, size))
+    while True:
+        ordered = np.sort(drawn, axis=1)
+        repeat = np.flatnonzero((ordered[:, 1:] == ordered[:, :-1]).any(axis=1))
+        if repeat.size == 0:
+            return drawn
+        drawn[repeat] = rng.integers(0, m, size=(repeat.size, size))
+
+
 def tournament_select(
     rng: np.random.Generator,
     scores: np.ndarray,
@@ -262,7 +301,12 @@ def tournament_select(
     Returns:
         ``int64 [n_select]`` indices into ``scores``.
 
-    Cost: an ``[n_select, m]`` random matrix (draws without replacement, vectorised).
+    Cost: an ``[n_select, m]`` random matrix (draws without replacement, vectorised) up
+    to :data:`DENSE_TOURNAMENT_DRAWS` numbers; past that (populations in the thousands
+    in one niche) ``tournament_size`` integers per tournament, a tournament with a repeat
+    drawn again, so the cost stays linear in ``n_select``. Both draw every set of
+    distinct candidates alike; they use the generator differently, so the switch is a
+    fixed size, not a choice.
     """
     s = _check_scores(scores)
     pool = _check_candidates(candidates, s.size)
@@ -276,8 +320,11 @@ def tournament_select(
     position[_best_first_order(s[pool])] = np.arange(m)
     if size == m:
         return np.full(n_select, pool[np.argmin(position)], dtype=np.int64)
-    keys = rng.random((n_select, m))
-    drawn = np.argpartition(keys, size - 1, axis=1)[:, :size]  # size distinct per row
+    if n_select * m <= DENSE_TOURNAMENT_DRAWS or 4 * size > m:
+        keys = rng.random((n_select, m))
+        drawn = np.argpartition(keys, size - 1, axis=1)[:, :size]  # size distinct per row
+    else:
+        drawn = _distinct_draws(rng, m, n_select, size)
     winner = np.take_along_axis(drawn, np.argmin(position[drawn], axis=1)[:, None], axis=1)
     return pool[winner[:, 0]].astype(np.int64)
 

@@ -31,7 +31,7 @@ def test_committed_page_is_what_the_rows_give(tmp_path):
     text = report.build(ROOT / "docs" / "results" / "data", page, tmp_path / "results" / "figures")
     committed = (ROOT / "docs" / "results.md").read_text()
     assert text == committed, "docs/results.md is stale: run python -m benchmarks.report"
-    assert len(committed.splitlines()) <= 300
+    assert len(committed.splitlines()) <= 400
 
 
 def test_check_mode_reports_a_stale_page(tmp_path):

@@ -283,3 +283,30 @@ def test_elites_best_first_ties_by_index():
 def test_bad_input_raises_value_error_naming_the_argument(call, match):
     with pytest.raises(ValueError, match=match):
         call()
+
+
+def test_one_objective_ranks_by_sorting_equal_the_dominance_matrix():
+    from mentor_trainer.selection import _ranks_by_domination
+
+    rng = np.random.default_rng(5)
+    values = rng.integers(-3, 4, size=200).astype(np.float64)
+    values[:5] = [0.0, -0.0, 0.0, -0.0, 1.0]  # signed zeros are one value
+    violation = np.where(rng.random(200) < 0.4, rng.integers(0, 3, size=200).astype(np.float64), 0.0)
+    for v in (None, violation):
+        expected = _ranks_by_domination(values[:, None], v)
+        np.testing.assert_array_equal(non_dominated_ranks(values[:, None], v), expected)
+    assert non_dominated_ranks(values[:, None])[0] == non_dominated_ranks(values[:, None])[1]
+
+
+def test_tournaments_of_a_large_pool_draw_distinct_candidates_at_linear_cost():
+    from mentor_trainer.selection import DENSE_TOURNAMENT_DRAWS, _distinct_draws
+
+    m = 5000
+    assert m * m > DENSE_TOURNAMENT_DRAWS  # the large-pool path
+    drawn = _distinct_draws(np.random.default_rng(1), 20, 4000, 5)
+    assert drawn.shape == (4000, 5) and all(len(set(row)) == 5 for row in drawn.tolist())
+    scores = -np.arange(m, dtype=np.float64)  # index 0 is the best
+    winners = tournament_select(np.random.default_rng(2), scores, m, 3)
+    assert np.array_equal(winners, tournament_select(np.random.default_rng(2), scores, m, 3))
+    # The best of 3 distinct uniform draws from m sits at about m / 4 in best-first order.
+    assert abs(winners.mean() / m - 0.25) < 0.02
