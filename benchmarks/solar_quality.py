@@ -171,6 +171,7 @@ def main(argv: list[str] | None = None) -> int:
     parser.add_argument("--rl-seconds", type=float, default=None,
                         help="PPO's and SAC's budget in seconds instead (e.g. MENTOR's wall time measured alone on the machine)")
     parser.add_argument("--no-mentor", action="store_true", help="only the reference and the RL rows (with --rl-seconds)")
+    parser.add_argument("--rl-algos", nargs="+", choices=("ppo", "sac"), default=["ppo", "sac"], help="with --rl")
     parser.add_argument("--out", default="runs/solar_quality", help="folder for the RL runs")
     parser.add_argument("--csv", default=None, help="also write the rows to this CSV file")
     args = parser.parse_args(argv)
@@ -195,7 +196,7 @@ def main(argv: list[str] | None = None) -> int:
             notes.append(note)
             wall = mentor_wall if wall is None else wall
         if args.rl:
-            rows += [rl_row(algo, seed, wall, Path(args.out)) for algo in ("ppo", "sac")]
+            rows += [rl_row(algo, seed, wall, Path(args.out)) for algo in args.rl_algos]
         if args.csv:  # after every seed, so that a long run that is cut off keeps what it measured
             write_csv(rows, Path(args.csv))
     print(f"{ENV}, suite {SUITE!r}: every scenario-day once, fresh seeds\n")
