@@ -299,7 +299,7 @@ def load_speed(speed_dir: Path) -> list[tuple[dict, str]]:
     return found
 
 
-def speed_section(speed: list[tuple[dict, str]], page_dir: Path) -> list[str]:
+def speed_section(speed: list[tuple[dict, str]]) -> list[str]:
     """The page's "Speed" section: each stored table under its title, with its commands."""
     if not speed:
         return []
@@ -307,14 +307,14 @@ def speed_section(speed: list[tuple[dict, str]], page_dir: Path) -> list[str]:
     for meta, table in speed:
         out += ["", f"### {meta['title']}", "", meta["note"], "", table, ""]
         if "figure" in meta:
-            link = Path(os.path.relpath(ROOT / meta["figure"], page_dir)).as_posix()
+            # Relative to the committed page's folder (docs/), wherever this page is written.
+            link = Path(os.path.relpath(ROOT / meta["figure"], PAGE.parent)).as_posix()
             out += [f"![{meta['title']}]({link})", ""]
         out += [f"Machine: {meta['machine']}.", "", "```bash", *meta["commands"], "```"]
     return out
 
 
-def render(sets: list[RowSet], figure_links: dict[str, str], speed: list[tuple[dict, str]] = (),
-           page_dir: Path = PAGE.parent) -> str:
+def render(sets: list[RowSet], figure_links: dict[str, str], speed: list[tuple[dict, str]] = ()) -> str:
     """The page's text for ``sets``; ``figure_links`` maps a section to its figure's path;
     ``speed`` holds the stored speed measurements (:func:`load_speed`)."""
     goals = goal_rows(sets)
@@ -332,7 +332,7 @@ def render(sets: list[RowSet], figure_links: dict[str, str], speed: list[tuple[d
         out += ["", f"## {heading}", ""] + _table(members, keys)
         if section in figure_links:
             out += ["", f"![{heading}]({figure_links[section]})"]
-    out += speed_section(speed, page_dir)
+    out += speed_section(speed)
     out += ["", "## Commands, settings and machines", "", COMMANDS, ""] + _commands(sets)
     out += ["", "## How to reproduce", "", REPRODUCE, "",
             "```bash", "python -m benchmarks.report          # the page and docs/results/figures/",
@@ -436,7 +436,7 @@ def build(data_dir: Path, page: Path, figures_dir: Path, draw_figures: bool = Tr
         draw(sets, figures_dir)
     sections = [k for k in SECTIONS if k in DRAWN and any(s.meta["section"] == k for s in sets)]
     links = {k: Path(os.path.relpath(Path(figures_dir) / f"{k}.png", Path(page).parent)).as_posix() for k in sections}
-    return render(sets, links, speed, Path(page).parent)
+    return render(sets, links, speed)
 
 
 def main(argv: list[str] | None = None) -> int:
