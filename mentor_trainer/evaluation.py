@@ -96,6 +96,13 @@ class EvaluationTiming:
         return EvaluationTiming(self.env + other.env, self.forward + other.forward, self.busy + other.busy,
                                 self.wall + other.wall, max(self.processes, other.processes))
 
+    def gather(self, share: EvaluationTiming) -> None:
+        """Add one process's share of this (parallel) evaluation: its env, forward and busy
+        seconds; the wall clock and the process count stay this evaluation's."""
+        self.env += share.env
+        self.forward += share.forward
+        self.busy += share.busy
+
     @property
     def env_share(self) -> float:
         """The share of the processes' time (``processes x wall``) spent inside the env:

@@ -168,9 +168,7 @@ class ShardedRunner:
             if status != "ok":
                 errors.append(part)
                 continue
-            timing.env += part.timing.env
-            timing.forward += part.timing.forward
-            timing.busy += part.timing.busy
+            timing.gather(part.timing)
             book.returns[episodes] = part.returns
             book.lengths[episodes] = part.lengths
             for key in info_keys:

@@ -283,9 +283,7 @@ class RayRunner:
         transitions: list[np.ndarray] | None = [np.zeros((0, 0))] * n if record_transitions else None
         timing = EvaluationTiming(processes=len(self._actors))
         for episodes, part in zip(shards, parts):
-            timing.env += part.timing.env
-            timing.forward += part.timing.forward
-            timing.busy += part.timing.busy
+            timing.gather(part.timing)
             returns[episodes], lengths[episodes] = part.returns, part.lengths
             for key in info_keys:
                 info[key][episodes] = part.info[key]

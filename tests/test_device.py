@@ -42,7 +42,13 @@ def test_a_loaded_model_runs_on_the_cpu_unless_told_otherwise(tmp_path):
     model.learn(n_generations=1)
     path = model.save(tmp_path / "m.zip")
     assert MENTOR.load(path).device == torch.device("cpu")
-    assert MENTOR.load(path, device="cpu").config.device == "cpu"
+    # A model saved on a machine with a GPU: its device is not restored (it would be a
+    # ValueError here), an explicit one is.
+    state = model.get_state()
+    state["config"] = {**state["config"], "device": "cuda:3"}
+    assert MENTOR.from_state(state).device == torch.device("cpu")
+    with pytest.raises(ValueError, match="device"):
+        MENTOR.from_state(state, device="quantum")
 
 
 @pytest.mark.skipif(not CUDA, reason="needs a CUDA device")
