@@ -8,6 +8,7 @@ from typing import Any
 import gymnasium as gym
 import numpy as np
 
+from mentor_envs.actions import checked_actions
 from mentor_envs.layouts import ScenarioSuite
 from mentor_envs.rendering import NavigationRenderer, RendererOwner
 from mentor_envs.robots import RobotSpec, get_robot, with_action_ranges
@@ -57,7 +58,8 @@ class NavigationEnv(RendererOwner, gym.Env):
 
     ## Action Space
 
-    ``Box(2,)`` float32, values outside it are clipped:
+    ``Box(2,)`` float32, values outside it are clipped (an action of another shape, a NaN or an
+    infinity is a ``ValueError`` naming the space):
 
     | Num | Action    | Min (UGV / Swarm) | Max (UGV / Swarm) | Unit |
     |-----|-----------|-------------------|-------------------|------|
@@ -231,7 +233,7 @@ class NavigationEnv(RendererOwner, gym.Env):
         return obs, {"scenario": scenario, "is_success": False}
 
     def step(self, action):
-        out = self._sim.step(self._all, np.asarray(action, dtype=np.float64).reshape(1, 2))
+        out = self._sim.step(self._all, checked_actions(self.action_space, action)[None])
         obs = self._sim.observe(self._all, self.np_random)[0]
         success, collision = bool(out["success"][0]), bool(out["collision"][0])
         truncated = bool(out["truncated"][0])

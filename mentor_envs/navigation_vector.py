@@ -8,6 +8,7 @@ import numpy as np
 from gymnasium.vector import AutoresetMode, VectorEnv
 from gymnasium.vector.utils import batch_space
 
+from mentor_envs.actions import checked_actions
 from mentor_envs.layouts import ScenarioSuite
 from mentor_envs.navigation import NavigationEnv, check_sensor_noise, check_time_limit, scenario_option
 from mentor_envs.rendering import NavigationRenderer, RendererOwner
@@ -154,7 +155,7 @@ class NavigationVectorEnv(RendererOwner, VectorEnv):
     # -- step --------------------------------------------------------------------------------
     def step(self, actions):
         n = self.num_envs
-        actions = np.asarray(actions, dtype=np.float64).reshape(n, 2)
+        actions = checked_actions(self.single_action_space, actions, n)
         rewards = np.zeros(n, dtype=np.float64)
         info: dict[str, Any] = {}
         if self.autoreset_mode == AutoresetMode.NEXT_STEP and self._ended.any():

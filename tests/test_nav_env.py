@@ -352,3 +352,33 @@ def test_outcome_counts_needs_the_final_infos_it_reads():
     result = evaluate_seeded(_Fixed(0.0, 2.0), "mentor/UGVNavigation-v0", fresh_seeds(2), info_keys=("is_success",))
     with pytest.raises(ValueError, match="collision"):
         outcome_counts(result)
+
+
+BAD_ACTIONS = [
+    ([0.0, float("nan")], "finite.*got nan at index 1"),
+    ([float("-inf"), 0.5], "finite.*got -inf at index 0"),
+    ([0.0, 0.5, 0.0], r"shape \(2,\).*got shape \(3,\)"),
+    ([[0.0, 0.5]], r"shape \(2,\).*got shape \(1, 2\)"),
+    ("left", r"shape \(2,\).*got 'left'"),
+]
+
+
+@pytest.mark.parametrize("action, match", BAD_ACTIONS)
+def test_a_bad_action_is_a_value_error_naming_the_action_space_and_changes_nothing(action, match):
+    env, twin = gym.make("mentor/UGVNavigation-v0"), gym.make("mentor/UGVNavigation-v0")
+    env.reset(seed=3)
+    twin.reset(seed=3)
+    with pytest.raises(ValueError, match=match) as error:
+        env.step(np.array(action) if not isinstance(action, str) else action)
+    assert str(env.action_space) in str(error.value)
+    # The refused action moved nothing: the next valid step is the twin's.
+    good = [0.2, 0.5]
+    np.testing.assert_array_equal(env.step(good)[0], twin.step(np.array(good, dtype=np.float32))[0])
+
+
+def test_finite_actions_outside_the_space_are_still_clipped():
+    env, clipped = gym.make("mentor/UGVNavigation-v0"), gym.make("mentor/UGVNavigation-v0")
+    env.reset(seed=4)
+    clipped.reset(seed=4)
+    high = env.action_space.high
+    np.testing.assert_array_equal(env.step(high * 3.0)[0], clipped.step(high)[0])

@@ -163,3 +163,19 @@ def test_vector_env_seeding_and_pickle():
     clone = pickle.loads(pickle.dumps(venv))
     action = venv.action_space.sample()
     np.testing.assert_array_equal(venv.step(action)[0], clone.step(action)[0])
+
+
+@pytest.mark.parametrize("actions, match", [
+    (np.array([[0.0, 0.5], [np.nan, 0.5], [0.0, 0.5]]), r"finite.*got nan at index \(1, 0\)"),
+    (np.array([[0.0, 0.5], [0.0, 0.5], [0.0, np.inf]]), r"finite.*got inf at index \(2, 1\)"),
+    (np.zeros((2, 2)), r"shape \(3, 2\).*got shape \(2, 2\)"),
+    (np.zeros(2), r"shape \(3, 2\).*got shape \(2,\)"),
+    (np.zeros(6), r"shape \(3, 2\).*got shape \(6,\)"),
+])
+def test_bad_vector_actions_are_value_errors_naming_the_action_space(actions, match):
+    venv = gym.make_vec("mentor/SwarmNavigation-v0", num_envs=3, autoreset_mode=DISABLED)
+    venv.reset(seed=0)
+    with pytest.raises(ValueError, match=match) as error:
+        venv.step(actions)
+    assert str(venv.single_action_space) in str(error.value)
+    venv.step(np.tile(np.array([0.1, 0.05], dtype=np.float32), (3, 1)))  # the env goes on

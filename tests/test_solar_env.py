@@ -292,3 +292,39 @@ def test_suites_of_mixed_campus_sizes_are_refused_and_envs_pickle():
     clone = pickle.loads(pickle.dumps(env.unwrapped))
     action = _move(0.3, 10.0)
     np.testing.assert_array_equal(clone.step(action)[0], env.unwrapped.step(action)[0])
+
+
+@pytest.mark.parametrize("action, match", [
+    ([0.0, float("nan"), 1.0], "finite.*got nan at index 1"),
+    ([0.0, 0.0, float("inf")], "finite.*got inf at index 2"),
+    ([0.0, 0.0], r"shape \(3,\).*got shape \(2,\)"),
+    ([[0.0, 0.0, 1.0]], r"shape \(3,\).*got shape \(1, 3\)"),
+])
+def test_a_bad_action_is_a_value_error_naming_the_action_space(action, match):
+    env = gym.make(ENV_ID, episode_hours=2.0)
+    env.reset(seed=0)
+    with pytest.raises(ValueError, match=match) as error:
+        env.step(np.array(action))
+    assert "Box(-1.0, 1.0, (3,), float32)" in str(error.value)
+    env.step(np.array([0.0, -1.0, 1.0], dtype=np.float32))  # the env goes on
+
+
+@pytest.mark.parametrize("actions, match", [
+    (np.array([[0.0, 0.0, 1.0], [0.0, np.nan, 1.0]]), r"finite.*got nan at index \(1, 1\)"),
+    (np.array([[-np.inf, 0.0, 1.0], [0.0, 0.0, 1.0]]), r"finite.*got -inf at index \(0, 0\)"),
+    (np.zeros((3, 3)), r"shape \(2, 3\).*got shape \(3, 3\)"),
+    (np.zeros(3), r"shape \(2, 3\).*got shape \(3,\)"),
+])
+def test_bad_vector_actions_are_value_errors_naming_the_action_space(actions, match):
+    venv = gym.make_vec(ENV_ID, num_envs=2, autoreset_mode=DISABLED, episode_hours=2.0)
+    venv.reset(seed=0)
+    with pytest.raises(ValueError, match=match) as error:
+        venv.step(actions)
+    assert "Box(-1.0, 1.0, (3,), float32)" in str(error.value)
+
+
+def test_finite_actions_outside_the_space_are_still_clipped():
+    env, clipped = gym.make(ENV_ID, episode_hours=2.0), gym.make(ENV_ID, episode_hours=2.0)
+    env.reset(seed=1)
+    clipped.reset(seed=1)
+    np.testing.assert_array_equal(env.step(np.array([0.9, 5.0, -3.0]))[0], clipped.step(np.array([0.9, 1.0, -1.0]))[0])

@@ -7,6 +7,7 @@ from typing import Any
 import gymnasium as gym
 import numpy as np
 
+from mentor_envs.actions import checked_actions
 from mentor_envs.navigation import scenario_option
 from mentor_envs.rendering import RendererOwner
 from mentor_envs.solar.campus import CampusSuite
@@ -208,7 +209,7 @@ class SolarExplorationEnv(RendererOwner, gym.Env):
         return obs, {"scenario": scenario, **self._info()}
 
     def step(self, action):
-        out = self._sim.step(self._all, np.asarray(action, dtype=np.float64).reshape(1, 3))
+        out = self._sim.step(self._all, checked_actions(self.action_space, action)[None])
         obs = out["obs"][0]
         self._path.append(self.pose[:2])
         if self.render_mode == "human":

@@ -9,6 +9,7 @@ from gymnasium.utils import seeding
 from gymnasium.vector import AutoresetMode, VectorEnv
 from gymnasium.vector.utils import batch_space
 
+from mentor_envs.actions import checked_actions
 from mentor_envs.navigation import scenario_option
 from mentor_envs.rendering import RendererOwner
 from mentor_envs.solar.campus import CampusSuite
@@ -140,7 +141,7 @@ class SolarExplorationVectorEnv(RendererOwner, VectorEnv):
     # -- step --------------------------------------------------------------------------------
     def step(self, actions):
         n = self.num_envs
-        actions = np.asarray(actions, dtype=np.float64).reshape(n, 3)
+        actions = checked_actions(self.single_action_space, actions, n)
         rewards = np.zeros(n, dtype=np.float64)
         again = np.zeros(n, dtype=bool)
         if self.autoreset_mode == AutoresetMode.NEXT_STEP and self._ended.any():
