@@ -1,12 +1,12 @@
-"""A hand-written reference controller for ``mentor/SolarExploration-v0``: the yardstick
-every learner on the energy task must beat.
+"""A hand-written reference controller for the energy task (``mentor/SolarExploration-v1``,
+and v0's layout): the yardstick every learner on it must beat.
 
 :class:`SolarReferenceController` has SB3's ``predict`` (one observation or a batch), so
 :func:`mentor_trainer.assessment.assess`, :func:`~mentor_trainer.assessment.evaluate_seeded`
 and :mod:`baselines.compare` run it like any trained policy. It reads only the
-observation (the terms of :data:`mentor_envs.solar.task.OBSERVATION_TERMS`) and keeps no
-state between calls: its charging hysteresis is carried by the panel term (an open
-panel means "charging"), so a batch may shrink or reorder between calls.
+observation (the terms of :func:`mentor_envs.solar.task.observation_terms` for the env's
+settings) and keeps no state between calls: its charging hysteresis is carried by the
+panel term (an open panel means "charging"), so a batch may shrink or reorder between calls.
 
 The rule, in order of priority, per robot:
 
@@ -21,11 +21,17 @@ The rule, in order of priority, per robot:
    an open one keeps charging until :data:`HIGH_MARGIN`. In the evening (the clear-sky
    irradiance an hour ahead below :data:`EVENING_CLEAR` and falling) both become
    :data:`FULL_MARGIN`: the pack is topped up for the night.
-3. **Exploring** (otherwise): drive towards the nearest unfinished task region (its
-   bearing and edge distance are observation terms); near and inside it, cross it on
-   chords whose offset from its centre's bearing changes every decision, so that the
-   crossings cover the disc; the proximity sensors steer round buildings. With every
-   region finished, stand and charge.
+3. **Exploring** (otherwise). With the coverage target in the observation (v1), greedy
+   coverage: drive the longest move along the target's ray (the ray through the most
+   uncovered task cells), or, when no ray gains, towards the nearest unfinished region's
+   edge. Without it (v0's layout), drive towards the nearest unfinished task region and,
+   near and inside it, cross it on chords whose offset from its centre's bearing changes
+   every decision (a golden-ratio sequence of the decision index read from the clock),
+   so that the crossings cover the disc. Either way the proximity sensors steer round
+   buildings; with every region finished, stand and charge.
+
+Relocating out of a shadow needs the belief terms (``belief_terms=True``, v0's layout);
+without them the controller charges where it stands.
 
 Thresholds follow the env's defaults (:class:`~mentor_envs.solar.battery.BatteryParams`,
 :data:`~mentor_envs.solar.robot.SOLAR_UGV`); ``docs/solar.md`` ("Reference controller")
@@ -41,7 +47,7 @@ import numpy as np
 
 from mentor_envs.solar.battery import BatteryParams
 from mentor_envs.solar.robot import SOLAR_UGV
-from mentor_envs.solar.task import IRRADIANCE_SCALE, OBSERVATION_TERMS, PATTERN
+from mentor_envs.solar.task import IRRADIANCE_SCALE, PATTERN, STEER_RANGE, SolarParams, observation_terms, term_slices
 
 __all__ = ["SolarReferenceController", "LOW_MARGIN", "HIGH_MARGIN", "FULL_MARGIN", "EVENING_CLEAR",
            "SHADE_FRACTION", "RELOCATE_GAIN", "USEFUL_SAFETY", "NEAR_TASK_M", "CHORD_M", "CHORD_OFFSET",
@@ -92,19 +98,6 @@ CLEAR_AHEAD_M = 6.0
 _GOLDEN = (math.sqrt(5.0) - 1.0) / 2.0
 
 
-def _slices() -> dict[str, slice]:
-    out, start = {}, 0
-    for name, n in OBSERVATION_TERMS:
-        if name == "sensors":
-            n = SOLAR_UGV.n_sensors
-        out[name] = slice(start, start + n)
-        start += n
-    return out
-
-
-_TERMS = _slices()
-
-
 class SolarReferenceController:
     """The rule of this module as a policy with SB3's ``predict``.
 
@@ -112,6 +105,8 @@ class SolarReferenceController:
         level); default :class:`BatteryParams`'s defaults, the env's.
     :param extent: the campus's ``(W, H)`` in metres (the built-in suites' 300 m x 300 m).
     :param decision_s: the env's decision interval, s (only to count decisions from the clock).
+    :param params: the env's :class:`~mentor_envs.solar.task.SolarParams` (its observation
+        layout and steering); default v1's. :meth:`for_env` reads them from an env.
     """
 
     #: No trained weights, so no network: :func:`baselines.policy_size.policy_size`
@@ -127,8 +122,13 @@ class SolarReferenceController:
         return self.parameters, self.flops
 
     def __init__(self, battery: BatteryParams | None = None, extent: tuple[float, float] = (300.0, 300.0),
-                 decision_s: float = 120.0) -> None:
-        self.battery = battery or BatteryParams()
+                 decision_s: float = 120.0, params: SolarParams | None = None) -> None:
+        if params is not None and not isinstance(params, SolarParams):
+            raise ValueError(f"params must be a SolarParams, got {params!r}")
+        self.params = params if params is not None else SolarParams()
+        self.terms = term_slices(observation_terms(self.params, SOLAR_UGV))
+        self.obs_size = max(t.stop for t in self.terms.values())
+        self.battery = battery or self.params.battery
         if not isinstance(self.battery, BatteryParams):
             raise ValueError(f"battery must be a BatteryParams, got {battery!r}")
         w, h = (float(v) for v in extent)
@@ -145,15 +145,25 @@ class SolarReferenceController:
         self.useful_irradiance = (USEFUL_SAFETY * draw / stored_per_wm2 / IRRADIANCE_SCALE
                                   if stored_per_wm2 > 0 else math.inf)
 
+    @classmethod
+    def for_env(cls, env: Any) -> SolarReferenceController:
+        """The controller for a solar env instance (its battery, campus size, decision
+        interval and observation layout)."""
+        sim = getattr(getattr(env, "unwrapped", env), "_sim", None)
+        if sim is None:
+            raise ValueError(f"env must be a solar exploration env, got {env!r}")
+        return cls(battery=sim.params.battery, extent=sim.extent, decision_s=sim.dt, params=sim.params)
+
     # -- SB3's policy interface -------------------------------------------------------------
     def predict(self, observation, state=None, episode_start=None, deterministic: bool = True) -> tuple[np.ndarray, Any]:
         """``(actions, state)``: ``(3,)`` for one observation, ``(n, 3)`` for a batch; the state is passed through."""
         obs = np.asarray(observation, dtype=np.float64)
         single = obs.ndim == 1
         batch = obs[None, :] if single else obs
-        if batch.ndim != 2 or batch.shape[1] != _TERMS["belief_std"].stop:
-            raise ValueError(f"observation must be one solar observation of {_TERMS['belief_std'].stop} values "
-                             f"or a batch of them, got shape {obs.shape}")
+        if batch.ndim != 2 or batch.shape[1] != self.obs_size:
+            raise ValueError(f"observation must be one solar observation of {self.obs_size} values "
+                             f"or a batch of them, got shape {obs.shape} (the controller's layout is "
+                             f"{tuple(self.terms)}; SolarReferenceController.for_env(env) reads an env's)")
         actions = self.act(batch).astype(np.float32)
         return (actions[0] if single else actions), state
 
@@ -161,9 +171,9 @@ class SolarReferenceController:
     def act(self, obs: np.ndarray) -> np.ndarray:
         """``(n, 3)`` normalised actions for ``(n, obs)`` observations."""
         n = len(obs)
-        margin, panel = obs[:, _TERMS["margin"]][:, 0], obs[:, _TERMS["panel"]][:, 0]
-        measured = obs[:, _TERMS["irradiance"]][:, 0]
-        clear_now, clear_ahead = obs[:, _TERMS["clear_sky"]].T
+        margin, panel = obs[:, self.terms["margin"]][:, 0], obs[:, self.terms["panel"]][:, 0]
+        measured = obs[:, self.terms["irradiance"]][:, 0]
+        clear_now, clear_ahead = obs[:, self.terms["clear_sky"]].T
 
         sun_up = clear_now >= self.useful_irradiance
         evening = (clear_ahead < EVENING_CLEAR) & (clear_ahead < clear_now)
@@ -175,18 +185,28 @@ class SolarReferenceController:
         charge = sun_up & (low | ~tasks_left)
         fraction = measured / np.maximum(clear_now, 1e-9)
         shaded = fraction < SHADE_FRACTION
-        spot_heading, spot_distance, spot_score = self._sunniest_point(obs)
         # An open panel that still covers the draw stays: moving would fold it, and the
         # folded panel would forget the hysteresis's "charging".
         stuck = (panel <= 0.0) | (measured < self.useful_irradiance)
-        relocate = charge & shaded & stuck & (spot_score > fraction + RELOCATE_GAIN)
+        if "belief_mean" in self.terms:
+            spot_heading, spot_distance, spot_score = self._sunniest_point(obs)
+            relocate = charge & shaded & stuck & (spot_score > fraction + RELOCATE_GAIN)
+        else:
+            spot_heading = spot_distance = np.zeros(n)
+            relocate = np.zeros(n, dtype=bool)
 
         heading = np.where(relocate, spot_heading, explore_heading)
         distance = np.where(relocate, spot_distance, explore_distance)
         heading, distance = self._avoid(obs, heading, distance)
 
         actions = np.zeros((n, 3))
-        actions[:, 0] = np.clip(heading / math.pi, -1.0, 1.0)
+        if self.params.steering == "target":
+            # The rotation is taken from the target's bearing: turn by the difference.
+            cos_t, sin_t = obs[:, self.terms["target"]][:, 0], obs[:, self.terms["target"]][:, 1]
+            off = np.mod(heading - np.arctan2(sin_t, cos_t) + math.pi, 2.0 * math.pi) - math.pi
+            actions[:, 0] = np.clip(off / STEER_RANGE, -1.0, 1.0)
+        else:
+            actions[:, 0] = np.clip(heading / math.pi, -1.0, 1.0)
         actions[:, 1] = np.clip(2.0 * distance / SOLAR_UGV.translate_range[1] - 1.0, -1.0, 1.0)
         actions[:, 2] = -1.0
         still = ~sun_up | (charge & ~relocate)
@@ -196,13 +216,15 @@ class SolarReferenceController:
         return actions
 
     def _task_move(self, obs: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
-        """Turn (rad), distance (m) towards the nearest unfinished region, and whether one is left."""
-        cos_b, sin_b, gap, _completion = obs[:, _TERMS["task"]].T
+        """Turn (rad), distance (m) of the exploring move, and whether a region is left."""
+        if "target" in self.terms:
+            return self._coverage_move(obs)
+        cos_b, sin_b, gap, _completion = obs[:, self.terms["task"]].T
         tasks_left = (gap < 1.0) | (np.abs(cos_b) + np.abs(sin_b) > 0.0)
         bearing = np.arctan2(sin_b, cos_b)
-        gap_m = gap * self.diagonal
+        gap_m = self._distance(gap)
         near = gap_m < NEAR_TASK_M
-        sin_t, cos_t = obs[:, _TERMS["time_of_day"]].T
+        sin_t, cos_t = obs[:, self.terms["time_of_day"]].T
         step = np.round(np.mod(np.arctan2(sin_t, cos_t), 2.0 * math.pi) / (2.0 * math.pi) * 86400.0 / self.decision_s)
         # A low-discrepancy (golden-ratio) sequence over the decisions spreads the chords evenly.
         offset = CHORD_OFFSET * (2.0 * np.mod(step * _GOLDEN, 1.0) - 1.0)
@@ -211,10 +233,27 @@ class SolarReferenceController:
         heading = np.mod(heading + math.pi, 2.0 * math.pi) - math.pi
         return heading, np.minimum(distance, SOLAR_UGV.translate_range[1]), tasks_left
 
+    def _distance(self, near: np.ndarray) -> np.ndarray:
+        """Metres from a distance term (``exp(-d / near_field_m)``, or ``d / diagonal``)."""
+        nf = self.params.near_field_m
+        if nf > 0.0:
+            return -nf * np.log(np.maximum(near, 1e-12))
+        return near * self.diagonal
+
+    def _coverage_move(self, obs: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        """Greedy coverage: the longest move along the target's ray; with no ray gaining, to
+        just inside the nearest unfinished region's edge."""
+        cos_t, sin_t, reach, gain = obs[:, self.terms["target"]].T
+        cos_b, sin_b = obs[:, self.terms["task"]][:, 0], obs[:, self.terms["task"]][:, 1]
+        tasks_left = (gain > 0.0) | (np.abs(cos_b) + np.abs(sin_b) > 0.0)
+        heading = np.arctan2(sin_t, cos_t)
+        distance = np.where(gain > 0.0, SOLAR_UGV.translate_range[1], self._distance(reach) + 2.0)
+        return heading, np.minimum(distance, SOLAR_UGV.translate_range[1]), tasks_left
+
     def _sunniest_point(self, obs: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
         """Turn (rad), distance (m) and pessimistic belief (mean - std) of the best pattern
         point other than the robot's own."""
-        score = obs[:, _TERMS["belief_mean"]][:, 1:] - obs[:, _TERMS["belief_std"]][:, 1:]
+        score = obs[:, self.terms["belief_mean"]][:, 1:] - obs[:, self.terms["belief_std"]][:, 1:]
         best = np.argmax(score, axis=1)
         points = PATTERN[1:][best]
         return np.arctan2(points[:, 1], points[:, 0]), np.hypot(points[:, 0], points[:, 1]), score[np.arange(len(obs)), best]
@@ -222,7 +261,7 @@ class SolarReferenceController:
     def _avoid(self, obs: np.ndarray, heading: np.ndarray, distance: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
         """Steer a move whose direction is blocked nearer than its length to the clear
         sensor direction nearest the wanted one (the simulator stops a blocked move anyway)."""
-        readings = obs[:, _TERMS["sensors"]] * SOLAR_UGV.sensor_range
+        readings = obs[:, self.terms["sensors"]] * SOLAR_UGV.sensor_range
         directions = np.asarray(SOLAR_UGV.directions)
         diff = np.abs(np.mod(directions[None, :] - heading[:, None] + math.pi, 2.0 * math.pi) - math.pi)
         nearest = np.argmin(diff, axis=1)

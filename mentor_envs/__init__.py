@@ -7,10 +7,12 @@ Both have an ``entry_point`` (:class:`NavigationEnv`) and a ``vector_entry_point
 (:class:`NavigationVectorEnv`, built by ``gymnasium.make_vec(id, num_envs=N)``).
 See ``docs/navigation.md``.
 
-* ``mentor/SolarExploration-v0``: the energy-autonomy task, a solar-powered UGV exploring
+* ``mentor/SolarExploration-v1``: the energy-autonomy task, a solar-powered UGV exploring
   a campus over a day while keeping its battery above a threshold (single env
   :class:`mentor_envs.solar.env.SolarExplorationEnv`, native vector env
-  :class:`mentor_envs.solar.vector_env.SolarExplorationVectorEnv`; ``docs/solar.md``).
+  :class:`mentor_envs.solar.vector_env.SolarExplorationVectorEnv`; ``docs/solar.md``);
+  ``mentor/SolarExplorationMO-v1``, the same with MO-Gymnasium's vector reward;
+  ``mentor/SolarExploration-v0``, the first version, kept for its models.
 """
 
 from __future__ import annotations
@@ -51,7 +53,16 @@ for _env_id, _robot in ENV_IDS.items():
             kwargs={"robot": _robot.name},
         )
 
-# The energy-autonomy task (docs/solar.md); its own clock truncates an episode.
-if "mentor/SolarExploration-v0" not in registry:
-    register(id="mentor/SolarExploration-v0", entry_point="mentor_envs.solar.env:SolarExplorationEnv",
-             vector_entry_point="mentor_envs.solar.vector_env:SolarExplorationVectorEnv")
+# The energy-autonomy task (docs/solar.md); its own clock truncates an episode. v0 stays
+# registered unchanged so that its models and results replay; new work uses v1.
+_SOLAR = {
+    "mentor/SolarExploration-v1": ("SolarExplorationEnv", "SolarExplorationVectorEnv"),
+    "mentor/SolarExplorationMO-v1": ("SolarExplorationMOEnv", "SolarExplorationMOVectorEnv"),
+    "mentor/SolarExploration-v0": ("SolarExplorationV0Env", "SolarExplorationV0VectorEnv"),
+}
+for _env_id, (_single, _vector) in _SOLAR.items():
+    if _env_id not in registry:
+        # Gymnasium's passive checker expects a scalar reward; the MO variant's is a vector
+        # (MO-Gymnasium's own make turns the checker off the same way).
+        register(id=_env_id, entry_point=f"mentor_envs.solar.env:{_single}",
+                 vector_entry_point=f"mentor_envs.solar.vector_env:{_vector}", disable_env_checker="MO" in _env_id)

@@ -2,6 +2,8 @@
 
 from __future__ import annotations
 
+import datetime
+
 import json
 
 import numpy as np
@@ -51,10 +53,32 @@ def test_builtin_suites_are_valid_and_round_trip_through_json(name, tmp_path):
 
 
 def test_train_and_unseen_differ_and_unseen_has_a_cloudy_day():
-    train, unseen = CampusSuite.builtin("train"), CampusSuite.builtin("unseen")
+    train, unseen = CampusSuite.builtin("train-v0"), CampusSuite.builtin("unseen")
     assert not set(train.campuses) & set(unseen.campuses)
     assert not {s.date for s in train} >= {s.date for s in unseen}
     assert max(s.weather["cover"] for s in unseen) >= 0.8 > max(s.weather["cover"] for s in train)
+
+
+def test_the_train_suite_covers_what_unseen_tests_and_validation_is_apart():
+    train, validation, unseen = (CampusSuite.builtin(n) for n in ("train", "validation", "unseen"))
+    assert not set(train.campuses) & set(unseen.campuses)
+    assert not set(validation.campuses) & (set(unseen.campuses) | set(train.campuses))
+
+    def days(suite):
+        return [datetime.date.fromisoformat(s.date).timetuple().tm_yday for s in suite]
+
+    # Calendar: the train suite reaches from before the unseen suite's first day to after its last.
+    assert min(days(train)) <= min(days(unseen)) + 5 and max(days(train)) >= max(days(unseen)) - 5
+    assert min(days(train)) <= 80 and max(days(train)) >= 260  # mid-March to late September
+    # Weather: cloudy days (cover 0.85) in train and validation, as in unseen.
+    for suite in (train, validation, unseen):
+        assert max(s.weather["cover"] for s in suite) >= 0.85
+    assert sum(s.weather["cover"] >= 0.85 for s in train) >= 3
+    # Campuses: as dense and as tall as the unseen ones.
+    buildings = [len(c.buildings) for c in train.campuses]
+    assert max(buildings) >= max(len(c.buildings) for c in unseen.campuses)
+    assert max(b[4] for c in train.campuses for b in c.buildings) >= 0.9 * max(
+        b[4] for c in unseen.campuses for b in c.buildings)
 
 
 def test_a_scenario_gives_its_sun_table_and_cloud_field():

@@ -12,12 +12,15 @@ from gymnasium.utils.env_checker import check_env
 from gymnasium.vector import AutoresetMode
 
 import mentor_envs  # noqa: F401  (registers the env)
-from mentor_envs.solar.env import SolarExplorationEnv
+from mentor_envs.solar.env import SolarExplorationEnv, SolarExplorationV0Env
 from mentor_envs.solar.rendering import BACKGROUND, FRAME_SHAPE
 from mentor_envs.solar.task import INFO_KEYS, OBSERVATION_TERMS
 from mentor_envs.solar.vector_env import SolarExplorationVectorEnv
 
 ENV_ID = "mentor/SolarExploration-v0"
+#: Both versions, for the tests of what they share (the API, seeding, the vector env's agreement).
+VERSIONS = pytest.mark.parametrize("env_id", ["mentor/SolarExploration-v1", "mentor/SolarExploration-v0",
+                                              "mentor/SolarExplorationMO-v1"])
 DISABLED = AutoresetMode.DISABLED
 CHARGE, FOLD = 1.0, -1.0
 
@@ -46,16 +49,19 @@ def _hand_policy(obs):
     return _move(bearing, min(max(distance + 10.0, 5.0), 30.0))
 
 
-def test_gymnasium_and_sb3_check_env():
+@pytest.mark.parametrize("env_id", ["mentor/SolarExploration-v1", "mentor/SolarExploration-v0"])
+def test_gymnasium_and_sb3_check_env(env_id):
     from stable_baselines3.common.env_checker import check_env as sb3_check_env
 
-    env = gym.make(ENV_ID).unwrapped  # built first: pvlib itself warns about a pandas deprecation
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore")  # pvlib warns about a pandas deprecation; Gymnasium that v0 is old
+        env = gym.make(env_id).unwrapped
     with warnings.catch_warnings():
         warnings.simplefilter("error")
         check_env(env, skip_render_check=True)
     with warnings.catch_warnings():
-        warnings.simplefilter("ignore")  # SB3 recommends [-1, 1] actions; these are in rad, m
-        sb3_check_env(gym.make(ENV_ID).unwrapped, warn=False)
+        warnings.simplefilter("error")
+        sb3_check_env(env, warn=True)
 
 
 def test_registration_spaces_and_documented_layout():
@@ -70,23 +76,25 @@ def test_registration_spaces_and_documented_layout():
     assert venv.observation_space.contains(obs) and set(INFO_KEYS) <= set(info)
 
 
-def test_observations_stay_inside_the_space_and_info_is_complete():
-    env = gym.make(ENV_ID, episode_hours=6.0)
+@VERSIONS
+def test_observations_stay_inside_the_space_and_info_is_complete(env_id):
+    env = gym.make(env_id, episode_hours=6.0)
     obs, info = env.reset(seed=3)
     assert set(INFO_KEYS) <= set(info)
     rng = np.random.default_rng(3)
     for _ in range(env.unwrapped.episode_steps):
         obs, reward, terminated, truncated, info = env.step(_random_actions(rng, 1)[0])
-        assert env.observation_space.contains(obs) and math.isfinite(reward)
+        assert env.observation_space.contains(obs) and np.all(np.isfinite(reward))
         assert set(INFO_KEYS) <= set(info) and info["constraint_violation"] >= 0.0
         if terminated or truncated:
             break
     assert truncated and not terminated and env.unwrapped._sim.steps[0] == 180
 
 
-def test_seeded_reset_repeats_and_other_seeds_differ():
+@VERSIONS
+def test_seeded_reset_repeats_and_other_seeds_differ(env_id):
     def run(seed):
-        env = gym.make(ENV_ID, episode_hours=2.0)
+        env = gym.make(env_id, episode_hours=2.0)
         obs, _ = env.reset(seed=seed)
         rng = np.random.default_rng(0)
         out = [obs]
@@ -98,10 +106,10 @@ def test_seeded_reset_repeats_and_other_seeds_differ():
     assert not np.array_equal(run(5), run(6))
 
 
-def _compare_vector_with_singles(kwargs, scenario, steps=120):
+def _compare_vector_with_singles(kwargs, scenario, steps=120, env_id=ENV_ID):
     n = len(scenario)
-    venv = gym.make_vec(ENV_ID, num_envs=n, autoreset_mode=DISABLED, **kwargs)
-    singles = [gym.make(ENV_ID, **kwargs) for _ in range(n)]
+    venv = gym.make_vec(env_id, num_envs=n, autoreset_mode=DISABLED, **kwargs)
+    singles = [gym.make(env_id, **kwargs) for _ in range(n)]
     obs, info = venv.reset(seed=10, options={"scenario": scenario})
     for i, env in enumerate(singles):
         o, inf = env.reset(seed=10 + i, options={"scenario": int(scenario[i])})
@@ -114,11 +122,11 @@ def _compare_vector_with_singles(kwargs, scenario, steps=120):
         obs, rewards, terminated, truncated, info = venv.step(actions)
         for i, env in enumerate(singles):
             if done[i]:
-                assert not info["_charge_wh"][i] and rewards[i] == 0.0
+                assert not info["_charge_wh"][i] and np.all(rewards[i] == 0.0)
                 continue
             o, r, te, tr, inf = env.step(actions[i])
             np.testing.assert_array_equal(obs[i], o)
-            assert rewards[i] == r and terminated[i] == te and truncated[i] == tr
+            assert np.all(rewards[i] == r) and terminated[i] == te and truncated[i] == tr
             assert all(info[k][i] == inf[k] for k in INFO_KEYS)
             done[i] = te or tr
         if done.all():
@@ -126,9 +134,10 @@ def _compare_vector_with_singles(kwargs, scenario, steps=120):
     return done
 
 
+@VERSIONS
 @pytest.mark.parametrize("kwargs", [{"episode_hours": 3.0}, {"battery": {"initial_charge_wh": 1.5}}])
-def test_vector_env_agrees_step_by_step_with_single_envs(kwargs):
-    done = _compare_vector_with_singles(kwargs, np.array([0, 3, 6, 9, 11]))
+def test_vector_env_agrees_step_by_step_with_single_envs(kwargs, env_id):
+    done = _compare_vector_with_singles(kwargs, np.array([0, 3, 6, 9, 11]), env_id=env_id)
     assert done.sum() >= 3  # the comparison covered episode ends (truncation, empty battery)
 
 
@@ -205,7 +214,7 @@ def test_reward_adds_up_to_the_objectives():
 
 
 @pytest.mark.parametrize("kwargs, name", [
-    ({"scenarios": "nowhere"}, "suite name"), ({"scenarios": 3}, "scenarios"),
+    ({"scenarios": "nowhere"}, "scenarios must be one of"), ({"scenarios": 3}, "scenarios"),
     ({"decision_s": -1.0}, "decision_s"), ({"episode_hours": 0.0}, "episode_hours"),
     ({"k_task": -1.0}, "k_task"), ({"success_completion": 1.5}, "success_completion"),
     ({"task_done": 0.0}, "task_done"), ({"battery": {"capacity_wh": -5.0}}, "capacity_wh"),
@@ -265,7 +274,7 @@ def _one_building_suite(size=(100.0, 100.0)):
 
 
 def test_a_drive_stops_short_of_a_building_and_the_robot_can_turn_away():
-    env = SolarExplorationEnv(scenarios=_one_building_suite())
+    env = SolarExplorationV0Env(scenarios=_one_building_suite())  # absolute steering
     env.reset(seed=0, options={"scenario": 0})
     _, _, _, _, info = env.step(_move(0.0, 30.0))          # east, into the building's west wall
     x, y, heading = env.pose

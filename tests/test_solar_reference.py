@@ -1,5 +1,6 @@
 """The hand-written reference controller of the energy task: it survives whole spring days
-of the train suite, explores, and beats standing still; it is a policy like any other."""
+of the train suite, explores, and beats standing still, on v1 and on v0's layout; it is a
+policy like any other."""
 
 import datetime
 
@@ -11,7 +12,8 @@ from baselines.solar_reference import SolarReferenceController
 from mentor_envs.solar.campus import CampusSuite
 from mentor_trainer.assessment import evaluate_seeded, fresh_seeds
 
-ENV = "mentor/SolarExploration-v0"
+ENV = "mentor/SolarExploration-v1"
+V0 = "mentor/SolarExploration-v0"
 KEYS = ("task_completion", "min_charge_wh", "battery_empty", "constraint_violation")
 
 
@@ -24,17 +26,22 @@ class DoNothing:
         return actions, state
 
 
-def spring_days() -> list[int]:
-    suite = CampusSuite.builtin("train")
-    return [i for i, s in enumerate(suite) if datetime.date.fromisoformat(s.date).month in (3, 4, 5)]
+def spring_days(suite_name: str = "train") -> list[int]:
+    suite = CampusSuite.builtin(suite_name)
+    return [i for i, s in enumerate(suite) if datetime.date.fromisoformat(s.date).month in (3, 4, 5)
+            and s.weather["cover"] < 0.8]
 
 
-@pytest.fixture(scope="module")
-def spring_runs():
-    days = spring_days()
+@pytest.fixture(scope="module", params=[ENV, V0])
+def spring_runs(request):
+    env_id = request.param
+    days = spring_days("train" if env_id == ENV else "train-v0")
     plan = dict(env_kwargs={"scenarios": "train"}, scenarios=days, info_keys=KEYS)
-    reference = evaluate_seeded(SolarReferenceController(), ENV, fresh_seeds(len(days)), **plan)
-    idle = evaluate_seeded(DoNothing(), ENV, fresh_seeds(len(days)), **plan)
+    import gymnasium as gym
+
+    controller = SolarReferenceController.for_env(gym.make(env_id))
+    reference = evaluate_seeded(controller, env_id, fresh_seeds(len(days)), **plan)
+    idle = evaluate_seeded(DoNothing(), env_id, fresh_seeds(len(days)), **plan)
     return days, reference, idle
 
 
@@ -73,6 +80,19 @@ def test_predict_takes_one_observation_or_a_batch():
     np.testing.assert_array_equal(batch[0], one)
     with pytest.raises(ValueError, match="observation"):
         controller.predict(np.zeros(5))
+    with pytest.raises(ValueError, match="for_env"):  # a v0 observation given to the v1 layout
+        controller.predict(np.zeros(42))
+
+
+def test_on_v1_the_reference_covers_most_of_the_unseen_regions_and_keeps_the_battery_up():
+    import gymnasium as gym
+
+    n = 6
+    controller = SolarReferenceController.for_env(gym.make(ENV, scenarios="unseen"))
+    result = evaluate_seeded(controller, ENV, fresh_seeds(n), env_kwargs={"scenarios": "unseen"},
+                             scenarios=list(range(n)), info_keys=KEYS)
+    assert result.info["task_completion"].mean() > 0.63, result.info["task_completion"].tolist()
+    assert (result.info["constraint_violation"] == 0.0).all(), result.info["min_charge_wh"].tolist()
 
 
 def test_reference_rejects_bad_parameters():

@@ -20,10 +20,16 @@ campus's edge and keeps task discs on open ground.
 Built-in suites (fixed seeds; all at the University at Buffalo's North Campus location,
 43.0 N, 78.8 W, the thesis's campus):
 
-* ``"train"``: 4 campuses x 3 days = 12 scenarios, days from April to August, start
-  between 7:00 and 10:00 local time, fair weather (typical cover 0.05-0.45).
+* ``"train"``: 8 campuses x 3 days = 24 scenarios covering what ``"unseen"`` tests:
+  6-12 buildings of 8-40 m, days from mid-March to late September, start between 7:00
+  and 10:00 local time, typical cover 0.05-0.6 and four cloudy days (0.85).
+* ``"validation"``: 3 other campuses x 2 days = 6 scenarios drawn from the same design
+  as ``"train"`` (one of them cloudy), for picking a policy.
 * ``"unseen"``: 3 other campuses (more and taller buildings) x 2 other days = 6
-  scenarios, days from March to September, one of them cloudy (typical cover 0.85).
+  scenarios, days from March to September, one of them cloudy (typical cover 0.85);
+  held out.
+* ``"train-v0"``: ``mentor/SolarExploration-v0``'s train suite, 4 campuses x 3 days = 12
+  scenarios, days from April to August, fair weather (typical cover 0.05-0.45).
 """
 
 from __future__ import annotations
@@ -46,7 +52,7 @@ from mentor_envs.solar.weather import CloudField
 
 __all__ = ["BUILTIN_SUITES", "Campus", "CampusScenario", "CampusSuite", "generate_campus"]
 
-BUILTIN_SUITES = ("train", "unseen")
+BUILTIN_SUITES = ("train", "validation", "unseen", "train-v0")
 FORMAT_NAME = "mentor_envs.solar.CampusSuite"
 FORMAT_VERSION = 1
 YEAR = 2026  # the scenario dates' year: the sun's path repeats to within minutes yearly
@@ -280,7 +286,16 @@ def _start_pose(rng: np.random.Generator, campus: Campus, clearance: float = 3.0
 #: year, start hour, typical cloud cover, wind speed m/s), each a (low, high) range that a
 #: Latin hypercube spreads its samples over.
 _SUITE_DESIGNS = {
-    "train": {"seed": 20_260_401, "campuses": 4, "days": 3, "buildings": (6, 10), "scale": (0.7, 1.0),
+    # Wide enough to hold the held-out days: denser and taller campuses, the equinox to
+    # late September, and cloudy days, where policies trained on fair summer days broke
+    # the battery constraint.
+    "train": {"seed": 20_261_101, "campuses": 8, "days": 3, "buildings": (6, 12), "scale": (0.6, 1.0),
+              "height": (8.0, 40.0), "day_of_year": (74, 268), "start_hour": (7.0, 10.0),
+              "cover": (0.05, 0.6), "wind": (1.0, 8.0), "cloudy": (2, 9, 16, 22)},
+    "validation": {"seed": 20_261_102, "campuses": 3, "days": 2, "buildings": (6, 12), "scale": (0.6, 1.0),
+                   "height": (8.0, 40.0), "day_of_year": (74, 268), "start_hour": (7.0, 10.0),
+                   "cover": (0.05, 0.6), "wind": (1.0, 8.0), "cloudy": (3,)},
+    "train-v0": {"seed": 20_260_401, "campuses": 4, "days": 3, "buildings": (6, 10), "scale": (0.7, 1.0),
               "height": (8.0, 30.0), "day_of_year": (91, 243), "start_hour": (7.0, 10.0),
               "cover": (0.05, 0.45), "wind": (1.0, 8.0), "cloudy": ()},
     # Other campuses (denser, taller), other days (early spring to early autumn) and one

@@ -19,7 +19,19 @@ advances any subset of them; the single env is this at ``N = 1``, the vector env
    (``a = exp(-decision_s / belief_memory_s)``), then folds in one measurement of the
    clear-sky fraction where the robot stands (noise drawn at reset).
 5. Task regions: coverage cells passed along the path; completion per region.
-6. Books: reward, constraint violation, termination (empty battery), truncation (clock).
+6. Books: reward, cost, constraint violation, termination (empty battery), truncation (clock).
+
+The observation's coverage target (:meth:`SolarSimulator.observe`) is chosen among
+:data:`~mentor_envs.solar.task.TARGET_RAYS` rays of the robot's longest move, sampled
+on the 2 m coverage grid: a ray stops at the first cell whose centre lies in a building
+(its footprint grown by half the robot's width) or off the campus, and its gain is the
+number of task cells it passes that the robot has not covered yet. The rays' fan turns
+by a golden-ratio share of their spacing every decision, so that a robot standing still
+looks in every direction over a few decisions. The target is the ray of the largest
+gain (the first of them counter-clockwise from straight ahead); when no ray gains, the
+way to the unfinished region nearest along the ground: the ray whose reachable samples
+come nearest to it in geodesic distance (shortest paths on the grid round the buildings,
+:func:`scipy.sparse.csgraph.dijkstra`), or its centre when no ray gets nearer.
 """
 
 from __future__ import annotations
@@ -28,6 +40,8 @@ import math
 from functools import lru_cache
 
 import numpy as np
+from scipy.sparse import coo_matrix
+from scipy.sparse.csgraph import dijkstra
 
 from mentor_envs.geometry import PAD_RECT, cast_rays, sensor_origins, sweep_collisions
 from mentor_envs.robots import RobotSpec
@@ -41,8 +55,10 @@ from mentor_envs.solar.task import (
     BELIEF_STD_MAX,
     IRRADIANCE_SCALE,
     PATTERN,
+    TARGET_RAYS,
     SolarParams,
     observation_space,
+    observation_terms,
     scale_actions,
 )
 from mentor_envs.solar.weather import CloudFieldSet, cloud_factor
@@ -57,6 +73,40 @@ LOOKAHEAD_S = 3600.0
 #: clear-sky fraction and the map ages; below it the fraction is undefined.
 SUN_UP_WM2 = 10.0
 _COL = {name: i for i, name in enumerate(COLUMNS)}
+# Cells of the target rays' grid.
+_OPEN, _FRESH, _STOP = 0, 1, 2
+
+
+_GOLDEN = (math.sqrt(5.0) - 1.0) / 2.0
+
+
+@lru_cache(maxsize=64)
+def geodesic_fields(codes: bytes, shape: tuple[int, int], sources: tuple[tuple[int, ...], ...],
+                    cell: float) -> np.ndarray:
+    """``(T, H * W)`` float32 shortest-path distances (m) over the free cells of a grid of
+    ``codes`` (``_STOP`` blocked) to each source set (flat cell indices), 8-connected;
+    ``inf`` where unreachable. Computed once per campus and process."""
+    grid = np.frombuffer(codes, dtype=np.uint8).reshape(shape)
+    free = grid != _STOP
+    h, w = shape
+    index = np.arange(h * w).reshape(shape)
+    src, dst, weight = [], [], []
+    for dy, dx in ((0, 1), (1, 0), (1, 1), (1, -1)):
+        a = free[max(0, -dy):h - max(0, dy), max(0, -dx):w - max(0, dx)]
+        b = free[max(0, dy):h - max(0, -dy) or None, max(0, dx):w - max(0, -dx) or None]
+        both = a & b
+        ia = index[max(0, -dy):h - max(0, dy), max(0, -dx):w - max(0, dx)][both]
+        ib = index[max(0, dy):h - max(0, -dy) or None, max(0, dx):w - max(0, -dx) or None][both]
+        src.append(ia)
+        dst.append(ib)
+        weight.append(np.full(len(ia), cell * math.hypot(dx, dy)))
+    src, dst, weight = np.concatenate(src), np.concatenate(dst), np.concatenate(weight)
+    graph = coo_matrix((weight, (src, dst)), shape=(h * w, h * w)).tocsr()
+    out = np.full((len(sources), h * w), np.inf, dtype=np.float32)
+    for t, cells in enumerate(sources):
+        if cells:
+            out[t] = dijkstra(graph, directed=False, indices=list(cells), min_only=True)
+    return out
 
 
 @lru_cache(maxsize=256)
@@ -79,7 +129,8 @@ class SolarSimulator:
         p, n = params, self.num
         self.dt = p.decision_s
         self.n_steps = p.episode_steps
-        self.obs_space = observation_space(robot, p.battery)
+        self.obs_space = observation_space(robot, p)
+        self.terms = observation_terms(p, robot)
         campuses = suite.campuses
         self.extent = campuses[0].size
         self.diagonal = math.hypot(*self.extent)
@@ -127,6 +178,11 @@ class SolarSimulator:
         self.gained = np.zeros(n)       # sum of the measurements' drops of U, / U0
         self.violation = np.zeros(n)
         self.violation_time = np.zeros(n)
+        self.cost = np.zeros(n)          # this step's cost (decisions under the threshold)
+        self.episode_cost = np.zeros(n)
+        self.target_bearing = np.zeros(n)  # the coverage target's bearing from the heading, rad
+        # Per robot, the target rays' grid: _OPEN, _FRESH (a task cell not covered yet) or _STOP.
+        self._codes = np.zeros((n, self._ray_grid_size), dtype=np.uint8)
         self.collisions = np.zeros(n, dtype=np.int64)
         self.distance = np.zeros(n)
         self._noise = np.zeros((n, self.n_steps + 1))
@@ -158,6 +214,35 @@ class SolarSimulator:
                 raise ValueError(f"task_cell_m={cell} is too coarse: a task region holds no cell centre")
         self._samples = math.ceil(self.robot.translate_range[1] / cell) + 1
         self._along = np.linspace(0.0, 1.0, self._samples)  # where along a move its cells are sampled
+        # The target rays' grid per campus: the coverage grid with a border wide enough that
+        # no ray of the longest move from inside the campus leaves it, so that samples need
+        # no clamping; a ray stops at a cell whose centre lies in a building (its footprint
+        # grown by half the robot's width) or off the campus.
+        pad = self._samples
+        self._ray_pad, self._ray_width = pad, self._gx + 2 * pad
+        self._ray_grid_size = self._ray_width * (self._gy + 2 * pad)
+        grow = 0.5 * self.robot.width
+        codes = np.full((len(owners), self._gy + 2 * pad, self._ray_width), _STOP, dtype=np.uint8)
+        for i, (b, owner) in enumerate(zip(self._rects, owners, strict=True)):
+            inside = ((cx[:, None] >= b[:, 0] - grow) & (cx[:, None] <= b[:, 2] + grow)
+                      & (cy[:, None] >= b[:, 1] - grow) & (cy[:, None] <= b[:, 3] + grow)).any(axis=1)
+            code = np.where(inside, _STOP, np.where(owner >= 0, _FRESH, _OPEN)).astype(np.uint8)
+            codes[i, pad:pad + self._gy, pad:pad + self._gx] = code.reshape(self._gy, self._gx)
+        self._campus_codes = codes.reshape(len(owners), -1)
+        # Geodesic distances to each task region (its cells), per campus: where the target
+        # points when no ray gains.
+        t_max = self._tasks.shape[1]
+        self._fields = np.full((len(owners), t_max, self._ray_grid_size), np.inf, dtype=np.float32)
+        gy_, gx_ = np.divmod(np.arange(self._gx * self._gy), self._gx)
+        padded = (gy_ + pad) * self._ray_width + gx_ + pad
+        for i, owner in enumerate(owners):
+            sources = tuple(tuple(padded[(owner == t) & (codes[i].reshape(-1)[padded] != _STOP)].tolist())
+                            for t in range(t_max))
+            self._fields[i] = geodesic_fields(codes[i].tobytes(), codes[i].shape, sources, cell)
+        self._ray_angles = np.arange(TARGET_RAYS) * (2.0 * math.pi / TARGET_RAYS)
+        self._ray_cos, self._ray_sin = np.cos(self._ray_angles), np.sin(self._ray_angles)
+        self._ray_cells = (self._along * self.robot.translate_range[1] / cell).astype(np.float32)
+        self._ray_dist = self._along * self.robot.translate_range[1]
 
     def _cover(self, rows: np.ndarray, x0, y0, x1, y1) -> None:
         """Mark the coverage cells at points spaced at most a cell apart along the moves."""
@@ -179,6 +264,8 @@ class SolarSimulator:
             return
         rr, cc = r[fresh], compact[fresh]
         self.covered[rr, cc] = True
+        pad = self._ray_pad
+        self._codes[rr, ((iy + pad) * self._ray_width + ix + pad)[fresh]] = _OPEN
         task = self._cell_task[self.campus[rr], cc]
         t = self.task_cells.shape[1]
         self.task_cells += np.bincount(rr * t + task, minlength=self.num * t).reshape(self.num, t)
@@ -215,10 +302,11 @@ class SolarSimulator:
         self.battery.reset(mask)
         self.belief.reset(mask)
         self.covered[idx] = False
+        self._codes[idx] = self._campus_codes[self.campus[idx]]
         self.task_cells[idx] = 0
         for name in ("uncertainty",):
             getattr(self, name)[idx] = 1.0
-        for name in ("gained", "violation", "violation_time", "distance"):
+        for name in ("gained", "violation", "violation_time", "distance", "cost", "episode_cost"):
             getattr(self, name)[idx] = 0.0
         self.collisions[idx] = 0
         self._cover(rows, self.x[idx], self.y[idx], self.x[idx], self.y[idx])
@@ -250,36 +338,54 @@ class SolarSimulator:
         self.sun_up[idx] = up
 
     # -- observation ------------------------------------------------------------------------
-    def pattern_features(self, idx) -> np.ndarray:
-        """``(b, P, B)`` basis values at the observation's pattern around robots ``idx``
-        (its first point is the robot's own, where it measures)."""
+    def pattern_features(self, idx, points: np.ndarray = PATTERN) -> np.ndarray:
+        """``(b, P, B)`` basis values at ``points`` (default the observation's pattern) in the
+        frame of robots ``idx`` (the pattern's first point is the robot's own, where it measures)."""
         x, y, h = self.x[idx], self.y[idx], self.heading[idx]
         cos_h, sin_h = np.cos(h)[:, None], np.sin(h)[:, None]
-        px = x[:, None] + cos_h * PATTERN[:, 0] - sin_h * PATTERN[:, 1]
-        py = y[:, None] + sin_h * PATTERN[:, 0] + cos_h * PATTERN[:, 1]
+        px = x[:, None] + cos_h * points[:, 0] - sin_h * points[:, 1]
+        py = y[:, None] + sin_h * points[:, 0] + cos_h * points[:, 1]
         return self.belief.separable_features(np.stack([px, py], axis=-1))
 
     def observe(self, idx, phi: np.ndarray | None = None) -> np.ndarray:
-        """float32 observations of robots ``idx`` (terms of :data:`OBSERVATION_TERMS`);
-        ``phi`` their :meth:`pattern_features` if already evaluated."""
-        p = self.params.battery
+        """float32 observations of robots ``idx`` (terms of :attr:`terms`); ``phi`` their
+        :meth:`pattern_features` if already evaluated. Sets :attr:`target_bearing`, which
+        the next step's ``"target"`` steering turns from."""
+        p, bp = self.params, self.params.battery
         b = self.battery
         x, y, h = self.x[idx], self.y[idx], self.heading[idx]
-        cos_h, sin_h = np.cos(h), np.sin(h)
         day = 2.0 * np.pi * np.mod(self.clock[idx], SECONDS_PER_DAY) / SECONDS_PER_DAY
         measured = np.maximum(self.measured[idx], 0.0) * self.clear_now[idx] / IRRADIANCE_SCALE
-        cols = [b.charge[idx] / p.capacity_wh, (b.charge[idx] - p.threshold_wh) / p.capacity_wh, b.panel[idx],
+        cols = [b.charge[idx] / bp.capacity_wh, (b.charge[idx] - bp.threshold_wh) / bp.capacity_wh, b.panel[idx],
                 np.sin(day), np.cos(day), measured, self.clear_now[idx] / IRRADIANCE_SCALE,
-                self.clear_ahead[idx] / IRRADIANCE_SCALE, x / self.extent[0], y / self.extent[1], cos_h, sin_h]
-        parts = [np.stack(cols, axis=1), self.readings[idx] / self.robot.sensor_range, self._task_terms(idx, x, y, h)]
-        if phi is None:
-            phi = self.pattern_features(idx)
-        mean, std = self.belief.mean_std_features(phi, idx)
-        parts += [np.clip(mean, *BELIEF_MEAN_RANGE), np.minimum(std, BELIEF_STD_MAX)]
+                self.clear_ahead[idx] / IRRADIANCE_SCALE]
+        if p.pose_terms:
+            cols += [x / self.extent[0], y / self.extent[1], np.cos(h), np.sin(h)]
+        parts = [np.stack(cols, axis=1), self.readings[idx] / self.robot.sensor_range]
+        task, region_bearing, any_open = self._task_terms(idx, x, y, h)
+        if p.target_terms or p.steering == "target":
+            target = self._target_terms(idx, x, y, h, task, region_bearing, any_open)
+            if p.target_terms:
+                parts.append(target)
+        parts.append(task)
+        if p.target_terms:
+            parts.append(self.completion[idx][:, None])
+        if p.belief_terms:
+            if phi is None:
+                phi = self.pattern_features(idx)
+            mean, std = self.belief.mean_std_features(phi, idx)
+            parts += [np.clip(mean, *BELIEF_MEAN_RANGE), np.minimum(std, BELIEF_STD_MAX)]
         obs = np.concatenate(parts, axis=1).astype(np.float32)
         return np.clip(obs, self.obs_space.low, self.obs_space.high)
 
-    def _task_terms(self, idx, x, y, h) -> np.ndarray:
+    def _near(self, distance: np.ndarray) -> np.ndarray:
+        """A distance (m) as observed: ``exp(-d / near_field_m)``, or ``d / diagonal`` (v0)."""
+        nf = self.params.near_field_m
+        return np.exp(-distance / nf) if nf > 0.0 else np.minimum(distance / self.diagonal, 1.0)
+
+    def _task_terms(self, idx, x, y, h) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        """The nearest unfinished region's terms ``(b, 4)``, its centre's bearing from the
+        heading (rad) and whether one is left."""
         tasks = self._tasks[self.campus[idx]]
         progress = self.task_progress(idx)
         open_ = self._task_valid[self.campus[idx]] & (progress < self.params.task_done)
@@ -288,9 +394,82 @@ class SolarSimulator:
         rows = np.arange(len(j))
         any_open = open_.any(axis=1)
         bearing = np.arctan2(tasks[rows, j, 1] - y, tasks[rows, j, 0] - x) - h
-        return np.stack([np.where(any_open, np.cos(bearing), 0.0), np.where(any_open, np.sin(bearing), 0.0),
-                         np.where(any_open, np.minimum(gap[rows, j] / self.diagonal, 1.0), 1.0),
-                         np.where(any_open, progress[rows, j], 1.0)], axis=1)
+        none = 1.0 if self.params.near_field_m == 0.0 else 0.0  # "far": v0's 1 (a diagonal), v1's exp -> 0
+        terms = np.stack([np.where(any_open, np.cos(bearing), 0.0), np.where(any_open, np.sin(bearing), 0.0),
+                          np.where(any_open, self._near(gap[rows, j]), none),
+                          np.where(any_open, progress[rows, j], 1.0)], axis=1)
+        return terms, np.where(any_open, bearing, 0.0), any_open
+
+    def _target_terms(self, idx, x, y, h, task, region_bearing, any_open) -> np.ndarray:
+        """The coverage target's terms ``(b, 4)``: cos, sin of its bearing from the heading,
+        its reach (the near-field encoded distance to the first uncovered cell along the ray,
+        or the region's edge distance when no ray gains) and its gain (uncovered cells on the
+        ray / samples a ray holds); stores the bearing in :attr:`target_bearing`."""
+        cell = self.params.task_cell_m
+        rows = np.arange(self.num)[idx]
+        cos_h, sin_h = np.cos(h), np.sin(h)
+        # Ray directions in the world (the heading turned by each ray's angle and the fan's
+        # golden-ratio turn of this decision), in cells.
+        turn = np.mod(self.steps[idx] * _GOLDEN, 1.0) * self._ray_angles[1]
+        angles = self._ray_angles + turn[:, None]
+        ca, sa = np.cos(angles), np.sin(angles)
+        dx = (cos_h[:, None] * ca - sin_h[:, None] * sa).astype(np.float32)
+        dy = (sin_h[:, None] * ca + cos_h[:, None] * sa).astype(np.float32)
+        pad = self._ray_pad
+        # Grid coordinates are positive (the border), so truncation is the floor.
+        gx0 = (x / cell + pad).astype(np.float32)[:, None, None]
+        gy0 = (y / cell + pad).astype(np.float32)[:, None, None]
+        ix = (gx0 + dx[:, :, None] * self._ray_cells).astype(np.int32)
+        iy = (gy0 + dy[:, :, None] * self._ray_cells).astype(np.int32)
+        cells = iy * np.int32(self._ray_width) + ix
+        wide = np.int32 if self._codes.size < 2**31 and self._fields.size < 2**31 else np.int64
+        flat = cells + (rows * self._ray_grid_size).astype(wide)[:, None, None]
+        code = self._codes.reshape(-1).take(flat)
+        stop = code == _STOP
+        # Samples up to the first stop (a ray with none reaches its end).
+        first_stop = np.where(stop.any(axis=2), np.argmax(stop, axis=2), self._samples)
+        fresh = (code == _FRESH) & (np.arange(self._samples) < first_stop[:, :, None])
+        fresh[:, :, 1:] &= flat[:, :, 1:] != flat[:, :, :-1]  # a straight ray leaves a cell once
+        gain = fresh.sum(axis=2)
+        best = np.argmax(gain, axis=1)
+        b = np.arange(len(best))
+        top = gain[b, best]
+        first = self._ray_cells[np.argmax(fresh[b, best], axis=1)] * cell
+        gains = top > 0
+        bearing = np.where(gains, angles[b, best], region_bearing)
+        reach_term = np.where(gains, self._near(first), task[:, 2])
+        lost = np.flatnonzero(~gains & any_open)
+        if len(lost):
+            way, distance = self._way(idx, lost, cells, first_stop)
+            bearing[lost] = np.where(np.isnan(way), bearing[lost], angles[lost, np.nan_to_num(way).astype(np.int64)])
+            reach_term[lost] = np.where(np.isfinite(distance), self._near(distance), reach_term[lost])
+        bearing = np.mod(bearing + math.pi, 2.0 * math.pi) - math.pi
+        self.target_bearing[idx] = bearing
+        aimed = gains | any_open
+        return np.stack([np.where(aimed, np.cos(bearing), 0.0), np.where(aimed, np.sin(bearing), 0.0),
+                         reach_term, top / self._samples], axis=1)
+
+    def _way(self, idx, lost, cells, first_stop) -> tuple[np.ndarray, np.ndarray]:
+        """For the robots ``lost`` (positions in ``idx``) with no gaining ray: the ray (index,
+        NaN for none) whose reachable samples come nearest, along the ground, to the open
+        region nearest along the ground, and that distance from the robot (m)."""
+        rows = np.arange(self.num)[idx][lost]
+        campus = self.campus[rows]
+        t_max = self._fields.shape[1]
+        flat_fields = self._fields.reshape(-1)
+        here = cells[lost, 0, 0]  # every ray's first sample is the robot's own cell
+        base = (campus[:, None] * t_max + np.arange(t_max)) * self._ray_grid_size
+        progress = self.task_progress(rows)
+        open_ = self._task_valid[campus] & (progress < self.params.task_done)
+        own = np.where(open_, flat_fields.take(base + here[:, None]), np.inf)
+        j = np.argmin(own, axis=1)
+        distance = own[np.arange(len(j)), j]
+        along = flat_fields.take(base[np.arange(len(j)), j][:, None, None] + cells[lost])
+        along = np.where(np.arange(self._samples) < first_stop[lost][:, :, None], along, np.inf)
+        nearest = along.min(axis=2)
+        way = np.argmin(nearest, axis=1)
+        better = nearest[np.arange(len(way)), way] < distance
+        return np.where(better, way, np.nan), distance
 
     # -- one step -------------------------------------------------------------------------------
     def step(self, idx, actions: np.ndarray) -> dict[str, np.ndarray]:
@@ -299,9 +478,12 @@ class SolarSimulator:
         arrays ``reward``, ``terminated``, ``truncated`` and ``obs`` (the observations after it)."""
         robot, p, dt = self.robot, self.params, self.dt
         rows = np.arange(self.num)[idx]
-        rotate, translate, charge = scale_actions(robot, actions)
-        rotate = np.where(charge, 0.0, rotate)
-        translate = np.where(charge | (translate < robot.translate_range[0]), 0.0, translate)
+        rotate, translate, charge = scale_actions(robot, actions, p.steering, self.target_bearing[idx])
+        short = translate < robot.translate_range[0]
+        # With "target" steering a0 = 0 still turns to the target: a move below the shortest
+        # stands still instead (no turn either), so that a policy can wait without turning.
+        rotate = np.where(charge | (short & (p.steering == "target")), 0.0, rotate)
+        translate = np.where(charge | short, 0.0, translate)
         # Copies: with a slice ``idx`` these would be views that the update overwrites.
         x, y, h = self.x[idx].copy(), self.y[idx].copy(), self.heading[idx].copy()
         campus = self.campus[idx]
@@ -341,7 +523,8 @@ class SolarSimulator:
         # Robots in the dark leave their belief as it is: only the others are updated.
         up = self.sun_up[idx]
         decay = np.where(up, self._decay, 1.0)
-        phi = self.pattern_features(idx)
+        # Only the robot's own point is needed unless the observation reads the belief around it.
+        phi = self.pattern_features(idx) if p.belief_terms else self.pattern_features(idx, PATTERN[:1])
         drop = np.zeros(len(rows))
         if up.all():
             drop[:] = self.belief.update_features(phi[:, 0], self.measured[idx], idx, decay=decay)
@@ -355,7 +538,8 @@ class SolarSimulator:
             m = moved > 0.0
             self._cover(moving, x[m], y[m], x1[m], y1[m])
         completion = self._completion(idx)
-        reward = p.k_task * (completion - self.completion[idx]) + p.k_map * drop / self.u0
+        task_reward, map_reward = completion - self.completion[idx], drop / self.u0
+        reward = p.k_task * task_reward + p.k_map * map_reward
         self.completion[idx] = completion
 
         bp = p.battery
@@ -365,8 +549,14 @@ class SolarSimulator:
         remaining = np.where(empty, np.maximum(self.end_clock[idx] - self.clock[idx], 0.0), 0.0)
         self.violation[idx] += deficit * dt / 3600.0 + bp.threshold_wh / bp.capacity_wh * remaining / 3600.0
         self.violation_time[idx] += np.where(level < bp.threshold_wh, dt, 0.0) + remaining
+        # The cost: 1 for a decision that ends under the threshold; an empty battery adds
+        # every decision left in the day, so that ending the episode is never cheaper.
+        cost = (level < bp.threshold_wh) + np.rint(remaining / dt)
+        self.cost[idx] = cost
+        self.episode_cost[idx] += cost
         truncated = ~empty & (self.steps[idx] >= self.n_steps)
-        return {"reward": reward, "terminated": empty, "truncated": truncated, "obs": self.observe(idx, phi)}
+        return {"reward": reward, "task_reward": task_reward, "map_reward": map_reward, "terminated": empty,
+                "truncated": truncated, "obs": self.observe(idx, phi if p.belief_terms else None)}
 
     # -- books ----------------------------------------------------------------------------------
     def info(self, idx) -> dict[str, np.ndarray]:
@@ -376,7 +566,7 @@ class SolarSimulator:
         completion = self.completion[idx]
         finished = (self.task_progress(idx) >= self.params.task_done) & self._task_valid[self.campus[idx]]
         return {
-            "task_completion": completion, "tasks_finished": finished.sum(axis=1),
+            "cost": self.cost[idx], "episode_cost": self.episode_cost[idx], "task_completion": completion, "tasks_finished": finished.sum(axis=1),
             "uncertainty_reduction": self.gained[idx], "map_uncertainty": self.uncertainty[idx],
             "charge_wh": b.charge[idx], "soc": b.charge[idx] / bp.capacity_wh, "min_charge_wh": b.min_charge[idx],
             "constraint_violation": violation, "violation_time_s": self.violation_time[idx],

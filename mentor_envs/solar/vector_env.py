@@ -5,6 +5,7 @@ from __future__ import annotations
 from typing import Any
 
 import numpy as np
+from gymnasium import spaces
 from gymnasium.utils import seeding
 from gymnasium.vector import AutoresetMode, VectorEnv
 from gymnasium.vector.utils import batch_space
@@ -13,14 +14,14 @@ from mentor_envs.actions import checked_actions
 from mentor_envs.navigation import scenario_option
 from mentor_envs.rendering import RendererOwner
 from mentor_envs.solar.campus import CampusSuite
-from mentor_envs.solar.env import RENDER_FPS, draw_noise, make_params
+from mentor_envs.solar.env import RENDER_FPS, REWARD_COMPONENTS, V0_SUITES, V1_SUITES, draw_noise, make_params
 from mentor_envs.solar.rendering import SolarRenderer
 from mentor_envs.solar.robot import SOLAR_UGV
 from mentor_envs.solar.simulation import SolarSimulator
-from mentor_envs.solar.task import INFO_KEYS, action_space, resolve_campus_suite
+from mentor_envs.solar.task import INFO_KEYS, V0_OPTIONS, action_space, resolve_campus_suite
 from mentor_envs.vector_args import checked_reset_mask, checked_vector_args
 
-__all__ = ["SolarExplorationVectorEnv"]
+__all__ = ["SolarExplorationVectorEnv", "SolarExplorationV0VectorEnv", "SolarExplorationMOVectorEnv"]
 
 
 class SolarExplorationVectorEnv(RendererOwner, VectorEnv):
@@ -47,11 +48,15 @@ class SolarExplorationVectorEnv(RendererOwner, VectorEnv):
     """
 
     metadata = {"render_modes": ["rgb_array"], "render_fps": RENDER_FPS, "autoreset_mode": AutoresetMode.NEXT_STEP}
+    #: The suite names ``scenarios`` accepts (the single env's).
+    suite_names = V1_SUITES
 
     def __init__(self, num_envs: int = 1, scenarios: CampusSuite | str = "train", decision_s: float = 120.0,
-                 episode_hours: float = 24.0, k_task: float = 1.0, k_map: float = 1.0,
+                 episode_hours: float = 24.0, k_task: float = 1.0, k_map: float = 0.05,
                  success_completion: float = 0.5, task_cell_m: float = 2.0, task_done: float = 0.9,
                  belief_memory_s: float = 3600.0, battery=None, belief: dict | None = None,
+                 steering: str = "target", target_terms: bool = True, pose_terms: bool = False,
+                 belief_terms: bool = False, near_field_m: float = 20.0,
                  autoreset_mode: AutoresetMode | str = AutoresetMode.NEXT_STEP, render_mode: str | None = None,
                  render_envs: tuple[int, ...] = (0,), max_episode_steps: int | None = None) -> None:
         mode = checked_vector_args(num_envs, autoreset_mode)
@@ -61,11 +66,12 @@ class SolarExplorationVectorEnv(RendererOwner, VectorEnv):
             raise ValueError("max_episode_steps must be None: the env's own clock ends episodes (episode_hours)")
         self.params = make_params(decision_s=decision_s, episode_hours=episode_hours, k_task=k_task, k_map=k_map,
                                   success_completion=success_completion, task_cell_m=task_cell_m,
-                                  task_done=task_done, belief_memory_s=belief_memory_s,
-                                  **({} if battery is None else {"battery": battery}), belief=belief or {})
+                                  task_done=task_done, belief_memory_s=belief_memory_s, battery=battery,
+                                  belief=belief, steering=steering, target_terms=target_terms,
+                                  pose_terms=pose_terms, belief_terms=belief_terms, near_field_m=near_field_m)
         self.num_envs = int(num_envs)
         self.robot = SOLAR_UGV
-        self.scenarios = resolve_campus_suite(scenarios)
+        self.scenarios = resolve_campus_suite(scenarios, self.suite_names)
         self.autoreset_mode = mode
         self.metadata = {**self.metadata, "autoreset_mode": mode}
         self.render_mode = render_mode
@@ -142,7 +148,7 @@ class SolarExplorationVectorEnv(RendererOwner, VectorEnv):
     def step(self, actions):
         n = self.num_envs
         actions = checked_actions(self.single_action_space, actions, n)
-        rewards = np.zeros(n, dtype=np.float64)
+        rewards = np.zeros((n, *self._reward_shape), dtype=np.float64)
         again = np.zeros(n, dtype=bool)
         if self.autoreset_mode == AutoresetMode.NEXT_STEP and self._ended.any():
             again = self._ended.copy()
@@ -152,7 +158,7 @@ class SolarExplorationVectorEnv(RendererOwner, VectorEnv):
             idx = slice(None) if active.all() else np.flatnonzero(active)
             out = self._sim.step(idx, actions[idx])
             self._obs[idx] = out["obs"]
-            rewards[idx] = out["reward"]
+            rewards[idx] = self._rewards(out)
             self._terminated[idx], self._truncated[idx] = out["terminated"], out["truncated"]
             self._ended[idx] = out["terminated"] | out["truncated"]
         for i in self.render_envs if self.render_mode else ():
@@ -165,6 +171,12 @@ class SolarExplorationVectorEnv(RendererOwner, VectorEnv):
             return self._obs.copy(), rewards, self._terminated & active, self._truncated & active, info
         return self._obs.copy(), rewards, self._terminated.copy(), self._truncated.copy(), info
 
+    _reward_shape: tuple[int, ...] = ()
+
+    def _rewards(self, out) -> np.ndarray:
+        """The stepped sub-envs' rewards from the simulator's step: the scalar ones."""
+        return out["reward"]
+
     # -- rendering ------------------------------------------------------------------------
     def render(self):
         if self.render_mode is None:
@@ -174,3 +186,31 @@ class SolarExplorationVectorEnv(RendererOwner, VectorEnv):
 
     def close_extras(self, **kwargs: Any) -> None:
         self._close_renderer()
+
+
+class SolarExplorationV0VectorEnv(SolarExplorationVectorEnv):
+    """The vector env of ``mentor/SolarExploration-v0``: v0's settings and train suite, as
+    :class:`~mentor_envs.solar.env.SolarExplorationV0Env`."""
+
+    suite_names = V0_SUITES
+
+    def __init__(self, num_envs: int = 1, scenarios: CampusSuite | str = "train", **kwargs) -> None:
+        super().__init__(num_envs, scenarios, **{**V0_OPTIONS, **kwargs})
+
+
+class SolarExplorationMOVectorEnv(SolarExplorationVectorEnv):
+    """The vector env of ``mentor/SolarExplorationMO-v1``: rewards ``(N, 2)`` (float32 values), the
+    components :data:`~mentor_envs.solar.env.REWARD_COMPONENTS` of
+    :class:`~mentor_envs.solar.env.SolarExplorationMOEnv`."""
+
+    reward_dim = len(REWARD_COMPONENTS)
+    _reward_shape = (len(REWARD_COMPONENTS),)
+
+    def __init__(self, *args, **kwargs) -> None:
+        super().__init__(*args, **kwargs)
+        self.single_reward_space = spaces.Box(-1.0, 1.0, shape=(self.reward_dim,), dtype=np.float32)
+        self.reward_space = batch_space(self.single_reward_space, self.num_envs)
+
+    def _rewards(self, out) -> np.ndarray:
+        # float32 values, as the single env's reward vector holds.
+        return np.stack([out["task_reward"], out["map_reward"]], axis=1).astype(np.float32)
