@@ -66,11 +66,14 @@ class SolarExplorationEnv(RendererOwner, gym.Env):
 
     | Num | Action    | Maps to | Unit | |
     |-----|-----------|---------|------|-|
-    | 0   | rotate    | ``target bearing + a0 * pi/2`` (``steering="absolute"``: ``a0 * pi``) | rad | turn in place first (refused if the turned body would touch a building or the edge) |
-    | 1   | translate | ``(a1 + 1) / 2 * 50`` | m | then drive straight; below 0.5 m (``a1 < -0.98``) no move is made (and with ``"target"`` steering no turn either: the robot stands still) |
+    | 0   | rotate    | ``target bearing + a0 * pi/2`` | rad | turn in place first (1) |
+    | 1   | translate | ``(a1 + 1) / 2 * 50`` | m | then drive straight (2) |
     | 2   | panel     | ``a2 > 0`` | - | > 0: open the panel (or keep it open) and stand still; <= 0: fold it, then move |
 
-    The target bearing is the coverage target's of the last observation (terms 17, 18), so
+    (1) ``steering="absolute"`` (v0): ``a0 * pi`` from the heading; a turn is refused if the
+    turned body would touch a building or the edge. (2) Below 0.5 m (``a1 < -0.98``) no
+    move is made, and with ``"target"`` steering no turn either: the robot stands still.
+    The target bearing is the coverage target's of the last observation (terms 16, 17), so
     ``a0 = 0`` heads for it. A step lasts ``decision_s`` (120 s) of simulated time
     whatever is done. A move with the panel (partly) open folds it first:
     ``panel * transition_s`` seconds (30 s from fully open) of the step pass, with the

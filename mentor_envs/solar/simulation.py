@@ -566,7 +566,8 @@ class SolarSimulator:
         completion = self.completion[idx]
         finished = (self.task_progress(idx) >= self.params.task_done) & self._task_valid[self.campus[idx]]
         return {
-            "cost": self.cost[idx], "episode_cost": self.episode_cost[idx], "task_completion": completion, "tasks_finished": finished.sum(axis=1),
+            "cost": self.cost[idx], "episode_cost": self.episode_cost[idx],
+            "task_completion": completion, "tasks_finished": finished.sum(axis=1),
             "uncertainty_reduction": self.gained[idx], "map_uncertainty": self.uncertainty[idx],
             "charge_wh": b.charge[idx], "soc": b.charge[idx] / bp.capacity_wh, "min_charge_wh": b.min_charge[idx],
             "constraint_violation": violation, "violation_time_s": self.violation_time[idx],
