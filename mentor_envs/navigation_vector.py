@@ -5,6 +5,7 @@ from __future__ import annotations
 from typing import Any
 
 import numpy as np
+from gymnasium.utils import seeding
 from gymnasium.vector import AutoresetMode, VectorEnv
 from gymnasium.vector.utils import batch_space
 
@@ -32,17 +33,26 @@ class NavigationVectorEnv(RendererOwner, VectorEnv):
     ``performance``, ``final_distance``, ``time_used`` and ``collision`` for those whose
     episode ended on this step.
 
-    ``reset(seed=None, options=None)`` options:
+    ``reset(seed=None, options=None)`` seeds:
+
+    * an int ``s``: one generator, seeded with ``s``, draws the scenarios and the sensor
+      noise of all sub-envs (what training runs; the draws of a sub-env depend on the others).
+    * a list of ``N`` ints: sub-env ``i`` gets its own generator, seeded with ``seed[i]``,
+      and draws exactly what a :class:`NavigationEnv` reset with ``seed=seed[i]`` draws
+      (its scenario, unless given, and its noise), as Gymnasium's ``SyncVectorEnv`` would.
+    * ``None``: the generators go on (one, or one per sub-env, as last seeded).
+
+    ``reset`` options:
 
     * ``"scenario"``: ``(N,)`` integer array, sub-env ``i`` runs scenario ``scenario[i]``
-      of the suite; without it scenarios are drawn from the env's ``np_random``.
+      of the suite; without it scenarios are drawn from the generators seeded above.
     * ``"reset_mask"``: ``(N,)`` bool array, reset only these sub-envs (the others keep
       their state and return their current observation).
 
     Autoreset modes:
 
     * ``NEXT_STEP`` (default, Gymnasium's): the step after an episode ends resets that
-      sub-env to a scenario drawn from ``np_random``, ignoring its action (reward 0, flags
+      sub-env to a scenario drawn from its generator, ignoring its action (reward 0, flags
       False).
     * ``DISABLED``: a sub-env whose episode ended is frozen, not simulated at all, until
       reset through ``reset_mask``: its action is ignored, its reward is 0, its
@@ -116,6 +126,7 @@ class NavigationVectorEnv(RendererOwner, VectorEnv):
         self._truncated = np.zeros(n, dtype=bool)
         self._ended = np.ones(n, dtype=bool)  # no episode running until reset
         self._steps = np.zeros(n, dtype=np.int64)
+        self._rngs: list[np.random.Generator] | None = None  # one per sub-env once seeded with a list
         self._paths: dict[int, list[tuple[float, float]]] = {}
         self._renderer: NavigationRenderer | None = None
 
@@ -126,24 +137,45 @@ class NavigationVectorEnv(RendererOwner, VectorEnv):
 
     # -- reset -------------------------------------------------------------------------------
     def reset(self, *, seed: int | list[int] | None = None, options: dict[str, Any] | None = None):
-        super().reset(seed=seed)
-        options = options or {}
         n = self.num_envs
+        if seed is None or isinstance(seed, int):
+            super().reset(seed=seed)
+            if seed is not None:
+                self._rngs = None
+        else:
+            seeds = list(seed)
+            if len(seeds) != n or not all(isinstance(s, (int, np.integer)) for s in seeds):
+                raise ValueError(f"seed must be an int or a list of {n} ints, got {seed!r}")
+            self._rngs = [seeding.np_random(int(s))[0] for s in seeds]
+        options = options or {}
         mask = checked_reset_mask(options, n)
         if options.get("scenario") is not None:
             scenario = scenario_option(options["scenario"], len(self.scenarios), (n,))
         else:
-            scenario = self.np_random.integers(len(self.scenarios), size=n)
+            scenario = self._draw_scenarios(mask)
         self._reset_envs(mask, scenario)
         info = {"scenario": np.where(mask, self._sim.scenario, 0), "_scenario": mask.copy()}
         return self._obs.copy(), info
+
+    def _draw_scenarios(self, mask: np.ndarray) -> np.ndarray:
+        """Scenarios for the sub-envs of ``mask`` (``(N,)``; the others' entries are unused)."""
+        if self._rngs is None:
+            return self.np_random.integers(len(self.scenarios), size=self.num_envs)
+        scenario = np.zeros(self.num_envs, dtype=np.int64)
+        for i in np.flatnonzero(mask):  # each from its sub-env's generator, as a single env draws it
+            scenario[i] = int(self._rngs[i].integers(len(self.scenarios)))
+        return scenario
+
+    def _observe(self, idx) -> np.ndarray:
+        rng = self.np_random if self._rngs is None else [self._rngs[i] for i in np.arange(self.num_envs)[idx]]
+        return self._sim.observe(idx, rng)
 
     def _reset_envs(self, mask: np.ndarray, scenario: np.ndarray) -> None:
         idx = slice(None) if mask.all() else np.flatnonzero(mask)
         if isinstance(idx, np.ndarray) and len(idx) == 0:
             return
         self._sim.reset(idx, scenario[idx])
-        self._obs[idx] = self._sim.observe(idx, self.np_random)
+        self._obs[idx] = self._observe(idx)
         self._terminated[idx] = False
         self._truncated[idx] = False
         self._ended[idx] = False
@@ -160,7 +192,7 @@ class NavigationVectorEnv(RendererOwner, VectorEnv):
         info: dict[str, Any] = {}
         if self.autoreset_mode == AutoresetMode.NEXT_STEP and self._ended.any():
             again = self._ended.copy()
-            self._reset_envs(again, self.np_random.integers(len(self.scenarios), size=n))
+            self._reset_envs(again, self._draw_scenarios(again))
             info["scenario"], info["_scenario"] = np.where(again, self._sim.scenario, 0), again
             active = ~again
         else:
@@ -180,7 +212,7 @@ class NavigationVectorEnv(RendererOwner, VectorEnv):
                 info["_" + key] = np.zeros(n, dtype=bool)
             return
         out = self._sim.step(idx, actions[idx])
-        self._obs[idx] = self._sim.observe(idx, self.np_random)
+        self._obs[idx] = self._observe(idx)
         rewards[idx] = out["reward"]
         self._steps[idx] += 1
         terminated = out["success"] | out["collision"]

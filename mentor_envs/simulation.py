@@ -17,6 +17,7 @@ linear_speed`` seconds of simulated time. It stops at the first event along the 
 from __future__ import annotations
 
 import math
+from collections.abc import Sequence
 
 import numpy as np
 from gymnasium import spaces
@@ -189,12 +190,16 @@ class BatchSimulator:
         return sensor_readings(self.robot, x, y, cos_h, sin_h, rects, arena_w, arena_h)
 
     # -- observation -----------------------------------------------------------------------
-    def observe(self, idx, rng: np.random.Generator) -> np.ndarray:
-        """float32 observations of robots ``idx``; sensor noise is drawn from ``rng``."""
+    def observe(self, idx, rng: np.random.Generator | Sequence[np.random.Generator]) -> np.ndarray:
+        """float32 observations of robots ``idx``; sensor noise is drawn from ``rng``, or
+        from one generator per robot of ``idx`` (each draws what a one-robot simulator draws)."""
         readings = self.readings[idx]
         if self.sensor_noise > 0.0:
-            readings = np.clip(readings + rng.normal(0.0, self.sensor_noise, readings.shape),
-                               0.0, self.robot.sensor_range)
+            if isinstance(rng, np.random.Generator):
+                noise = rng.normal(0.0, self.sensor_noise, readings.shape)
+            else:
+                noise = np.concatenate([g.normal(0.0, self.sensor_noise, (1, readings.shape[1])) for g in rng])
+            readings = np.clip(readings + noise, 0.0, self.robot.sensor_range)
         parts = [readings]
         if self.sensor_memory:
             memory = self._memory[idx]

@@ -179,3 +179,48 @@ def test_bad_vector_actions_are_value_errors_naming_the_action_space(actions, ma
         venv.step(actions)
     assert str(venv.single_action_space) in str(error.value)
     venv.step(np.tile(np.array([0.1, 0.05], dtype=np.float32), (3, 1)))  # the env goes on
+
+
+@pytest.mark.parametrize("mode", [DISABLED, AutoresetMode.NEXT_STEP])
+def test_a_list_of_seeds_gives_each_sub_env_the_single_env_of_its_seed(mode):
+    # Drawn scenarios and sensor noise: sub-env i draws what a single env seeded with
+    # seeds[i] draws, whatever the other seeds are (and, autoresetting, what that env's
+    # next reset draws).
+    seeds = [7, 2, 7, 40]
+    kwargs = {"sensor_noise": 0.02, "scenarios": "unseen"}
+    venv = gym.make_vec("mentor/SwarmNavigation-v0", num_envs=4, autoreset_mode=mode, **kwargs)
+    singles = [gym.make("mentor/SwarmNavigation-v0", **kwargs) for _ in seeds]
+    obs, info = venv.reset(seed=seeds)
+    for i, (env, s) in enumerate(zip(singles, seeds)):
+        o, inf = env.reset(seed=s)
+        np.testing.assert_array_equal(obs[i], o)
+        assert info["scenario"][i] == inf["scenario"]
+    action = np.array([0.4, 0.08], dtype=np.float32)  # long moves: episodes end, then start again
+    ended = np.zeros(4, dtype=bool)
+    restarted = 0
+    for _ in range(40):
+        obs, rewards, terminated, truncated, info = venv.step(np.tile(action, (4, 1)))
+        for i, env in enumerate(singles):
+            if ended[i]:
+                if mode == DISABLED:
+                    assert rewards[i] == 0.0
+                    continue
+                o, _ = env.reset()  # the autoreset step
+                np.testing.assert_array_equal(obs[i], o)
+                assert info["_scenario"][i] and info["scenario"][i] == env.unwrapped.scenario_index
+                ended[i] = False
+                restarted += 1
+                continue
+            o, r, te, tr, _ = env.step(action)
+            np.testing.assert_array_equal(obs[i], o)
+            assert rewards[i] == r and terminated[i] == te and truncated[i] == tr
+            ended[i] = te or tr
+    assert restarted >= 2 if mode == AutoresetMode.NEXT_STEP else ended.all()
+
+
+def test_seeds_must_be_an_int_or_one_per_sub_env():
+    venv = gym.make_vec("mentor/SwarmNavigation-v0", num_envs=3, autoreset_mode=DISABLED)
+    with pytest.raises(ValueError, match="list of 3 ints"):
+        venv.reset(seed=[1, 2])
+    with pytest.raises(ValueError, match="list of 3 ints"):
+        venv.reset(seed=[1, 2, 0.5])
