@@ -18,29 +18,13 @@ from __future__ import annotations
 
 from typing import Any
 
-import gymnasium as gym
 import numpy as np
 from stable_baselines3.common.vec_env import VecEnv, VecMonitor
 
+from mentor_envs.catalog import has_native_vector_env
 from mentor_trainer.evaluation import make_native_vector_env
 
 __all__ = ["NativeVecEnv", "make_native_vec_env", "has_native_vector_env"]
-
-
-def has_native_vector_env(env_id: str) -> bool:
-    """Whether ``env_id`` registers a ``vector_entry_point`` that takes ``autoreset_mode``
-    DISABLED (the navigation envs do; Gymnasium's CartPole vector env does not)."""
-    try:
-        spec = gym.spec(env_id)
-    except gym.error.Error:
-        return False
-    if spec.vector_entry_point is None:
-        return False
-    try:
-        make_native_vector_env(env_id, 1).close()
-    except TypeError:
-        return False
-    return True
 
 
 class NativeVecEnv(VecEnv):

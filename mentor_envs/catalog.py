@@ -7,6 +7,20 @@ suites and final-info values a trained policy is reported; they ask here rather 
 probing the env their own way. An env class states the last two as the class attributes
 ``report_suites`` (the training suite first, then the held-out ones) and
 ``report_info_keys``; an env without them has no suites to report.
+
+A vector env class (a ``vector_entry_point``) states which autoreset modes it runs in as
+``metadata["autoreset_modes"]``; listing ``AutoresetMode.DISABLED`` there is this
+project's promise that (:func:`has_native_vector_env`):
+
+* ``gymnasium.make_vec(id, num_envs=N, vectorization_mode="vector_entry_point",
+  autoreset_mode=AutoresetMode.DISABLED, **env_kwargs)`` builds it with the single env's
+  keyword arguments;
+* a sub-env whose episode ended is frozen (never stepped, its reward 0 and its flags as
+  they ended) until reset through ``options={"reset_mask": mask}``;
+* ``reset(seed=[s_0, ..., s_N-1], options={"scenario": scenarios})`` (the options when the
+  env has suites) gives sub-env ``i`` the episode a single env gives from
+  ``reset(seed=s_i, options={"scenario": scenarios[i]})``, step for step, with the same
+  values in ``info`` (Gymnasium's dict of arrays with ``"_"`` masks).
 """
 
 from __future__ import annotations
@@ -14,6 +28,7 @@ from __future__ import annotations
 from typing import Any
 
 import gymnasium as gym
+from gymnasium.vector import AutoresetMode
 
 
 def _entry_class(env_id: str | None) -> type | None:
@@ -34,6 +49,32 @@ def _entry_class(env_id: str | None) -> type | None:
 
         entry = getattr(importlib.import_module(module), name, None)
     return entry if isinstance(entry, type) else None
+
+
+def has_native_vector_env(env: str | gym.envs.registration.EnvSpec | None) -> bool:
+    """Whether ``env`` (an id or a spec) is registered with a ``vector_entry_point`` whose class
+    lists ``AutoresetMode.DISABLED`` in ``metadata["autoreset_modes"]`` (module docstring).
+
+    The navigation and energy tasks' vector envs do; Gymnasium's ``CartPoleVectorEnv``
+    (autoreset only) and envs without a vector entry point do not, nor does an id that is
+    not registered or ``None``. Nothing is built: an env keyword the vector env refuses
+    is an error of its own when it is made.
+    """
+    if env is None:
+        return False
+    if isinstance(env, str):
+        if env.startswith("mentor/"):
+            import mentor_envs  # noqa: F401  (registers the project's envs)
+        env = gym.envs.registration.registry.get(env)
+        if env is None:
+            return False
+    entry = env.vector_entry_point
+    if entry is None:
+        return False
+    if isinstance(entry, str):
+        entry = gym.envs.registration.load_env_creator(entry)
+    modes = getattr(entry, "metadata", {}).get("autoreset_modes", ())
+    return AutoresetMode.DISABLED in tuple(modes)
 
 
 def is_navigation_env(env_id: str | None) -> bool:

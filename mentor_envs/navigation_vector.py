@@ -15,7 +15,7 @@ from mentor_envs.navigation import NavigationEnv, check_sensor_noise, check_time
 from mentor_envs.rendering import NavigationRenderer, RendererOwner
 from mentor_envs.robots import RobotSpec, get_robot, with_action_ranges
 from mentor_envs.simulation import TIME_LIMIT, BatchSimulator, action_space, check_sensor_memory, observation_space, resolve_suite
-from mentor_envs.vector_args import checked_reset_mask, checked_vector_args
+from mentor_envs.vector_args import AUTORESET_MODES, checked_reset_mask, checked_vector_args
 
 __all__ = ["NavigationVectorEnv"]
 
@@ -77,7 +77,7 @@ class NavigationVectorEnv(RendererOwner, VectorEnv):
     """
 
     metadata = {"render_modes": ["rgb_array"], "render_fps": NavigationEnv.metadata["render_fps"],
-                "autoreset_mode": AutoresetMode.NEXT_STEP}
+                "autoreset_mode": AutoresetMode.NEXT_STEP, "autoreset_modes": AUTORESET_MODES}
 
     def __init__(
         self,

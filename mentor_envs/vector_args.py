@@ -5,6 +5,10 @@ from __future__ import annotations
 import numpy as np
 from gymnasium.vector import AutoresetMode
 
+#: The autoreset modes the native vector envs run in; their classes list them as
+#: ``metadata["autoreset_modes"]`` (what :func:`mentor_envs.catalog.has_native_vector_env` reads).
+AUTORESET_MODES = (AutoresetMode.NEXT_STEP, AutoresetMode.DISABLED)
+
 
 def checked_vector_args(num_envs: object, autoreset_mode: object) -> AutoresetMode:
     """The native vector envs' shared argument checks: ``num_envs`` a positive integer and
@@ -15,7 +19,7 @@ def checked_vector_args(num_envs: object, autoreset_mode: object) -> AutoresetMo
         mode = AutoresetMode(autoreset_mode)
     except ValueError:
         mode = None
-    if mode not in (AutoresetMode.NEXT_STEP, AutoresetMode.DISABLED):
+    if mode not in AUTORESET_MODES:
         raise ValueError(f"autoreset_mode must be AutoresetMode.NEXT_STEP or DISABLED, got {autoreset_mode!r}")
     return mode
 

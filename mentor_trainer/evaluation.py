@@ -9,8 +9,9 @@ Two loops, in this process or inside each worker of
 :class:`~mentor_trainer.process_pool.ShardedRunner` (:func:`mentor_trainer.runners.make_runner`
 picks the backend):
 
-* :class:`VectorEnvRunner` -- envs registered with a ``vector_entry_point`` that
-  accepts ``autoreset_mode`` (the navigation and energy tasks): built with
+* :class:`VectorEnvRunner` -- envs registered with a ``vector_entry_point`` that runs
+  with autoreset disabled (:func:`mentor_envs.catalog.has_native_vector_env`: the
+  navigation and energy tasks): built with
   ``gymnasium.make_vec``; all E episodes are sub-envs of one native batched env in
   ``AutoresetMode.DISABLED``, which stops simulating finished sub-envs. With more than
   one worker the episodes are dealt round-robin to W processes, each running its share
@@ -155,12 +156,16 @@ class EpisodeBook:
         return EpisodeResults(self.returns, self.lengths, self.info, transitions, timing)
 
 
-def make_native_vector_env(env_id: str, num_envs: int, env_kwargs: dict[str, Any] | None = None) -> gym.vector.VectorEnv:
+def make_native_vector_env(env_id: str | gym.envs.registration.EnvSpec, num_envs: int,
+                           env_kwargs: dict[str, Any] | None = None) -> gym.vector.VectorEnv:
     """The env's own vector env (its ``vector_entry_point``) with
     ``AutoresetMode.DISABLED``: finished sub-envs are left unstepped until reset.
 
-    :raises TypeError: when the vector env does not take ``autoreset_mode`` (Gymnasium's
-        CartPole vector env, for one).
+    Ask :func:`mentor_envs.catalog.has_native_vector_env` first: a vector env that does
+    not run with autoreset disabled refuses ``autoreset_mode`` (``TypeError`` from
+    Gymnasium's CartPole vector env, for one).
+
+    :raises TypeError: (or the env's own error) for an env keyword the vector env does not take.
     """
     return gym.make_vec(
         env_id,

@@ -198,17 +198,15 @@ class RayRunner:
         if spec is None:
             raise ValueError(f'backend="ray" needs an env id or an env made by gymnasium.make, got {env!r} without a spec')
         self.spec = spec
-        self.native_vector = False
-        if self.spec.vector_entry_point is not None:
-            try:
-                probe = VectorEnvRunner(self.spec, self.env_kwargs, io)
-            except TypeError:  # no AutoresetMode.DISABLED: single envs, as the local backend does
-                pass
-            else:
-                self.native_vector = True
-                self.observation_adapter, self.action_adapter = probe.observation_adapter, probe.action_adapter
-                probe.close()
-        if not self.native_vector:
+        from mentor_envs.catalog import has_native_vector_env  # here: loading a saved model registers no envs
+
+        # Without AutoresetMode.DISABLED: single envs, as the local backend does.
+        self.native_vector = has_native_vector_env(self.spec)
+        if self.native_vector:
+            probe = VectorEnvRunner(self.spec, self.env_kwargs, io)
+            self.observation_adapter, self.action_adapter = probe.observation_adapter, probe.action_adapter
+            probe.close()
+        else:
             single = gym.make(self.spec, disable_env_checker=True, **self.env_kwargs)
             self.observation_adapter, self.action_adapter = io.adapters(single.observation_space, single.action_space)
             single.close()

@@ -1,7 +1,8 @@
 """The evaluation backend for an env: :func:`make_runner`.
 
 * :class:`~mentor_trainer.evaluation.VectorEnvRunner`: envs whose ``vector_entry_point``
-  takes ``autoreset_mode`` (the navigation and energy tasks), in this process;
+  runs with autoreset disabled (:func:`mentor_envs.catalog.has_native_vector_env`: the
+  navigation and energy tasks), in this process;
 * :class:`~mentor_trainer.process_pool.ShardedRunner`: worker processes, each with single
   envs or, for those envs, a native vector env of its own; or single envs in this process;
 * :class:`~mentor_trainer.ray_backend.RayRunner`: Ray actors (``backend="ray"``).
@@ -47,23 +48,22 @@ def make_runner(env: str | gym.Env | gym.vector.VectorEnv, env_kwargs: dict[str,
     Every backend and worker builds its observation and action adapters from ``io``.
 
     :raises ValueError: for an unknown env id or an env this trainer cannot run.
+    :raises TypeError: (or the env's own error) for env keywords the env does not take.
     """
+    # Imported here: loading a saved model (which imports this module) registers no envs.
+    from mentor_envs.catalog import has_native_vector_env
+
     spec, env_kwargs = resolve_spec(env, env_kwargs)
     workers = default_n_workers() if n_workers is None else n_workers
-    if spec is not None and spec.vector_entry_point is not None:
-        try:
-            runner = VectorEnvRunner(spec.id, env_kwargs, io)  # also the probe: does it take autoreset_mode?
-        except TypeError:
-            # A native vector env without AutoresetMode.DISABLED (e.g. Gymnasium's
-            # CartPoleVectorEnv) cannot seed sub-envs one by one or leave finished ones
-            # unstepped: run its single envs instead.
-            pass
-        else:
-            if workers <= 1:
-                return runner
-            runner.close()
-            return ShardedRunner(make_from_spec(spec, env_kwargs), spec=spec, env_kwargs=env_kwargs, n_workers=workers,
-                                 io=io, native_vector=True)
+    # A vector env without AutoresetMode.DISABLED (e.g. Gymnasium's CartPoleVectorEnv)
+    # cannot leave finished sub-envs unstepped: its single envs run instead.
+    if spec is not None and has_native_vector_env(spec):
+        runner = VectorEnvRunner(spec.id, env_kwargs, io)  # built here: a bad env keyword fails before any worker starts
+        if workers <= 1:
+            return runner
+        runner.close()
+        return ShardedRunner(make_from_spec(spec, env_kwargs), spec=spec, env_kwargs=env_kwargs, n_workers=workers,
+                             io=io, native_vector=True)
     if spec is not None:
         return ShardedRunner(make_from_spec(spec, env_kwargs), spec=spec, env_kwargs=env_kwargs, n_workers=workers,
                              io=io)

@@ -205,3 +205,11 @@ def test_the_package_and_the_command_line_import_no_ray():
     result = subprocess.run([sys.executable, "-c", code], cwd=ROOT, capture_output=True, text=True, timeout=120,
                             env={**os.environ, "PYTHONPATH": str(ROOT)})
     assert result.returncode == 0, result.stderr
+
+
+def test_the_native_vector_env_is_picked_by_the_catalog_and_a_bad_env_keyword_is_an_error():
+    # Both before any actor starts: the runner's constructor asks, and builds a probe env.
+    assert RayRunner("mentor/SwarmNavigation-v0", {}).native_vector
+    assert not RayRunner("CartPole-v1", {}).native_vector  # a vector env that always autoresets
+    with pytest.raises(TypeError, match="NavigationVectorEnv.*no_such_keyword"):
+        RayRunner("mentor/SwarmNavigation-v0", {"no_such_keyword": 1})

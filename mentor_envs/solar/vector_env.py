@@ -19,7 +19,7 @@ from mentor_envs.solar.rendering import SolarRenderer
 from mentor_envs.solar.robot import SOLAR_UGV
 from mentor_envs.solar.simulation import SolarSimulator
 from mentor_envs.solar.task import INFO_KEYS, V0_OPTIONS, action_space, resolve_campus_suite
-from mentor_envs.vector_args import checked_reset_mask, checked_vector_args
+from mentor_envs.vector_args import AUTORESET_MODES, checked_reset_mask, checked_vector_args
 
 __all__ = ["SolarExplorationVectorEnv", "SolarExplorationV0VectorEnv", "SolarExplorationMOVectorEnv"]
 
@@ -47,7 +47,8 @@ class SolarExplorationVectorEnv(RendererOwner, VectorEnv):
     The other keyword arguments are the single env's.
     """
 
-    metadata = {"render_modes": ["rgb_array"], "render_fps": RENDER_FPS, "autoreset_mode": AutoresetMode.NEXT_STEP}
+    metadata = {"render_modes": ["rgb_array"], "render_fps": RENDER_FPS, "autoreset_mode": AutoresetMode.NEXT_STEP,
+                "autoreset_modes": AUTORESET_MODES}
     #: The suite names ``scenarios`` accepts (the single env's).
     suite_names = V1_SUITES
 
