@@ -1,8 +1,12 @@
 """Replay a trained policy on seeded episodes: the one evaluation rule for every model.
 
 Any object with SB3's ``predict(obs, deterministic=True)`` is evaluated the same way
-(MENTOR, PPO, SAC, ...): one env per episode, ``reset(seed=seeds[i])``, all running
-episodes stepped together with one batched ``predict`` call per step. The default
+(MENTOR, PPO, SAC, ...): episode ``i`` from ``reset(seed=seeds[i])``, all running
+episodes stepped together with one batched ``predict`` call per step. An env with a native
+vector env that runs with autoreset disabled
+(:func:`mentor_envs.catalog.has_native_vector_env`: the navigation and energy tasks) runs
+the episodes as its sub-envs, sub-env ``i`` seeded with ``seeds[i]``: the same episodes,
+step for step, as one single env per episode, which every other env runs. The default
 seeds, ``FRESH_SEED_BASE + i``, are never drawn by training (training draws its seeds
 from ``[0, 2**31 - 1)`` with the run's generator, so a clash has probability of order
 1e-7 per episode).
@@ -25,7 +29,8 @@ from typing import Any
 import gymnasium as gym
 import numpy as np
 
-from mentor_envs.catalog import report_info_keys, report_suites, suite_size
+from mentor_envs.catalog import has_native_vector_env, report_info_keys, report_suites, suite_size
+from mentor_trainer.evaluation import make_native_vector_env
 
 FRESH_SEED_BASE = 2_000_000_000
 
@@ -33,6 +38,11 @@ FRESH_SEED_BASE = 2_000_000_000
 #: the goal reached, a collision with an obstacle or wall, or the time limit (or the
 #: registered step limit) used up first.
 OUTCOMES = ("success", "collision", "time_out")
+
+#: Env keywords that :func:`evaluate_seeded` leaves to single envs: ``gymnasium.make``'s own
+#: (its wrappers and checker, which ``make_vec`` would hand to the vector env's constructor)
+#: and ``render_mode`` (a window per episode).
+SINGLE_ENV_KEYWORDS = ("max_episode_steps", "disable_env_checker", "render_mode")
 
 
 def fresh_seeds(n_episodes: int, offset: int = 0) -> np.ndarray:
@@ -86,9 +96,14 @@ def evaluate_seeded(
 
     :param model: anything with SB3's ``predict(observation, deterministic=True)``
         accepting a batch of observations.
-    :param env: env id or spec; envs are made with ``gymnasium.make(env, **env_kwargs)``.
+    :param env: env id or spec; made with ``gymnasium.make_vec(env, num_envs=len(seeds),
+        vectorization_mode="vector_entry_point", autoreset_mode=AutoresetMode.DISABLED,
+        **env_kwargs)`` where :func:`~mentor_envs.catalog.has_native_vector_env` says it can
+        and ``env_kwargs`` holds none of :data:`SINGLE_ENV_KEYWORDS`, else one
+        ``gymnasium.make(env, **env_kwargs)`` per episode; the results are the same.
     :param scenarios: scenario index per episode (``reset(options={"scenario": i})``).
     :param info_keys: final-info values to collect (NaN where absent).
+    :raises TypeError: (or the env's own error) for env keywords the env does not take.
     """
     seeds = np.asarray(seeds, dtype=np.int64)
     n = len(seeds)
@@ -96,7 +111,10 @@ def evaluate_seeded(
         raise ValueError("seeds must not be empty")
     if scenarios is not None and len(scenarios) != n:
         raise ValueError(f"scenarios must have one entry per seed ({n}), got {len(scenarios)}")
-    envs = [gym.make(env, **(env_kwargs or {})) for _ in range(n)]
+    env_kwargs = dict(env_kwargs or {})
+    if has_native_vector_env(env) and not any(key in env_kwargs for key in SINGLE_ENV_KEYWORDS):
+        return _replay_on_vector_env(model, env, seeds, env_kwargs, scenarios, info_keys)
+    envs = [gym.make(env, **env_kwargs) for _ in range(n)]
     try:
         observations = []
         for i, e in enumerate(envs):
@@ -125,6 +143,43 @@ def evaluate_seeded(
     finally:
         for e in envs:
             e.close()
+
+
+def _replay_on_vector_env(model: Any, env: str | gym.envs.registration.EnvSpec, seeds: np.ndarray,
+                          env_kwargs: dict[str, Any], scenarios: Sequence[int] | None,
+                          info_keys: Sequence[str]) -> Assessment:
+    """:func:`evaluate_seeded`'s episodes as the sub-envs of one native vector env."""
+    n = len(seeds)
+    venv = make_native_vector_env(env, n, env_kwargs)
+    try:
+        options = None if scenarios is None else {"scenario": np.asarray(scenarios, dtype=np.int64)}
+        # A list of seeds, not one: sub-env i then draws what a single env seeded with
+        # seeds[i] draws (mentor_envs.catalog), whatever the other seeds are.
+        obs, _ = venv.reset(seed=[int(s) for s in seeds], options=options)
+        returns = np.zeros(n)
+        lengths = np.zeros(n, dtype=np.int64)
+        info_values = {k: np.full(n, np.nan) for k in info_keys}
+        active = np.ones(n, dtype=bool)
+        actions = None
+        while active.any():
+            running = np.flatnonzero(active)
+            predicted, _ = model.predict(obs[running], deterministic=True)
+            predicted = np.asarray(predicted)
+            if actions is None:
+                actions = np.zeros((n, *predicted.shape[1:]), dtype=predicted.dtype)
+            actions[running] = predicted  # the frozen sub-envs of ended episodes ignore their rows
+            obs, rewards, terminated, truncated, info = venv.step(actions)
+            returns[running] += np.asarray(rewards, dtype=np.float64)[running]
+            lengths[running] += 1
+            finished = running[np.asarray(terminated | truncated)[running]]
+            for key in info_keys:
+                if key in info:
+                    has = finished[np.asarray(info.get(f"_{key}", np.ones(n, dtype=bool)))[finished]]
+                    info_values[key][has] = np.asarray(info[key], dtype=np.float64)[has]
+            active[finished] = False
+        return Assessment(seeds, returns, lengths, info_values)
+    finally:
+        venv.close()
 
 
 def episode_outcome(final_info: dict[str, Any]) -> str:
