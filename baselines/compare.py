@@ -16,7 +16,9 @@ suite for training and its report suites (``train``, ``unseen``) for evaluation:
 
 with task completion and the share of episodes that kept the battery constraint beside
 the success rate (``is_success``), and ``reference``, the hand-written controller
-(:mod:`baselines.solar_reference`), evaluated untrained.
+(:mod:`baselines.solar_reference`), evaluated untrained. ``ppo-lag`` (PPO-Lagrangian,
+:mod:`baselines.ppo_lag`) runs on envs that report a per-step ``info["cost"]`` and is
+skipped, with a message, on the others.
 
 For every algorithm and seed ``0 .. seeds-1``: train with the budget (each algorithm
 stops at its first update boundary past it; the steps it really used are reported),
@@ -50,7 +52,7 @@ from typing import Any
 import gymnasium as gym
 import numpy as np
 
-from baselines import ppo, sac
+from baselines import ppo, ppo_lag, sac
 from baselines.callbacks import HyperparameterTextCallback, SeededCurveCallback, training_callbacks
 from baselines.common import (
     HYPERPARAMS_DIR,
@@ -70,9 +72,13 @@ from mentor_trainer.run_directory import write_json, write_text_atomic
 
 #: ``mentor``: MENTOR on its preset's own schedule and objectives (``mentor.yml``'s
 #: preset; ``tuned-solar``: the multi schedule on tasks and map under the battery
-#: constraint); ``mentor-single`` / ``-dual`` / ``-multi``: that schedule;
+#: constraint); ``mentor-single`` / ``-dual`` / ``-multi``: that schedule; ``ppo-lag``:
+#: PPO-Lagrangian under ``ppo-lag.yml``'s cost limit (envs that report ``info["cost"]``);
 #: ``reference``: the env's hand-written controller (:data:`REFERENCE_CONTROLLERS`), no training.
-ALGOS = ("mentor-single", "mentor-dual", "mentor-multi", "mentor", "ppo", "sac", "reference")
+ALGOS = ("mentor-single", "mentor-dual", "mentor-multi", "mentor", "ppo", "sac", "ppo-lag", "reference")
+
+#: The single-run script of each RL algorithm (``Args``, ``train``).
+RL_SCRIPTS = {"ppo": ppo, "sac": sac, "ppo-lag": ppo_lag}
 
 #: The hand-written controller of each env that has one: ``reference`` runs it untrained.
 REFERENCE_CONTROLLERS = {"mentor/SolarExploration-v0": SolarReferenceController}
@@ -122,6 +128,11 @@ def skip_reason(algo: str, env_id: str, preset: str | None = None) -> str | None
             return "SAC needs a continuous action space"
     if algo == "mentor-dual" and not is_navigation_env(env_id):
         return "the dual stage needs the navigation objectives (performance, experience gain)"
+    if algo == "ppo-lag":
+        try:
+            ppo_lag.check_reports_cost(env_id)
+        except ValueError as error:
+            return str(error)
     return None
 
 
@@ -245,7 +256,7 @@ def train_one(
             env_kwargs=env_kwargs,
             **common,
         )
-    script = {"ppo": ppo, "sac": sac}[algo]
+    script = RL_SCRIPTS[algo]
     run_args = script.Args(
         env_id=env_id,
         seed=seed,
@@ -285,7 +296,8 @@ def add_compare_arguments(parser: argparse.ArgumentParser) -> argparse.ArgumentP
     parser.add_argument("--train-eval-episodes", type=int, default=None, help="evaluate only the first N train scenarios")
     parser.add_argument("--curve-points", type=int, default=10, help="learning-curve evaluations per run")
     parser.add_argument("--curve-episodes", type=int, default=10, help="episodes per learning-curve point")
-    parser.add_argument("--hyperparams", default=str(HYPERPARAMS_DIR), help="folder with ppo.yml, sac.yml, mentor.yml "
+    parser.add_argument("--hyperparams", default=str(HYPERPARAMS_DIR),
+                        help="folder with ppo.yml, sac.yml, ppo-lag.yml, mentor.yml "
                         "(a file it lacks comes from the default folder)")
     parser.add_argument("--torch-threads", type=int, default=1, help="torch threads for every algorithm (0: default)")
     parser.add_argument(

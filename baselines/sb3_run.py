@@ -1,11 +1,14 @@
-"""What the PPO and SAC scripts share: their arguments and the run, top to bottom.
+"""What the PPO, SAC and PPO-Lag scripts share: their arguments and the run, top to bottom.
 
-``baselines/ppo.py`` and ``baselines/sac.py`` are the entry points (``python -m
-baselines.ppo ...``); both call :func:`train_sb3`: hyperparameters from the RL-Zoo-style
-``hyperparams/<algo>.yml`` -> envs (navigation: the train suite) -> model -> learn with a
-learning curve -> save ``<out>/model.zip`` -> evaluate on the train and unseen suites
-with the one evaluation rule (:func:`baselines.suites.evaluate_suites`). TensorBoard logs
-go to ``<out>/tensorboard/<PPO|SAC>_<n>/`` (MENTOR's layout and tags).
+``baselines/ppo.py``, ``baselines/sac.py`` and ``baselines/ppo_lag.py`` are the entry
+points (``python -m baselines.ppo ...``); all call :func:`train_sb3`: hyperparameters
+from the RL-Zoo-style ``hyperparams/<algo>.yml`` -> envs (navigation: the train suite)
+-> model -> learn with a learning curve -> save ``<out>/model.zip`` -> evaluate on the
+train and unseen suites with the one evaluation rule
+(:func:`baselines.suites.evaluate_suites`). TensorBoard logs go to
+``<out>/tensorboard/<PPO|SAC|PPO-LAG>_<n>/`` (MENTOR's layout and tags). A script that
+changes the run (PPO-Lag: a cost-shaped reward and the multiplier's update) passes a
+:data:`RunExtension`, which wraps the training env and adds callbacks.
 """
 
 from __future__ import annotations
@@ -13,11 +16,14 @@ from __future__ import annotations
 import sys
 import time
 from collections.abc import Callable
-from dataclasses import asdict, dataclass
+from dataclasses import asdict, dataclass, field
 from pathlib import Path
+from typing import Any
 
 from stable_baselines3 import PPO, SAC
+from stable_baselines3.common.callbacks import BaseCallback
 from stable_baselines3.common.env_util import make_vec_env
+from stable_baselines3.common.vec_env import VecEnv
 
 from baselines.callbacks import HyperparameterTextCallback, training_callbacks
 from baselines.common import (
@@ -34,7 +40,8 @@ from baselines.vec_env import has_native_vector_env, make_native_vec_env
 from mentor_trainer.assessment import parse_env_kwargs
 from mentor_trainer.run_directory import write_json
 
-ALGORITHMS = {"ppo": PPO, "sac": SAC}
+#: The SB3 class each algorithm trains (``ppo-lag``: PPO on a cost-shaped reward, :mod:`baselines.ppo_lag`).
+ALGORITHMS = {"ppo": PPO, "sac": SAC, "ppo-lag": PPO}
 
 
 @dataclass
@@ -73,6 +80,25 @@ class Args:
     """SB3 verbosity"""
 
 
+@dataclass
+class RunAdditions:
+    """What a :data:`RunExtension` adds to :func:`train_sb3`'s run."""
+
+    env: VecEnv
+    """the env to train on (the training env, wrapped)"""
+    callbacks: list[BaseCallback] = field(default_factory=list)
+    """callbacks to learn with, after the hyperparameter table and before the learning curve"""
+    notes: Callable[[], str] | None = None
+    """asked after training: the run's notes (``RunResult.notes``)"""
+
+
+#: ``extension(args, env_kwargs, env, hyperparameters) -> RunAdditions``: called by
+#: :func:`train_sb3` once the training env ``env`` (made with ``env_kwargs``) exists and
+#: before the model; it must pop its own keys from ``hyperparameters`` (the rest go to
+#: the SB3 class) and may raise ``ValueError`` for an env it cannot train on.
+RunExtension = Callable[[Args, dict[str, Any], VecEnv, dict[str, Any]], RunAdditions]
+
+
 def run_script(train: Callable[[Args], RunResult], args: Args) -> int:
     """A script's ``main``: train, print the result, 0; a bad argument: its message, 2."""
     try:
@@ -83,8 +109,12 @@ def run_script(train: Callable[[Args], RunResult], args: Args) -> int:
     return 0
 
 
-def train_sb3(algo: str, args: Args) -> RunResult:
-    """Train ``algo`` ("ppo" or "sac") as ``args`` say, save it, evaluate it on the suites."""
+def train_sb3(algo: str, args: Args, extension: RunExtension | None = None) -> RunResult:
+    """Train ``algo`` (a key of :data:`ALGORITHMS`) as ``args`` say, save it, evaluate it on the suites.
+
+    :param extension: what a script adds to the run (see :data:`RunExtension`); its
+        hyperparameters are read from the same ``<algo>.yml`` entry.
+    """
     algo_class = ALGORITHMS[algo]
     # Checked before anything is written.
     env_kwargs = parse_env_kwargs(args.env_kwargs)
@@ -112,6 +142,14 @@ def train_sb3(algo: str, args: Args) -> RunResult:
         env = make_native_vec_env(args.env_id, n_envs, seed=args.seed, env_kwargs=training_kwargs)
     else:
         env = make_vec_env(args.env_id, n_envs=n_envs, seed=args.seed, env_kwargs=training_kwargs)
+    # The table lists the extension's settings too, which it pops before the SB3 class sees the rest.
+    settings = dict(hyperparameters)
+    try:
+        additions = extension(args, training_kwargs, env, hyperparameters) if extension else RunAdditions(env)
+    except ValueError:
+        env.close()
+        raise
+    env = additions.env
 
     # 3. The model.
     model = algo_class(
@@ -127,12 +165,13 @@ def train_sb3(algo: str, args: Args) -> RunResult:
     # 4. Learn until the step budget or, when set, the time budget, whichever comes
     # first, with a learning curve on fixed fresh seeds.
     table = HyperparameterTextCallback({**asdict(args), "n_envs": n_envs, "policy": policy,
-                                        "sensor_encoding": sensor_encoding, **hyperparameters})
+                                        "sensor_encoding": sensor_encoding, **settings})
     curve, callbacks = training_callbacks(
         args.env_id, budget, args.time_budget_seconds, args.curve_points, args.curve_episodes, env_kwargs
     )
     started = time.perf_counter()
-    model.learn(total_timesteps=budget, callback=[table, *callbacks], tb_log_name=args.tb_log_name or algo.upper())
+    model.learn(total_timesteps=budget, callback=[table, *additions.callbacks, *callbacks],
+                tb_log_name=args.tb_log_name or algo.upper())
     wall_seconds = time.perf_counter() - started - curve.eval_seconds
 
     # 5. Save the final model.
@@ -152,6 +191,7 @@ def train_sb3(algo: str, args: Args) -> RunResult:
         eval_episodes=args.eval_episodes,
         train_eval_episodes=args.train_eval_episodes,
         env_kwargs=env_kwargs,
+        notes=additions.notes() if additions.notes else "",
     )
     write_json(out / "result.json", result.to_dict())
     return result
