@@ -116,6 +116,7 @@ def evaluate_seeded(
         return _replay_on_vector_env(model, env, seeds, env_kwargs, scenarios, info_keys)
     envs = [gym.make(env, **env_kwargs) for _ in range(n)]
     try:
+        check_model_fits(model, env, envs[0].observation_space)
         observations = []
         for i, e in enumerate(envs):
             options = None if scenarios is None else {"scenario": int(scenarios[i])}
@@ -145,6 +146,21 @@ def evaluate_seeded(
             e.close()
 
 
+def check_model_fits(model: Any, env: Any, space: Any) -> None:
+    """A ``ValueError`` when ``model`` was trained for other observations than ``env``'s
+    ``space`` gives (another version of the env, or another env): ``model.observation_space``
+    (SB3's and MENTOR's models have it) against ``space``. A model without one is not checked."""
+    own = getattr(model, "observation_space", None)
+    shape, theirs = getattr(own, "shape", None), getattr(space, "shape", None)
+    if shape is None or theirs is None or tuple(shape) == tuple(theirs):
+        return
+    trained = getattr(model, "env_id", None)
+    env_id = getattr(env, "id", env)
+    raise ValueError(f"the model was trained on {trained or 'an env'} with observations of shape {tuple(shape)}; "
+                     f"{env_id} gives {tuple(theirs)}. A model of one env version cannot run on another: evaluate it "
+                     f"on {trained or 'the env it was trained on'}, or train one for {env_id}")
+
+
 def _replay_on_vector_env(model: Any, env: str | gym.envs.registration.EnvSpec, seeds: np.ndarray,
                           env_kwargs: dict[str, Any], scenarios: Sequence[int] | None,
                           info_keys: Sequence[str]) -> Assessment:
@@ -152,6 +168,7 @@ def _replay_on_vector_env(model: Any, env: str | gym.envs.registration.EnvSpec, 
     n = len(seeds)
     venv = make_native_vector_env(env, n, env_kwargs)
     try:
+        check_model_fits(model, env, venv.single_observation_space)
         options = None if scenarios is None else {"scenario": np.asarray(scenarios, dtype=np.int64)}
         # A list of seeds, not one: sub-env i then draws what a single env seeded with
         # seeds[i] draws (mentor_envs.catalog), whatever the other seeds are.

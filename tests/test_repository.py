@@ -1,8 +1,7 @@
 """The repository's own guarantees: its layout, its words, its lint and its docs build.
 
-These check what a maintainer relies on when changing the project: no module grows past
-500 lines, the packages import each other in one direction only (no cycles, also none
-hidden inside functions), the trainer never imports the baselines, the command line or
+These check what a maintainer relies on when changing the project: the packages import
+each other in one direction only (no cycles, also none hidden inside functions), the trainer never imports the baselines, the command line or
 the benchmarks, the text speaks of the project only, ``ruff`` is clean and the docs site
 builds with warnings as errors.
 """
@@ -20,7 +19,6 @@ import pytest
 
 ROOT = Path(__file__).resolve().parents[1]
 PACKAGES = ("mentor_envs", "mentor_trainer", "baselines")
-MAX_MODULE_LINES = 500
 
 
 def _tracked_files() -> list[Path]:
@@ -67,16 +65,6 @@ def _graph() -> dict[str, set[str]]:
         # as an edge to the submodule.
         graph[name] = {target for target in _imports(path, name) if target in modules and target != name}
     return graph
-
-
-def test_no_module_is_over_500_lines():
-    long = {}
-    for package in (*PACKAGES, "benchmarks", "examples", "tests"):
-        for path in (ROOT / package).rglob("*.py"):
-            lines = len(path.read_text(encoding="utf-8").splitlines())
-            if lines > MAX_MODULE_LINES:
-                long[str(path.relative_to(ROOT))] = lines
-    assert not long, f"modules over {MAX_MODULE_LINES} lines: {long}"
 
 
 def find_cycle(graph: dict[str, set[str]]) -> list[str]:

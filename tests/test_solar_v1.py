@@ -193,3 +193,17 @@ def test_versions_side_by_side():
         SolarParams(near_field_m=-1.0)
     with pytest.raises(ValueError, match="belief_terms"):
         SolarParams(belief_terms="yes")
+
+
+def test_a_model_of_one_version_evaluated_on_the_other_is_a_clear_error():
+    from mentor_trainer import MENTOR
+    from mentor_trainer.assessment import evaluate_seeded
+
+    model = MENTOR(V0, preset="tuned", population_size=2, n_workers=0, seed=0)
+    try:
+        assert model.observation_space.shape == (42,)
+        for env_kwargs in ({"episode_hours": 1.0}, {"episode_hours": 1.0, "render_mode": None}):
+            with pytest.raises(ValueError, match="cannot run on another"):
+                evaluate_seeded(model, V1, [0], env_kwargs=env_kwargs)
+    finally:
+        model.close()
