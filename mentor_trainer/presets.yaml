@@ -220,10 +220,38 @@ tuned-swarm:
 
 tuned-solar:
   description: >-
-    The energy-autonomy task: selection on task completion under the battery constraint
-    (Deb's constrained domination: feasible genomes first), with the solar map's
-    uncertainty reduction as a second objective that is computed, logged and drawn on the
-    front; each genome on three scenario-days and the best fifth on three more.
+    The energy-autonomy task (v1): selection on task completion under the battery
+    constraint (Deb's constrained domination: feasible genomes first), with the solar
+    map's uncertainty reduction as a second objective that is computed, logged and drawn
+    on the front; inputs scaled to their bounds and actions clipped, so that a zero
+    output steers on the coverage target; each genome on four scenario-days of the wide
+    train suite and the best fifth on four more; the final pick among the last
+    generations' champions on the validation suite.
+  env: mentor/SolarExploration-v1
+  family: tuned
+  generations: 40
+  quick_generations: 15
+  objectives: [tasks, map]
+  constraints: [constraint_violation]
+  schedule: single
+  hyperparameters:
+    population_size: 100
+    episodes_per_genome: 4
+    top_extra_episodes: 4
+    top_fraction: 0.2
+    observation_scaling: bounds
+    action_squashing: clip
+    validation_scenarios: validation
+    validation_champions: 5
+    validation_per_generation: 4
+    validation_episodes: 6
+
+tuned-solar-v0:
+  description: >-
+    The energy-autonomy task's first version (v0): selection on task completion under the
+    battery constraint (Deb's constrained domination: feasible genomes first), with the
+    solar map's uncertainty reduction as a second objective that is computed, logged and
+    drawn on the front; each genome on three scenario-days and the best fifth on three more.
   env: mentor/SolarExploration-v0
   family: tuned
   generations: 50
