@@ -2,8 +2,8 @@
 
 These check what a maintainer relies on when changing the project: the packages import
 each other in one direction only (no cycles, also none hidden inside functions), the
-trainer never imports the baselines, the command line or the benchmarks, the text speaks of the project only, ``ruff`` is clean and the docs site
-builds with warnings as errors.
+trainer never imports the baselines, the command line or the benchmarks, the text speaks
+of the project only, ``ruff`` is clean and the docs site builds with warnings as errors.
 """
 
 from __future__ import annotations
