@@ -8,11 +8,11 @@ With ``--budget-seconds S`` every run also stops after ``S`` seconds of training
 same :class:`baselines.callbacks.WallTimeBudget` for all): an equal-wall-time comparison,
 ``--budget-timesteps`` then being the cap.
 
-The energy task (``mentor/SolarExploration-v0``) is compared the same way, its train
-suite for training and its report suites (``train``, ``unseen``) for evaluation::
+The energy task (``mentor/SolarExploration-v1``) is compared the same way, its train
+suite for training and its report suites (``train``, ``validation``, ``unseen``) for evaluation::
 
-    python -m baselines.compare --env mentor/SolarExploration-v0 \\
-        --algos mentor,ppo,sac,reference --seeds 5 --budget-timesteps 500000 --out runs/compare_solar
+    python -m baselines.compare --env mentor/SolarExploration-v1 \\
+        --algos mentor,ppo,sac,ppo-lag,reference --seeds 5 --budget-timesteps 500000 --out runs/compare_solar
 
 with task completion and the share of episodes that kept the battery constraint beside
 the success rate (``is_success``), and ``reference``, the hand-written controller
@@ -81,7 +81,9 @@ ALGOS = ("mentor-single", "mentor-dual", "mentor-multi", "mentor", "ppo", "sac",
 RL_SCRIPTS = {"ppo": ppo, "sac": sac, "ppo-lag": ppo_lag}
 
 #: The hand-written controller of each env that has one: ``reference`` runs it untrained.
-REFERENCE_CONTROLLERS = {"mentor/SolarExploration-v0": SolarReferenceController}
+#: A controller is made for the env it runs on (``for_env``: its observation layout and settings).
+REFERENCE_CONTROLLERS = {"mentor/SolarExploration-v1": SolarReferenceController,
+                         "mentor/SolarExploration-v0": SolarReferenceController}
 
 
 # --- which algorithms apply where -----------------------------------------------------------
@@ -215,7 +217,9 @@ def run_reference(
 ) -> RunResult:
     """Evaluate ``env_id``'s hand-written controller as a trained model is evaluated: the
     same suites, no training (0 env steps, 0 s), a learning curve of one point, no model file."""
-    controller = REFERENCE_CONTROLLERS[env_id]()
+    probe = gym.make(env_id, **(env_kwargs or {}))
+    controller = REFERENCE_CONTROLLERS[env_id].for_env(probe)
+    probe.close()
     curve = SeededCurveCallback(env_id, eval_freq=1, n_episodes=curve_episodes, env_kwargs=env_kwargs)
     curve.points.append((0, *curve.point(controller)))
     return finish_run(

@@ -1,5 +1,5 @@
-"""``mentor compare`` on the energy task: MENTOR on its preset's schedule, PPO, SAC and the
-hand-written reference controller in one table, with task completion and the share of
+"""``mentor compare`` on the energy task: MENTOR on its preset's schedule, PPO, SAC,
+PPO-Lagrangian and the hand-written reference controller in one table, with task completion and the share of
 episodes that kept the battery constraint, per suite."""
 
 import json
@@ -14,7 +14,7 @@ from baselines.solar_reference import SolarReferenceController
 from baselines.suites import evaluation_suites, suite_env_kwargs
 from tests.baselines_fixtures import read_csv
 
-SOLAR = "mentor/SolarExploration-v0"
+SOLAR = "mentor/SolarExploration-v1"
 #: Three-hour episodes (90 decisions) keep the end-to-end run short.
 SHORT = {"episode_hours": 3.0}
 TINY = {
@@ -22,7 +22,9 @@ TINY = {
     "sac": {SOLAR: dict(n_timesteps=128, policy="MlpPolicy", learning_starts=32, batch_size=16, train_freq=8,
                         policy_kwargs={"net_arch": [8, 8]})},
     "mentor": {SOLAR: dict(preset="tuned-solar", population_size=4, episodes_per_genome=1, top_extra_episodes=0,
-                           n_workers=0)},
+                           n_workers=0, validation_champions=1, validation_episodes=1)},
+    "ppo-lag": {SOLAR: dict(n_envs=2, n_timesteps=128, policy="MlpPolicy", n_steps=64, batch_size=32, n_epochs=1,
+                            cost_limit=0.0)},
 }
 
 
@@ -38,7 +40,7 @@ def solar_hyperparams(tmp_path):
 def test_solar_trains_on_the_train_suite_and_is_evaluated_on_its_report_suites():
     assert suite_env_kwargs(SOLAR, "train", SHORT) == {**SHORT, "scenarios": "train"}
     plans = evaluation_suites(SOLAR, 5, train_episodes=2)
-    assert list(plans) == ["train", "unseen"]
+    assert list(plans) == ["train", "validation", "unseen"]
     assert list(plans["train"]["scenarios"]) == [0, 1]
     assert list(plans["unseen"]["scenarios"]) == list(range(6))
     assert plans["unseen"]["env_kwargs"] == {"scenarios": "unseen"}
@@ -58,7 +60,7 @@ def test_the_reference_controller_has_no_network():
 
 def test_compare_on_the_solar_env_reports_tasks_and_the_constraint(tmp_path, solar_hyperparams):
     out = tmp_path / "cmp"
-    algos = ["mentor", "ppo", "sac", "reference"]
+    algos = ["mentor", "ppo", "sac", "ppo-lag", "reference"]
     code = compare.main([
         "--env", SOLAR, "--algos", ",".join(algos), "--seeds", "1", "--budget-timesteps", "200",
         "--out", str(out), "--train-eval-episodes", "2", "--curve-points", "1", "--curve-episodes", "1",

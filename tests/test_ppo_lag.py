@@ -201,7 +201,7 @@ def test_the_hyperparameter_entries():
     assert solar.pop("cost_limit") == 0.0
     for key in ("lagrangian_multiplier_init", "lambda_lr", "lambda_optimizer", "lagrangian_upper_bound"):
         assert solar.pop(key) == ppo_lag.LAGRANGE_DEFAULTS[key]
-    assert solar == yaml.safe_load((HYPERPARAMS_DIR / "ppo.yml").read_text())["mentor/SolarExploration-v0"]
+    assert solar == yaml.safe_load((HYPERPARAMS_DIR / "ppo.yml").read_text())["mentor/SolarExploration-v1"]
     assert math.isclose(ppo_lag.LAGRANGE_DEFAULTS["cost_limit"], 25.0)
 
 

@@ -37,12 +37,20 @@ LunarLander-v3:
   top_extra_episodes: 2
   n_workers: 1
 
-# The energy task's tuned preset (selection on tasks under the battery constraint, map logged;
-# population 100, 3 scenario-days per genome, 3 more for the best fifth),
-# cut like the others to fit budgets of a few hundred thousand env steps: population
-# 40, 2 scenario-days per genome (+2 for the top 20%); a genome's day is 720 env steps.
-mentor/SolarExploration-v0:
+# The energy task's tuned preset (v1: selection on tasks under the battery constraint, map
+# logged; population 100, 4 scenario-days per genome, 4 more for the best fifth, the pick on
+# the validation suite), cut like the others to fit budgets of a few hundred thousand env
+# steps: population 40, 2 scenario-days per genome (+2 for the top 20%); a genome's day is
+# 720 env steps.
+mentor/SolarExploration-v1:
   preset: tuned-solar
+  population_size: 40
+  episodes_per_genome: 2
+  top_extra_episodes: 2
+
+# v0, the same cut of its own preset.
+mentor/SolarExploration-v0:
+  preset: tuned-solar-v0
   population_size: 40
   episodes_per_genome: 2
   top_extra_episodes: 2

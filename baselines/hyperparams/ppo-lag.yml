@@ -12,7 +12,7 @@
 # The energy task with its battery constraint as a cost: info["cost"] is 1 per decision
 # step that ends under the battery threshold, the steps lost to an empty battery added at
 # the terminal step, so an episode cost of 0 means the constraint held. PPO's settings are
-# ppo.yml's mentor/SolarExploration-v0 entry (set there, not tuned). cost_limit is 0.0, not
+# ppo.yml's mentor/SolarExploration-v1 entry (set there, not tuned). cost_limit is 0.0, not
 # OmniSafe's 25: the task's constraint is never to go under the threshold, so any cost is a
 # violation. The other Lagrangian settings are OmniSafe's PPOLag defaults.
 mentor/SolarExploration-v1:

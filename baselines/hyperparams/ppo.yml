@@ -58,11 +58,25 @@ mentor/SwarmNavigation-v0:
   ent_coef: 0.0
   learning_rate: !!float 3e-4
 
-# The energy task: no RL Zoo entry. Set here, NOT tuned: SB3's PPO defaults (64-64 tanh
-# MLP, lr 3e-4, clip 0.2) with 8 envs x 256 steps a rollout (a day is 720 decisions,
-# so a rollout spans a third of one per env); gamma 0.995 (a horizon of ~200 decisions,
-# about 7 hours: the battery's consequences come hours after the choice); a small
-# entropy bonus keeps the panel command from collapsing early.
+# The energy task (v1; v0 below has the same settings): no RL Zoo entry. Set here, NOT
+# tuned: SB3's PPO defaults (64-64 tanh MLP, lr 3e-4, clip 0.2) with 8 envs x 256 steps
+# a rollout (a day is 720 decisions, so a rollout spans a third of one per env); gamma
+# 0.995 (a horizon of ~200 decisions, about 7 hours: the battery's consequences come
+# hours after the choice); a small entropy bonus keeps the panel command from
+# collapsing early.
+mentor/SolarExploration-v1:
+  n_envs: 8
+  n_timesteps: !!float 5e5
+  policy: 'MlpPolicy'
+  n_steps: 256
+  batch_size: 128
+  gae_lambda: 0.95
+  gamma: 0.995
+  n_epochs: 10
+  ent_coef: 0.001
+  learning_rate: !!float 3e-4
+
+# v0: the same settings.
 mentor/SolarExploration-v0:
   n_envs: 8
   n_timesteps: !!float 5e5

@@ -41,10 +41,25 @@ mentor/SwarmNavigation-v0:
   policy_kwargs:
     net_arch: [64, 64]
 
-# The energy task: no RL Zoo entry. Set here, NOT tuned: as the navigation entries
-# (64-64 MLP, lr 1e-3, 2 gradient steps per 8 env steps, for the shared machine's wall
-# time), with gamma 0.995 for the long day (see ppo.yml) and a start of 2000 random
+# The energy task (v1; v0 below has the same settings): no RL Zoo entry. Set here, NOT
+# tuned: as the navigation entries (64-64 MLP, lr 1e-3, 2 gradient steps per 8 env
+# steps), with gamma 0.995 for the long day (see ppo.yml) and a start of 2000 random
 # steps, about three days of decisions, before learning.
+mentor/SolarExploration-v1:
+  n_timesteps: !!float 2e5
+  policy: 'MlpPolicy'
+  learning_rate: !!float 1e-3
+  buffer_size: 200000
+  learning_starts: 2000
+  batch_size: 256
+  gamma: 0.995
+  tau: 0.01
+  train_freq: 8
+  gradient_steps: 2
+  policy_kwargs:
+    net_arch: [64, 64]
+
+# v0: the same settings.
 mentor/SolarExploration-v0:
   n_timesteps: !!float 2e5
   policy: 'MlpPolicy'
