@@ -1,7 +1,9 @@
 """Robot-steps per second of the batched solar exploration env, beside the navigation env's.
 
-Random actions on the built-in ``train`` suite, belief included (every step folds a
-measurement into every robot's belief and reads it at the observation's pattern). The
+Random actions on the built-in ``train`` suite of ``mentor/SolarExploration-v1`` (its
+coverage target, every step folding a measurement into every robot's belief), of v1 with
+``belief_terms=True`` (the belief also read at the observation's pattern: what that
+option costs) and of v0, beside the navigation env. The
 vector envs run in Gymnasium's default NEXT_STEP autoreset mode; only simulated
 robot-steps are counted. Then the wall time of one whole-day episode (720 decisions of
 120 s) for ``--day-robots`` robots at once (autoreset DISABLED, all robots start together).
@@ -27,7 +29,8 @@ import numpy as np
 
 import mentor_envs  # noqa: F401  (registers the envs)
 
-SOLAR_ID = "mentor/SolarExploration-v0"
+SOLAR_ID = "mentor/SolarExploration-v1"
+V0_ID = "mentor/SolarExploration-v0"
 NAVIGATION_ID = "mentor/UGVNavigation-v0"
 
 
@@ -89,11 +92,14 @@ def main() -> None:
     parser.add_argument("--generations", type=int, default=3)
     parser.add_argument("--project", type=int, default=50)
     args = parser.parse_args()
-    print(f"{'N':>6s} {'solar robot-steps/s':>20s} {'navigation robot-steps/s':>25s}")
+    print(f"{'N':>6s} {'v1 robot-steps/s':>17s} {'v1 + belief terms':>18s} {'v0':>10s} {'navigation':>11s} "
+          f"{'v1 / navigation':>16s}")
     for n in args.sizes:
         solar = vector_rate(SOLAR_ID, n, args.seconds)
+        belief = vector_rate(SOLAR_ID, n, args.seconds, belief_terms=True)
+        v0 = vector_rate(V0_ID, n, args.seconds)
         navigation = vector_rate(NAVIGATION_ID, n, args.seconds)
-        print(f"{n:6d} {solar:20,.0f} {navigation:25,.0f}")
+        print(f"{n:6d} {solar:17,.0f} {belief:18,.0f} {v0:10,.0f} {navigation:11,.0f} {solar / navigation:16.2f}")
     if args.day_robots:
         wall, steps = day_seconds(args.day_robots)
         print(f"whole day, {args.day_robots} robots: {steps} steps in {wall:.1f} s "

@@ -203,7 +203,7 @@ def _bound_widths(space: object) -> np.ndarray:
 
 class TaskCompletion:
     """The energy-autonomy task's task completion, ``info["task_completion"]`` in [0, 1]
-    (``mentor/SolarExploration-v0``), averaged over the genome's scenario-days."""
+    (``mentor/SolarExploration-v1``), averaged over the genome's scenario-days."""
 
     name = "tasks"
     info_keys: tuple[str, ...] = ("task_completion",)

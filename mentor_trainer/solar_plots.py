@@ -1,5 +1,5 @@
 """A trained model driven through one scenario-day of the energy-autonomy task
-(``mentor/SolarExploration-v0``, ``docs/solar.md``): the rollout
+(``mentor/SolarExploration-v1`` and v0, ``docs/solar.md``): the rollout
 (:func:`record_solar_day`), its day plot (:func:`plot_solar_day`: battery charge with the
 threshold, irradiance, panel state and the two objectives over the day's clock) and one
 rendered frame of it (:func:`save_frame`).
@@ -38,15 +38,11 @@ def _solar_env(model: Any, scenarios: Any) -> Any:
     return gym.make(model.env_id, disable_env_checker=True, **kwargs)
 
 
-def _term_offsets(robot: Any) -> dict[str, int]:
-    """Where each observation term starts (the sensors term holds the robot's sensors)."""
-    from mentor_envs.solar.task import OBSERVATION_TERMS
+def _term_offsets(env: Any) -> dict[str, int]:
+    """Where each observation term of the env's layout starts."""
+    from mentor_envs.solar.task import observation_terms, term_slices
 
-    offsets, at = {}, 0
-    for name, size in OBSERVATION_TERMS:
-        offsets[name] = at
-        at += robot.n_sensors if name == "sensors" else size
-    return offsets
+    return {name: part.start for name, part in term_slices(observation_terms(env.params, env.robot)).items()}
 
 
 def _frame_target(start_s: float, frame_hour: float) -> float:
@@ -107,7 +103,7 @@ def _roll_out(model: Any, env: Any, scenario: int, scenarios: Any, frame_hour: f
     if not isinstance(scenario, (int, np.integer)) or not 0 <= int(scenario) < n:
         raise ValueError(f"scenario {scenario!r} is out of range: the suite {unwrapped.scenarios.name!r} "
                          f"has {n} scenarios (0..{n - 1})")
-    at = _term_offsets(unwrapped.robot)
+    at = _term_offsets(unwrapped)
     low, high = env.action_space.low, env.action_space.high
     keys = ("clock_s", "charge_wh", "irradiance", "panel", "task_completion", "uncertainty_reduction")
     obs, info = env.reset(options={"scenario": int(scenario)})

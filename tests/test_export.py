@@ -25,7 +25,7 @@ ENVS = {
     "pendulum": ("Pendulum-v1", None, {"observation_scaling": "bounds", "action_squashing": "linear"}),
     "ugv": ("mentor/UGVNavigation-v0", "tuned", {}),
     "swarm": ("mentor/SwarmNavigation-v0", "tuned", {}),
-    "solar": ("mentor/SolarExploration-v0", "tuned", {}),
+    "solar": ("mentor/SolarExploration-v1", "tuned", {}),
 }
 #: float32 precision: these networks, several layers of sin, gauss and step, already move
 #: predict's own output by about this much when an input moves by one float32 ulp.

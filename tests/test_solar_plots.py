@@ -21,7 +21,7 @@ from mentor_trainer.cli import main  # noqa: E402
 from mentor_trainer.run_plots import plot_pareto_front  # noqa: E402
 from mentor_trainer.solar_plots import plot_solar_day, record_solar_day  # noqa: E402
 
-SOLAR = "mentor/SolarExploration-v0"
+SOLAR = "mentor/SolarExploration-v1"
 PNG_MAGIC = b"\x89PNG\r\n\x1a\n"
 
 
