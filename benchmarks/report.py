@@ -22,6 +22,8 @@ Adding a row set:
    ``{"text", "columns", "relation": ">=" | "<=", "than": number | [set names]}`` with
    optional ``"factor"`` (multiplies ``than``) and ``"statistic": "mean" | "max"``. A list of
    sets compares with the best of them (the highest mean for ``>=``, the lowest for ``<=``).
+   ``figures``, each ``{"path", "caption"}``: images a run of the set drew (a path under
+   ``docs/results/figures/``), shown after the section's table.
 3. Run ``python -m benchmarks.report`` and commit the data, the page and the figures.
 
 Speed measurements are tables a benchmark printed, side by side in one run: each folder of
@@ -140,6 +142,9 @@ def _check(name: str, meta: dict, rows: list[dict[str, str]]) -> None:
         absent = [c for c in column.split("+") if c not in rows[0]]
         if absent:
             raise ValueError(f"{name}/meta.json: columns[{key!r}] names {absent}, not in rows.csv")
+    for figure in meta.get("figures", []):
+        if not isinstance(figure, dict) or set(figure) != {"path", "caption"} or not (ROOT / figure["path"]).is_file():
+            raise ValueError(f"{name}/meta.json: a figure is {{'path', 'caption'}} with an existing path, got {figure!r}")
     for goal in meta.get("goals", []):
         if goal.get("relation") not in RELATIONS or goal.get("statistic", "mean") not in STATISTICS:
             raise ValueError(f"{name}/meta.json: a goal's relation must be one of {RELATIONS}, "
@@ -332,6 +337,10 @@ def render(sets: list[RowSet], figure_links: dict[str, str], speed: list[tuple[d
         out += ["", f"## {heading}", ""] + _table(members, keys)
         if section in figure_links:
             out += ["", f"![{heading}]({figure_links[section]})"]
+        for member in members:
+            for figure in member.meta.get("figures", []):
+                link = Path(os.path.relpath(ROOT / figure["path"], PAGE.parent)).as_posix()
+                out += ["", f"{figure['caption']}", "", f"![{figure['caption']}]({link})"]
     out += speed_section(speed)
     out += ["", "## Commands, settings and machines", "", COMMANDS, ""] + _commands(sets)
     out += ["", "## How to reproduce", "", REPRODUCE, "",

@@ -139,3 +139,17 @@ def test_speed_tables_go_on_the_page_as_printed_with_their_commands(tmp_path):
     (folder / "meta.json").write_text(json.dumps({k: v for k, v in meta.items() if k != "machine"}))
     with pytest.raises(ValueError, match="machine"):
         report.build(data, tmp_path / "results.md", tmp_path / "figures", draw_figures=False, speed_dir=speed)
+
+
+def test_a_sets_figures_follow_its_section_and_must_exist(tmp_path):
+    data = tmp_path / "data"
+    figure = "docs/results/figures/gymnasium.png"  # a committed figure
+    _write_set(data / "x", [{"seed": 0, "fresh_return_mean": 1.0}],
+               figures=[{"path": figure, "caption": "A figure of the set."}])
+    text = report.build(data, tmp_path / "results.md", tmp_path / "figures", draw_figures=False)
+    section = text[text.index("## Gymnasium tasks"):]
+    assert "A figure of the set." in section and "(results/figures/gymnasium.png)" in section
+    _write_set(data / "y", [{"seed": 0, "fresh_return_mean": 1.0}],
+               figures=[{"path": "docs/results/figures/none.png", "caption": "missing"}])
+    with pytest.raises(ValueError, match="figure"):
+        report.load(data)
