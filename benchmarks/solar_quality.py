@@ -93,6 +93,9 @@ def mentor_row(seed: int, args: argparse.Namespace) -> tuple[dict[str, Any], flo
         model.learn(n_generations=args.generations)
     wall = time.perf_counter() - started
     row = {"policy": "mentor", "seed": seed, **report(model), "FLOPs": policy_size(model)[1], "wall s": wall}
+    if args.save_models:
+        Path(args.save_models).mkdir(parents=True, exist_ok=True)
+        model.save(Path(args.save_models) / f"mentor_s{seed}.zip")
     model.close()
     return row, wall
 
@@ -151,6 +154,7 @@ def main(argv: list[str] | None = None) -> int:
     parser.add_argument("--rl-algos", nargs="+", choices=RL_ALGOS, default=list(RL_ALGOS), help="with --rl")
     parser.add_argument("--out", default="runs/solar_quality", help="folder for the RL runs")
     parser.add_argument("--csv", default=None, help="also write the rows to this CSV file")
+    parser.add_argument("--save-models", default=None, help="save each seed's MENTOR model here (mentor_s<seed>.zip)")
     args = parser.parse_args(argv)
     if args.first_seed < 0:
         parser.error(f"--first-seed must be >= 0, got {args.first_seed}")
