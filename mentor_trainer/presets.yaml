@@ -224,13 +224,15 @@ tuned-solar:
     constraint (Deb's constrained domination: feasible genomes first), with the solar
     map's uncertainty reduction as a second objective that is computed, logged and drawn
     on the front; inputs scaled to their bounds and actions clipped, so that a zero
-    output steers on the coverage target; each genome on four scenario-days of the wide
-    train suite and the best fifth on four more; the final pick among the last
-    generations' champions on the validation suite.
+    output steers on the coverage target; a start that moves (small initial weights: the
+    first networks follow the target, none stands still by construction) and small
+    weight steps; each genome on four scenario-days of the wide train suite and the best
+    fifth on four more; the final pick among the last generations' champions on the
+    validation suite.
   env: mentor/SolarExploration-v1
   family: tuned
-  generations: 40
-  quick_generations: 15
+  generations: 30
+  quick_generations: 10
   objectives: [tasks, map]
   constraints: [constraint_violation]
   schedule: single
@@ -239,6 +241,8 @@ tuned-solar:
     episodes_per_genome: 4
     top_extra_episodes: 4
     top_fraction: 0.2
+    weight_init_std: 0.1
+    weight_mutation_power: 0.1
     observation_scaling: bounds
     action_squashing: clip
     validation_scenarios: validation
