@@ -7,14 +7,17 @@ option costs) and of v0, beside the navigation env. The
 vector envs run in Gymnasium's default NEXT_STEP autoreset mode; only simulated
 robot-steps are counted. Then the wall time of one whole-day episode (720 decisions of
 120 s) for ``--day-robots`` robots at once (autoreset DISABLED, all robots start together).
-Last, MENTOR's evaluation on the same env: generations of a population of ``--population``
+Then the assessment of a policy on every scenario-day of the unseen suite (a saved MENTOR
+model with ``--assess-model``, else the reference controller), replayed on the native
+vector env and on single envs (as ``evaluate_seeded`` does with one of ``gymnasium.make``'s
+own keywords), with the same per-day results. Last, MENTOR's evaluation on the same env: generations of a population of ``--population``
 genomes with ``--episodes`` scenario-days each (plus the top genomes' extra episode) in
 one process, beside the raw vector env at N = population x episodes, and what
 ``--project`` such generations would take at that pace.
 
     OPENBLAS_NUM_THREADS=1 OMP_NUM_THREADS=1 python benchmarks/solar_throughput.py \
         [--seconds 2] [--sizes 1 64 1024] [--day-robots 1024] \
-        [--population 100] [--episodes 3] [--generations 3] [--project 50]
+        [--population 100] [--episodes 3] [--generations 3] [--project 50] [--assess-model MODEL.zip]
 
 Single-threaded numpy is what is measured; set the thread variables to 1 to be sure.
 """
@@ -64,6 +67,30 @@ def day_seconds(n: int) -> tuple[float, int]:
     return time.perf_counter() - start, steps
 
 
+def assessment_seconds(model_path: str | None) -> tuple[float, float, int]:
+    """Seconds to replay a policy on every unseen scenario-day on the native vector env and
+    on single envs, and the days; ``ValueError`` if the two replays differ."""
+    from baselines.solar_reference import SolarReferenceController
+    from mentor_trainer import MENTOR
+    from mentor_trainer.assessment import evaluate_seeded, fresh_seeds
+
+    if model_path:
+        policy = MENTOR.load(model_path, n_workers=0)
+    else:
+        policy = SolarReferenceController.for_env(gym.make(SOLAR_ID))
+    n = len(gym.make(SOLAR_ID, scenarios="unseen").unwrapped.scenarios)
+    plan = dict(scenarios=list(range(n)), info_keys=("task_completion", "constraint_violation"))
+    times, results = [], []
+    # ``disable_env_checker`` is one of make's own keywords: the assessment then replays on single envs.
+    for env_kwargs in ({"scenarios": "unseen"}, {"scenarios": "unseen", "disable_env_checker": False}):
+        start = time.perf_counter()
+        results.append(evaluate_seeded(policy, SOLAR_ID, fresh_seeds(n), env_kwargs=env_kwargs, **plan))
+        times.append(time.perf_counter() - start)
+    if not np.array_equal(results[0].info["task_completion"], results[1].info["task_completion"]):
+        raise ValueError("the vector and single-env replays differ")
+    return times[0], times[1], n
+
+
 def mentor_generations(population: int, episodes: int, generations: int) -> tuple[float, int]:
     """Mean wall time and robot-steps of a MENTOR generation on the solar env (one process,
     the objectives and the constraint of docs/solar.md); the first generation, which
@@ -91,6 +118,7 @@ def main() -> None:
     parser.add_argument("--episodes", type=int, default=3)
     parser.add_argument("--generations", type=int, default=3)
     parser.add_argument("--project", type=int, default=50)
+    parser.add_argument("--assess-model", default=None, help="a saved MENTOR model of v1 to time the assessment of")
     args = parser.parse_args()
     print(f"{'N':>6s} {'v1 robot-steps/s':>17s} {'v1 + belief terms':>18s} {'v0':>10s} {'navigation':>11s} "
           f"{'v1 / navigation':>16s}")
@@ -104,6 +132,10 @@ def main() -> None:
         wall, steps = day_seconds(args.day_robots)
         print(f"whole day, {args.day_robots} robots: {steps} steps in {wall:.1f} s "
               f"({args.day_robots * steps / wall:,.0f} robot-steps/s)")
+    vector_s, single_s, days = assessment_seconds(args.assess_model)
+    print(f"assessment on the {days} unseen scenario-days ({'the model' if args.assess_model else 'the reference'}): "
+          f"{vector_s:.1f} s on the native vector env, {single_s:.1f} s on single envs "
+          f"({single_s / vector_s:.1f}x), the same per-day results")
     if args.population:
         n = args.population * args.episodes
         raw = vector_rate(SOLAR_ID, n, args.seconds)
