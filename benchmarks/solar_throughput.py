@@ -3,17 +3,17 @@
 Random actions on the built-in ``train`` suite of ``mentor/SolarExploration-v1`` (its
 coverage target, every step folding a measurement into every robot's belief), of v1 with
 ``belief_terms=True`` (the belief also read at the observation's pattern: what that
-option costs) and of v0, beside the navigation env. The
-vector envs run in Gymnasium's default NEXT_STEP autoreset mode; only simulated
-robot-steps are counted. Then the wall time of one whole-day episode (720 decisions of
-120 s) for ``--day-robots`` robots at once (autoreset DISABLED, all robots start together).
-Then the assessment of a policy on every scenario-day of the unseen suite (a saved MENTOR
-model with ``--assess-model``, else the reference controller), replayed on the native
-vector env and on single envs (as ``evaluate_seeded`` does with one of ``gymnasium.make``'s
-own keywords), with the same per-day results. Last, MENTOR's evaluation on the same env: generations of a population of ``--population``
-genomes with ``--episodes`` scenario-days each (plus the top genomes' extra episode) in
-one process, beside the raw vector env at N = population x episodes, and what
-``--project`` such generations would take at that pace.
+option costs) and of v0, beside the navigation env. The vector envs run in Gymnasium's
+default NEXT_STEP autoreset mode; only simulated robot-steps are counted. Then the wall
+time of one whole-day episode (720 decisions of 120 s) for ``--day-robots`` robots at
+once (autoreset DISABLED, all robots start together). Then the assessment of a policy on
+every scenario-day of the unseen suite (a saved MENTOR model with ``--assess-model``,
+else the reference controller), replayed on the native vector env and on single envs
+(as ``evaluate_seeded`` does with one of ``gymnasium.make``'s own keywords), with the
+same per-day results. Last, MENTOR's evaluation on the same env: generations of a
+population of ``--population`` genomes with ``--episodes`` scenario-days each (plus the
+top genomes' extra episode) in one process, beside the raw vector env at N = population
+x episodes, and what ``--project`` such generations would take at that pace.
 
     OPENBLAS_NUM_THREADS=1 OMP_NUM_THREADS=1 python benchmarks/solar_throughput.py \
         [--seconds 2] [--sizes 1 64 1024] [--day-robots 1024] \
