@@ -53,26 +53,26 @@ __all__ = ["SolarReferenceController", "LOW_MARGIN", "HIGH_MARGIN", "FULL_MARGIN
            "SHADE_FRACTION", "RELOCATE_GAIN", "USEFUL_SAFETY", "NEAR_TASK_M", "CHORD_M", "CHORD_OFFSET",
            "CLEAR_AHEAD_M"]
 
-#: Start charging below this margin (charge - threshold) / capacity: 25 Wh over a 20 Wh
-#: threshold on the default pack, seven hours of the always-on draw (3.5 W), so a cloudy
-#: spell or a shaded street between the decision and the panel still leaves the
-#: threshold unbroken.
-LOW_MARGIN = 0.25
+#: Start charging below this margin (charge - threshold) / capacity: 30 Wh over a 20 Wh
+#: threshold on the default pack, more than eight hours of the always-on draw (3.5 W), so
+#: a cloudy spell or a shaded street between the decision and the panel still leaves the
+#: threshold unbroken. The four levels were chosen on the train and validation suites
+#: of v1 (the most scenario-days with the constraint held), never on unseen.
+LOW_MARGIN = 0.30
 #: Keep charging (panel open) until this margin: 80 Wh on the default pack. Well above
 #: :data:`LOW_MARGIN`, so the robot does not flap between charging and driving every
 #: decision, and below full, where the charge controller spills the surplus.
 HIGH_MARGIN = 0.60
 #: The evening target: a night at the always-on draw with no useful sun lasts up to
-#: 14 h in spring at 43 N (49 Wh); topping up to 98 Wh before dusk keeps 20 Wh of
-#: reserve with margin to spare, and the last two hours of weak sun add little
-#: exploration anyway.
-FULL_MARGIN = 0.78
+#: 14 h in spring at 43 N (49 Wh); topping up to 100 Wh before dusk keeps 20 Wh of
+#: reserve with margin to spare, and the last hours of weak sun add little exploration.
+FULL_MARGIN = 0.80
 #: The evening: the clear-sky irradiance on the open panel an hour ahead is below this
-#: (x 1000 W/m^2) and lower than now. At 43 N it falls under 500 W/m^2 about four hours
-#: before sunset in spring and summer: the weakening sun needs that long to fill the
-#: pack from the daytime hysteresis band, and in early spring, with a weaker sun and a
-#: longer night, the whole afternoon is evening.
-EVENING_CLEAR = 0.50
+#: (x 1000 W/m^2) and lower than now. At 43 N it falls under 600 W/m^2 about five hours
+#: before sunset in spring and summer: a cloudy afternoon's weaker sun needs that long to
+#: fill the pack from the daytime hysteresis band, and in early spring, with a weaker sun
+#: and a longer night, the whole afternoon is evening.
+EVENING_CLEAR = 0.60
 #: A spot is shaded when the measured irradiance is below this share of the clear-sky
 #: one: a building's shadow leaves the diffuse part only (typically 10-30 %), while
 #: fair-weather clouds leave more than half (the linear cloud-cover rule keeps at least 35 %).

@@ -144,7 +144,7 @@ def test_mo_variant_runs_through_mo_gymnasiums_wrappers_and_its_weighted_sum_is_
         total += vec
         if te or tr:
             break
-    np.testing.assert_allclose(info["episode"]["r"], total)
+    np.testing.assert_allclose(info["episode"]["r"], total, rtol=1e-5)  # MO-Gymnasium sums in float32
     assert total[0] == pytest.approx(info["task_completion"], abs=1e-5)
     assert total[1] == pytest.approx(info["uncertainty_reduction"], rel=1e-4)
     venv = gym.make_vec(MO, num_envs=2, vectorization_mode="vector_entry_point", episode_hours=1.0)
@@ -207,3 +207,24 @@ def test_a_model_of_one_version_evaluated_on_the_other_is_a_clear_error():
                 evaluate_seeded(model, V1, [0], env_kwargs=env_kwargs)
     finally:
         model.close()
+
+
+def test_drives_keep_room_to_turn():
+    # Absolute steering, so that the test names the headings; a wall 40 m east of the start.
+    wall = ((140.0, 50.0, 150.0, 150.0, 10.0),)
+    suite = _suite(buildings=wall, tasks=((250.0, 250.0, 10.0),))
+    env = SolarExplorationEnv(scenarios=suite, steering="absolute")
+    env.reset(seed=0, options={"scenario": 0})
+    _, _, _, _, info = env.step(np.array([0.0, 1.0, -1.0], dtype=np.float32))  # east, into the wall
+    x, y, _ = env.pose
+    radius = math.hypot(0.2, 0.15)  # the body's half-diagonal: its turning circle
+    assert info["collisions"] == 1 and x == pytest.approx(140.0 - radius - 0.05)
+    env.step(np.array([0.5, -0.5, -1.0], dtype=np.float32))  # a quarter turn left, then 12.5 m north along the wall
+    assert env.pose[2] == pytest.approx(0.5 * math.pi) and env.pose[1] == pytest.approx(y + 12.5)
+    env.step(np.array([-1.0, -1.0, -1.0], dtype=np.float32))  # beside the wall, a half turn is still made
+    assert env.pose[2] == pytest.approx(-0.5 * math.pi)
+    # v0 sweeps the body only: it stops 0.05 m short of the wall with its front.
+    v0 = SolarExplorationV0Env(scenarios=suite)
+    v0.reset(seed=0, options={"scenario": 0})
+    v0.step(np.array([0.0, 1.0, -1.0], dtype=np.float32))
+    assert v0.pose[0] == pytest.approx(140.0 - 0.2 - 0.05)

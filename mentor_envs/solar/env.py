@@ -71,7 +71,8 @@ class SolarExplorationEnv(RendererOwner, gym.Env):
     | 2   | panel     | ``a2 > 0`` | - | > 0: open the panel (or keep it open) and stand still; <= 0: fold it, then move |
 
     (1) ``steering="absolute"`` (v0): ``a0 * pi`` from the heading; a turn is refused if the
-    turned body would touch a building or the edge. (2) Below 0.5 m (``a1 < -0.98``) no
+    turned body would touch a building or the edge (with ``turning_room``, v1's default,
+    drives keep the turning circle clear, so no turn is refused). (2) Below 0.5 m (``a1 < -0.98``) no
     move is made, and with ``"target"`` steering no turn either: the robot stands still.
     The target bearing is the coverage target's of the last observation (terms 16, 17), so
     ``a0 = 0`` heads for it. A step lasts ``decision_s`` (120 s) of simulated time
@@ -174,7 +175,7 @@ class SolarExplorationEnv(RendererOwner, gym.Env):
                    episode_hours=24.0, k_task=1.0, k_map=0.05, success_completion=0.5,
                    task_cell_m=2.0, task_done=0.9, belief_memory_s=3600.0, battery=None,
                    belief=None, steering="target", target_terms=True, pose_terms=False,
-                   belief_terms=False, near_field_m=20.0, render_mode=None)
+                   belief_terms=False, near_field_m=20.0, turning_room=True, render_mode=None)
     ```
 
     ``scenarios``: ``"train"``, ``"validation"``, ``"unseen"`` or a :class:`CampusSuite`
@@ -186,7 +187,8 @@ class SolarExplorationEnv(RendererOwner, gym.Env):
 
     ## Version History
 
-    * v1: the coverage target in the observation and as the steering's reference,
+    * v1: the coverage target in the observation and as the steering's reference, drives
+      that keep room to turn,
       near-field distances, no pose or belief terms by default, ``k_map`` 0.05, the cost
       in ``info``, a wider train suite and a validation suite.
     * v0: initial version (:class:`SolarExplorationV0Env`).
@@ -208,7 +210,7 @@ class SolarExplorationEnv(RendererOwner, gym.Env):
                  success_completion: float = 0.5, task_cell_m: float = 2.0, task_done: float = 0.9,
                  belief_memory_s: float = 3600.0, battery=None, belief: dict | None = None,
                  steering: str = "target", target_terms: bool = True, pose_terms: bool = False,
-                 belief_terms: bool = False, near_field_m: float = 20.0,
+                 belief_terms: bool = False, near_field_m: float = 20.0, turning_room: bool = True,
                  render_mode: str | None = None) -> None:
         if render_mode is not None and render_mode not in self.metadata["render_modes"]:
             raise ValueError(f"render_mode must be None or one of {self.metadata['render_modes']}, got {render_mode!r}")
@@ -216,7 +218,8 @@ class SolarExplorationEnv(RendererOwner, gym.Env):
                                   success_completion=success_completion, task_cell_m=task_cell_m,
                                   task_done=task_done, belief_memory_s=belief_memory_s, battery=battery,
                                   belief=belief, steering=steering, target_terms=target_terms,
-                                  pose_terms=pose_terms, belief_terms=belief_terms, near_field_m=near_field_m)
+                                  pose_terms=pose_terms, belief_terms=belief_terms, near_field_m=near_field_m,
+                                  turning_room=turning_room)
         self.robot = SOLAR_UGV
         self.scenarios = resolve_campus_suite(scenarios, self.suite_names)
         self.render_mode = render_mode

@@ -449,6 +449,33 @@ class SolarSimulator:
         return np.stack([np.where(aimed, np.cos(bearing), 0.0), np.where(aimed, np.sin(bearing), 0.0),
                          reach_term, top / self._samples], axis=1)
 
+    def _disc_free(self, x, y, cos_h, sin_h, rects, r: float) -> np.ndarray:
+        """How far (m, up to a metre past the longest move) the robot's turning circle, a disc of radius
+        ``r`` about its centre, moves along its heading before it touches a building or the
+        campus's edge: the centre's ray against each building grown by ``r`` (the
+        rectangle grown along x, along y, and discs of radius ``r`` at its corners) and the
+        campus shrunk by ``r``. Every pose a move reaches then leaves room to turn."""
+        # Past the longest move, so that a clipped reading never equals a move's length.
+        longest = self.robot.translate_range[1] + 1.0
+        w, h = self.extent
+        # Rectangles grown along one axis each, in coordinates shifted by -r so that the
+        # shrunk campus is [0, W - 2r] x [0, H - 2r].
+        xmin, ymin, xmax, ymax = rects
+        grown = (np.concatenate([xmin - 2.0 * r, xmin - r], axis=1), np.concatenate([ymin - r, ymin - 2.0 * r], axis=1),
+                 np.concatenate([xmax, xmax - r], axis=1), np.concatenate([ymax - r, ymax], axis=1))
+        n = len(x)
+        free = cast_rays((x - r)[:, None], (y - r)[:, None], cos_h[:, None], sin_h[:, None], grown,
+                         np.full(n, w - 2.0 * r), np.full(n, h - 2.0 * r), longest)[:, 0]
+        # The corner discs.
+        cx = np.concatenate([xmin, xmax, xmin, xmax], axis=1) - x[:, None]
+        cy = np.concatenate([ymin, ymin, ymax, ymax], axis=1) - y[:, None]
+        along = cx * cos_h[:, None] + cy * sin_h[:, None]
+        miss2 = cx * cx + cy * cy - along * along
+        hit = (miss2 < r * r) & (along > 0.0)
+        t = along - np.sqrt(np.maximum(r * r - miss2, 0.0))
+        corner = np.where(hit, np.maximum(t, 0.0), np.inf).min(axis=1)
+        return np.minimum(free, corner)
+
     def _way(self, idx, lost, cells, first_stop) -> tuple[np.ndarray, np.ndarray]:
         """For the robots ``lost`` (positions in ``idx``) with no gaining ray: the ray (index,
         NaN for none) whose reachable samples come nearest, along the ground, to the open
@@ -502,7 +529,11 @@ class SolarSimulator:
         turn_time = np.where(turned, turn_time, 0.0)
         cos_h, sin_h = np.cos(h1), np.sin(h1)
         translate = np.minimum(translate, (time_left - turn_time) * robot.linear_speed)
-        collided, free = sweep_collisions(x, y, cos_h, sin_h, translate, hl, hw, rects, w, hh)
+        if p.turning_room:
+            free = self._disc_free(x, y, cos_h, sin_h, rects, math.hypot(hl, hw))
+            collided = free <= translate
+        else:
+            collided, free = sweep_collisions(x, y, cos_h, sin_h, translate, hl, hw, rects, w, hh)
         moved = np.where(collided, np.maximum(free - BACKOFF_M, 0.0), translate)
         x1, y1 = x + moved * cos_h, y + moved * sin_h
         motion = np.minimum((turn_time + moved / robot.linear_speed) / dt, 1.0)

@@ -62,7 +62,7 @@ OBSERVATION_TERMS = tuple((name, _TERM_SIZES[name]) for name in (
 #: The settings that make the env ``mentor/SolarExploration-v0`` (its observation, its
 #: absolute steering and its reward weights); v1's are :class:`SolarParams`'s defaults.
 V0_OPTIONS = {"k_map": 1.0, "steering": "absolute", "target_terms": False, "pose_terms": True,
-              "belief_terms": True, "near_field_m": 0.0}
+              "belief_terms": True, "near_field_m": 0.0, "turning_room": False}
 
 #: Steering modes: ``"target"`` turns relative to the coverage target's bearing, ``"absolute"``
 #: relative to the heading.
@@ -116,6 +116,10 @@ class SolarParams:
     :param belief_terms: observe the belief's mean and standard deviation around the robot
         (default False; v0: True). The belief is kept and measured either way (the map
         reward and ``uncertainty_reduction``); only reading it for the observation costs.
+    :param turning_room: straight moves keep the robot's turning circle (its body's
+        half-diagonal, 0.25 m) clear of buildings and the campus's edge, so that every pose
+        it reaches can turn to any heading (default True; v0: False, where only the body is
+        swept and a robot driven along a wall could be left unable to turn).
     :param near_field_m: distances in the target and task terms are observed as
         ``exp(-d / near_field_m)`` (1 at the target, 0.29 at 25 m; default 20 m);
         0 (v0): ``d / campus diagonal``.
@@ -136,6 +140,7 @@ class SolarParams:
     pose_terms: bool = False
     belief_terms: bool = False
     near_field_m: float = 20.0
+    turning_room: bool = True
 
     def __post_init__(self) -> None:
         for name in ("decision_s", "episode_hours", "task_cell_m", "belief_memory_s"):
@@ -164,7 +169,7 @@ class SolarParams:
         object.__setattr__(self, "belief", dict(self.belief))
         if self.steering not in STEERINGS:
             raise ValueError(f"steering must be one of {STEERINGS}, got {self.steering!r}")
-        for name in ("target_terms", "pose_terms", "belief_terms"):
+        for name in ("target_terms", "pose_terms", "belief_terms", "turning_room"):
             if not isinstance(getattr(self, name), (bool, np.bool_)):
                 raise ValueError(f"{name} must be True or False, got {getattr(self, name)!r}")
             object.__setattr__(self, name, bool(getattr(self, name)))

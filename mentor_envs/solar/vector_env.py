@@ -57,7 +57,7 @@ class SolarExplorationVectorEnv(RendererOwner, VectorEnv):
                  success_completion: float = 0.5, task_cell_m: float = 2.0, task_done: float = 0.9,
                  belief_memory_s: float = 3600.0, battery=None, belief: dict | None = None,
                  steering: str = "target", target_terms: bool = True, pose_terms: bool = False,
-                 belief_terms: bool = False, near_field_m: float = 20.0,
+                 belief_terms: bool = False, near_field_m: float = 20.0, turning_room: bool = True,
                  autoreset_mode: AutoresetMode | str = AutoresetMode.NEXT_STEP, render_mode: str | None = None,
                  render_envs: tuple[int, ...] = (0,), max_episode_steps: int | None = None) -> None:
         mode = checked_vector_args(num_envs, autoreset_mode)
@@ -69,7 +69,8 @@ class SolarExplorationVectorEnv(RendererOwner, VectorEnv):
                                   success_completion=success_completion, task_cell_m=task_cell_m,
                                   task_done=task_done, belief_memory_s=belief_memory_s, battery=battery,
                                   belief=belief, steering=steering, target_terms=target_terms,
-                                  pose_terms=pose_terms, belief_terms=belief_terms, near_field_m=near_field_m)
+                                  pose_terms=pose_terms, belief_terms=belief_terms, near_field_m=near_field_m,
+                                  turning_room=turning_room)
         self.num_envs = int(num_envs)
         self.robot = SOLAR_UGV
         self.scenarios = resolve_campus_suite(scenarios, self.suite_names)
