@@ -31,6 +31,7 @@ nav:
   - Method: method.md
   - Architecture: architecture.md
   - Results: results.md
+  - Speed: speed.md
   - API reference:
       - MENTOR: api/trainer.md
       - Configuration: api/config.md

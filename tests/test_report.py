@@ -32,13 +32,14 @@ def test_committed_page_is_what_the_rows_give(tmp_path):
     committed = (ROOT / "docs" / "results.md").read_text()
     assert text == committed, "docs/results.md is stale: run python -m benchmarks.report"
     assert len(committed.splitlines()) <= 400
+    assert report.build_speed() == (ROOT / "docs" / "speed.md").read_text(), "docs/speed.md is stale"
 
 
 def test_check_mode_reports_a_stale_page(tmp_path):
     data = tmp_path / "data"
     _write_set(data / "pendulum-mentor-420-seconds", [{"seed": 0, "fresh_return_mean": -190.0}])
     page, figures = tmp_path / "results.md", tmp_path / "results" / "figures"
-    args = ["--data", str(data), "--page", str(page), "--figures", str(figures)]
+    args = ["--data", str(data), "--page", str(page), "--figures", str(figures), "--speed-page", str(tmp_path / "speed.md")]
     assert report.main(args + ["--check"]) == 1  # no page yet
     assert report.main(args) == 0
     assert report.main(args + ["--check"]) == 0
@@ -134,8 +135,15 @@ def test_speed_tables_go_on_the_page_as_printed_with_their_commands(tmp_path):
             "machine": "test machine", "note": "Steps per second, side by side."}
     (folder / "meta.json").write_text(json.dumps(meta))
     text = report.build(data, tmp_path / "results.md", tmp_path / "figures", draw_figures=False, speed_dir=speed)
-    assert "## Speed" in text and "### Evaluation against raw stepping" in text
-    assert table in text and "python benchmarks/throughput.py" in text
+    assert "## Speed" in text and "(speed.md)" in text and table not in text  # the results page links them
+    speed_page = report.build_speed(speed)
+    assert speed_page.startswith("# Speed") and "## Evaluation against raw stepping" in speed_page
+    assert table in speed_page and "python benchmarks/throughput.py" in speed_page
+    args = ["--data", str(data), "--page", str(tmp_path / "results.md"), "--figures", str(tmp_path / "figures"),
+            "--speed", str(speed), "--speed-page", str(tmp_path / "speed.md")]
+    assert report.main(args) == 0 and report.main(args + ["--check"]) == 0
+    (tmp_path / "speed.md").write_text(speed_page + "edited by hand\n")
+    assert report.main(args + ["--check"]) == 1  # --check covers the speed page too
     (folder / "meta.json").write_text(json.dumps({k: v for k, v in meta.items() if k != "machine"}))
     with pytest.raises(ValueError, match="machine"):
         report.build(data, tmp_path / "results.md", tmp_path / "figures", draw_figures=False, speed_dir=speed)

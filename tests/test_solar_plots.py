@@ -57,7 +57,7 @@ def test_the_catalog_knows_the_energy_task():
 def test_training_reports_the_held_out_figures(solar_run):
     _, printed = solar_run
     report = {line.split("(")[0].strip(): line for line in printed.splitlines() if " episodes): " in line}
-    assert set(report) == {"train", "unseen"}
+    assert set(report) == {"train", "validation", "unseen"}
     for line in report.values():
         assert "task completion" in line and "constraint held" in line
 
