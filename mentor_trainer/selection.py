@@ -21,6 +21,8 @@ Conventions shared by every function here:
 
 from __future__ import annotations
 
+import bisect
+
 import numpy as np
 from scipy.stats import rankdata
 
@@ -109,14 +111,17 @@ def non_dominated_ranks(objectives: np.ndarray, violation: np.ndarray | None = N
         ``int64 [n]``: 0 for the first (non-dominated) front, 1 for the front that is
         non-dominated once front 0 is removed, and so on.
 
-    Cost: with one objective a sort, O(n log n); with more an ``[n, n]`` boolean
-    dominance matrix (1 MB at n = 1000), O(k n^2) time.
+    Cost: with one objective a sort, O(n log n); with two a sort and a sweep, O(n log n)
+    (:func:`_ranks_of_two_objectives`); with more an ``[n, n]`` boolean dominance matrix
+    (1 MB at n = 1000), O(k n^2) time.
     """
     F = _check_objectives(objectives)
     n = F.shape[0]
     v = _check_violation(violation, n)
     if F.shape[1] == 1:
         return _ranks_of_one_objective(F[:, 0], v)
+    if F.shape[1] == 2:
+        return _ranks_of_two_objectives(F, v)
     return _ranks_by_domination(F, v)
 
 
@@ -131,6 +136,50 @@ def _ranks_of_one_objective(f: np.ndarray, v: np.ndarray | None) -> np.ndarray:
     new = np.concatenate([[False], (fs[1:] != fs[:-1]) | (vs[1:] != vs[:-1])])
     ranks = np.empty(len(f), dtype=np.int64)
     ranks[order] = np.cumsum(new)
+    return ranks
+
+
+def _ranks_of_two_objectives(F: np.ndarray, v: np.ndarray | None) -> np.ndarray:
+    """:func:`non_dominated_ranks` of two objectives by a sweep (Jensen 2003), O(n log n).
+
+    Deb's rule layers the fronts: every row of a smaller violation dominates every row of
+    a larger one, so each group of equal violation, smallest first, ranks after the last
+    front of the groups before it. Within a group, equal rows share a rank, and the
+    distinct ones are swept in order of the first objective, then the second, both
+    descending: a row is dominated by an earlier one exactly when that row's second
+    objective is at least its own, so front ``k`` dominates it when the largest second
+    objective in ``k``, the one of the row it took last, is. Those values do not increase
+    with ``k``: a binary search finds the first front that does not dominate the row.
+    """
+    n = F.shape[0]
+    ranks = np.empty(n, dtype=np.int64)
+    if v is None:
+        groups = [np.arange(n)]
+    else:  # the rows of each violation value, smallest first
+        order = np.argsort(v, kind="stable")
+        starts = np.flatnonzero(np.concatenate([[True], v[order][1:] != v[order][:-1]]))
+        groups = np.split(order, starts[1:])
+    base = 0
+    for rows in groups:
+        if len(rows) == 1:  # a violation no other row has: a front of its own
+            ranks[rows] = base
+            base += 1
+            continue
+        # + 0.0 turns -0.0 into 0.0: signed zeros are one value, as the domination test has them.
+        points, inverse = np.unique(F[rows] + 0.0, axis=0, return_inverse=True)
+        order = np.lexsort((-points[:, 1], -points[:, 0]))
+        fronts: list[float] = []  # per front, minus the largest second objective in it
+        point_rank = np.empty(len(points), dtype=np.int64)
+        for i in order.tolist():
+            key = -float(points[i, 1])
+            k = bisect.bisect_right(fronts, key)
+            if k == len(fronts):
+                fronts.append(key)
+            else:
+                fronts[k] = key
+            point_rank[i] = k
+        ranks[rows] = base + point_rank[inverse.reshape(-1)]
+        base += len(fronts)
     return ranks
 
 

@@ -298,6 +298,34 @@ def test_one_objective_ranks_by_sorting_equal_the_dominance_matrix():
     assert non_dominated_ranks(values[:, None])[0] == non_dominated_ranks(values[:, None])[1]
 
 
+@pytest.mark.parametrize("seed", range(4))
+def test_two_objective_ranks_by_the_sweep_equal_the_dominance_matrix(seed):
+    from mentor_trainer.selection import _ranks_by_domination
+
+    rng = np.random.default_rng(seed)
+    n = 300
+    # Few distinct values: ties in one objective, in both (duplicates), and signed zeros.
+    values = rng.integers(-4, 5, size=(n, 2)).astype(np.float64)
+    values[:4] = [[0.0, 1.0], [-0.0, 1.0], [0.0, -0.0], [-0.0, 0.0]]
+    continuous = rng.normal(size=(n, 2))
+    violation = np.where(rng.random(n) < 0.4, rng.integers(0, 3, size=n).astype(np.float64), 0.0)
+    for F in (values, continuous):
+        for v in (None, violation, np.zeros(n)):
+            np.testing.assert_array_equal(non_dominated_ranks(F, v), _ranks_by_domination(F, v))
+    assert non_dominated_ranks(values)[0] == non_dominated_ranks(values)[1]
+
+
+def test_two_objective_ranks_agree_with_pymoo():
+    from pymoo.util.nds.non_dominated_sorting import NonDominatedSorting
+
+    F = np.random.default_rng(7).normal(size=(500, 2))
+    fronts = NonDominatedSorting().do(-F)  # pymoo minimises
+    expected = np.empty(len(F), dtype=np.int64)
+    for rank, front in enumerate(fronts):
+        expected[front] = rank
+    np.testing.assert_array_equal(non_dominated_ranks(F), expected)
+
+
 def test_tournaments_of_a_large_pool_draw_distinct_candidates_at_linear_cost():
     from mentor_trainer.selection import DENSE_TOURNAMENT_DRAWS, _distinct_draws
 
