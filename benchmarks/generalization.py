@@ -80,10 +80,9 @@ def run_one(robot: str, schedule: str, seed: int, generations: int | None, out: 
         # The same run without the pick: its last generation's best (the archive's first
         # genome of that generation), tested on the same suites.
         picked_genome = model.best_genome
-        model.best_genome = model.champions.genomes[model.champions.last_best_index]
-        model._best_network = None
+        model.best_genome = model.champions.genomes[model.champions.last_best_index]  # the setter recompiles
         last = assess(model, env_id, None, 0, SUITES)
-        model.best_genome, model._best_network = picked_genome, None
+        model.best_genome = picked_genome
         unpicked = {"last_best_" + suite.replace("-", "_") + "_success": last[suite]["mean_is_success"]
                     for suite in SUITES}
     split: dict[str, float] = {}

@@ -33,7 +33,7 @@ from mentor_trainer.objectives import InfoConstraint, Objective, resolve_constra
 from mentor_trainer.presets import PRESET_CONSTRAINTS, PRESET_OBJECTIVES, PRESET_SCHEDULES, make_config, resolve_preset
 from mentor_trainer.refinement import RefinementSetup, refine
 from mentor_trainer.reports import GenerationProgress, RefinementProgress, log_generation, log_validation
-from mentor_trainer.reproduction import OUTPUT_ACTIVATION, Breeding, initial_population
+from mentor_trainer.reproduction import Breeding, initial_population
 from mentor_trainer.run_directory import append_generation, write_refinement
 from mentor_trainer.run_state import RunField, RunState, rebuild_arguments, resolve_seed
 from mentor_trainer.schedule import Budget, check_schedule
@@ -170,10 +170,6 @@ class MENTOR:
     def stage(self) -> int:
         """The dual schedule's stage, 1 or 2 (the single schedule stays in 1)."""
         return self._run.stages.stage
-
-    @property
-    def output_activation(self) -> int:
-        return OUTPUT_ACTIVATION
 
     @property
     def device(self) -> torch.device:

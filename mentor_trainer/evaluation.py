@@ -69,10 +69,6 @@ class EpisodeResults:
     transitions: list[np.ndarray] | None = None
     timing: EvaluationTiming = field(default_factory=lambda: EvaluationTiming())
 
-    @property
-    def total_steps(self) -> int:
-        return int(self.lengths.sum())
-
 
 @dataclass
 class EvaluationTiming:
