@@ -42,7 +42,7 @@ DEFAULT_ENV = "LunarLander-v3"
 #: (``mentor_trainer.presets.PRESET_GENERATIONS``).
 DEFAULT_GENERATIONS = 60
 #: What ``mentor train`` runs by default for the presets that have one (their
-#: ``quick_generations``): a budget of a few minutes on a 2-core machine; ``--full`` runs the
+#: ``quick_generations``): a short budget, to see the command work end to end; ``--full`` runs the
 #: preset's full count instead. Presets without one run in full by default.
 QUICK_GENERATIONS = PRESET_QUICK_GENERATIONS
 #: The preset each env trains with unless --preset says otherwise (``--preset thesis``:

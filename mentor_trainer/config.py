@@ -73,9 +73,9 @@ class MENTORConfig:
         once per child with its probability (NEAT); ``"per_gene"``: the thesis's per-gene
         reading, each enabled edge is split with ``add_node_prob``, each node sprouts an
         edge with ``add_edge_prob``, each edge / hidden node is removed with its
-        probability. The default is ``"per_genome"`` because per-gene node addition at the
-        thesis's 0.05 adds about four nodes per generation to a 78-edge network, which
-        bloats networks without improving them (measured in the benchmarks).
+        probability. The default is ``"per_genome"`` because per-gene node addition splits
+        a share of every child's edges each generation, which grows networks faster than
+        selection can use the new nodes.
 
     Niching (:mod:`mentor_trainer.niching`)
     :param compatibility_disjoint_coefficient, compatibility_excess_coefficient,

@@ -11,8 +11,8 @@ Pendulum-v1:
 
 # Navigation: no RL Zoo entry. Set here, NOT tuned. lr 1e-3 as Pendulum; a 64-64 MLP
 # (the RL Zoo's choice for its small robot tasks, FetchReach and donkey) and one
-# gradient step per 4 env steps (2 every 8): on this 2-core shared machine SB3's
-# default ratio of 1 makes SAC many times slower in wall time than PPO for the same env steps.
+# gradient step per 4 env steps (2 every 8): SB3's default ratio of 1 makes SAC many
+# times slower in wall time than PPO for the same env steps (docs/results.md has both).
 mentor/UGVNavigation-v0:
   n_timesteps: !!float 1e5
   policy: 'MlpPolicy'
