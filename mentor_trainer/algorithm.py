@@ -52,8 +52,8 @@ class MENTOR:
     :param env: a Gymnasium env id or an env instance (made by ``gymnasium.make`` to run
         on several processes; an instance without a spec runs in this process).
     :param preset: a named parameter set of :data:`mentor_trainer.presets.PRESETS`
-        (e.g. ``"thesis-lunarlander"``), or ``"thesis"`` for the thesis preset of the env;
-        keyword hyperparameters override it.
+        (e.g. ``"thesis-lunarlander"``), or a family, ``"thesis"`` or ``"tuned"``, for that
+        family's preset of the env; keyword hyperparameters override it.
     :param objectives: objective names or objects (see :mod:`mentor_trainer.objectives`);
         the first one is the performance objective. ``None``: the preset's, else ``"return"``.
     :param constraints: final-info keys (or constraint objects) whose value is an
@@ -64,8 +64,8 @@ class MENTOR:
         ``"dual"``: stage 1 selects on all objectives for ``stage1_fraction`` of the
         budget, stage 2 on the first one (see :mod:`mentor_trainer.schedule`).
         ``"multi"``: all objectives for the whole run. ``None``: the preset's, else
-        ``"single"``. Both
-        run the same episodes per generation: equal budgets, equal evaluations.
+        ``"single"``. All three run the same episodes per generation: equal budgets,
+        equal evaluations.
     :param seed: seeds every random draw of the run (``None``: a fresh random seed).
     :param env_kwargs: keyword arguments for ``gymnasium.make`` of the env id (a preset
         may imply some, see :data:`mentor_trainer.presets.PRESET_ENV_KWARGS`).
