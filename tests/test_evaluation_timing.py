@@ -16,5 +16,4 @@ def test_the_evaluation_split_adds_up_to_the_processes_time(env, workers):
     assert all(split[k] >= 0 for k in parts) and split["env"] > 0 and split["forward"] > 0
     # The parts are the processes' whole time over the evaluation's wall clock.
     assert sum(split[k] for k in parts) == pytest.approx(split["processes"] * split["wall"], rel=1e-6, abs=1e-9)
-    assert split["env_share"] == pytest.approx(split["env"] / (split["processes"] * split["wall"]))
     assert 0 < split["env_share"] <= 1

@@ -1,5 +1,6 @@
 """Stable-Baselines3's tools work unmodified: evaluate_policy, callbacks, the logger and TensorBoard."""
 
+import math
 
 import gymnasium as gym
 from stable_baselines3.common.callbacks import (
@@ -24,13 +25,15 @@ def test_sb3_evaluate_policy_and_callbacks_work_unmodified(tmp_path):
     ckpt_cb = CheckpointCallback(save_freq=1, save_path=str(tmp_path / "ckpt"), name_prefix="mentor")
     model.learn(n_generations=5, callback=CallbackList([ckpt_cb, eval_cb]))
     assert model.generation == 1  # stopped by StopTrainingOnRewardThreshold after one generation
-    assert eval_cb.best_mean_reward > 0
+    # One evaluation ran (its mean is finite, -inf before any) and was the best so far.
+    assert math.isfinite(eval_cb.last_mean_reward) and eval_cb.best_mean_reward == eval_cb.last_mean_reward
     assert (tmp_path / "best" / "best_model.zip").exists()
     checkpoints = list((tmp_path / "ckpt").glob("mentor_*_steps.zip"))
     assert len(checkpoints) == 1
     MENTOR.load(checkpoints[0])  # a checkpoint loads
-    mean, std = evaluate_policy(model, model.get_env(), n_eval_episodes=3)
-    assert mean > 0
+    rewards, lengths = evaluate_policy(model, model.get_env(), n_eval_episodes=3, return_episode_rewards=True)
+    # Three whole CartPole episodes through SB3's loop: +1 a step, so each return is its length.
+    assert len(rewards) == len(lengths) == 3 and rewards == [float(n) for n in lengths]
 
 
 def test_callback_on_step_fires_once_per_generation_and_can_stop():
