@@ -135,6 +135,7 @@ class MENTOR:
                 objective.setup(self)
         self._best_network: BatchedNetwork | None = None  # the policy's, compiled on first use
         self._logger: Logger | None = None
+        self._custom_logger = False  # set_logger's: learn keeps it (SB3's rule)
         self._vec_env: Any = None
         self.run_dir = None if run_dir is None else Path(run_dir)
         if _setup_population:
@@ -187,7 +188,10 @@ class MENTOR:
         return self._logger
 
     def set_logger(self, logger: Logger) -> None:
+        """Log to ``logger`` from now on: ``learn`` keeps it, whatever ``tensorboard_log``
+        says, as SB3's ``set_logger`` does."""
         self._logger = logger
+        self._custom_logger = True
 
     def get_env(self) -> Any:
         """The env wrapped as an SB3 ``VecEnv`` (one sub-env), for evaluation and callbacks."""
@@ -295,7 +299,7 @@ class MENTOR:
             raise ValueError(f"log_interval must be a positive integer, got {log_interval!r}")
         if reset_num_timesteps:
             self.num_timesteps = 0
-        if self._logger is None or self.tensorboard_log is not None:
+        if not self._custom_logger and (self._logger is None or self.tensorboard_log is not None):
             self._logger = configure_logger(self.verbose, self.tensorboard_log, tb_log_name, reset_num_timesteps)
         self._run.stages.plan(self.generation, self.num_timesteps, budget, reset_num_timesteps)
         callback = self._init_callback(callback)

@@ -68,3 +68,22 @@ def test_tensorboard_scalars_are_written(tmp_path):
         assert tag in tags, tag
     assert len(events.Scalars("objectives/best_return")) == 2
     assert "niches/sizes" in events.Tags()["images"]  # the niche-size figure of generation 1
+
+
+def test_a_logger_given_with_set_logger_survives_learn_with_tensorboard_log(tmp_path):
+    import csv
+
+    from stable_baselines3.common.logger import configure
+
+    model = small_model(tensorboard_log=str(tmp_path / "tb"))
+    mine = configure(str(tmp_path / "mine"), ["csv"])
+    model.set_logger(mine)
+    model.learn(n_generations=2)
+    model.learn(n_generations=1, reset_num_timesteps=False)
+    assert model.logger is mine
+    mine.close()
+    with open(tmp_path / "mine" / "progress.csv") as f:
+        rows = list(csv.DictReader(f))
+    # One row a generation, both learn calls, and no TensorBoard folder of its own.
+    assert len(rows) == 3 and "rollout/ep_rew_mean" in rows[0]
+    assert not (tmp_path / "tb").exists()
