@@ -12,6 +12,8 @@ budget and the dual-stage switch), :mod:`~mentor_trainer.validation` (the final 
 from __future__ import annotations
 
 import copy
+import sys
+import time
 from collections.abc import Callable
 from functools import partial
 from pathlib import Path
@@ -136,6 +138,7 @@ class MENTOR:
         self._best_network: BatchedNetwork | None = None  # the policy's, compiled on first use
         self._logger: Logger | None = None
         self._custom_logger = False  # set_logger's: learn keeps it (SB3's rule)
+        self._learn_start = (time.time_ns(), 0)  # wall clock and steps at learn's start, for time/fps
         self._vec_env: Any = None
         self.run_dir = None if run_dir is None else Path(run_dir)
         if _setup_population:
@@ -305,6 +308,8 @@ class MENTOR:
         callback = self._init_callback(callback)
         callback.on_training_start({"total_timesteps": total_timesteps, "n_generations": n_generations}, {})
         start_steps, start_seconds = self.num_timesteps, self._run.stages.train_seconds
+        # SB3's time/fps: this call's env steps over its wall time (its own clock, as SB3's).
+        self._learn_start = (time.time_ns(), self.num_timesteps)
         generations_done = 0
         stopped = False
         # The bar counts the generations' share; a refinement gets a bar of its own.
@@ -355,8 +360,10 @@ class MENTOR:
                               stage1_generations=None if switch is None else switch.get("generation"),
                               objective_names=names, **vars(result.measures))
         if log:
+            started_ns, started_steps = self._learn_start
+            elapsed = max((time.time_ns() - started_ns) / 1e9, sys.float_info.epsilon)
             log_generation(self.logger, stats, result.measures, names, self.history,
-                           figures=self.tensorboard_log is not None)
+                           figures=self.tensorboard_log is not None, fps=int((self.num_timesteps - started_steps) / elapsed))
         return stats
 
     def _validation(self) -> ValidationSetup:

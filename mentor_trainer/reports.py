@@ -22,9 +22,11 @@ _FIGURE_EXCLUDE = ("stdout", "log", "json", "csv")
 
 
 def log_generation(logger: Logger, stats: GenerationStats, measures: GenomeMeasures, objective_names: Sequence[str],
-                   history: Sequence[dict[str, Any]], figures: bool) -> None:
+                   history: Sequence[dict[str, Any]], figures: bool, fps: int) -> None:
     """One generation's scalars; with ``figures`` (a TensorBoard log) the figures too, in
-    the first generation and every :data:`FIGURE_INTERVAL` generations."""
+    the first generation and every :data:`FIGURE_INTERVAL` generations. ``fps`` is SB3's
+    ``time/fps``: env steps of this ``learn`` call over its wall time so far;
+    ``time/eval_fps`` is the generation's evaluation alone."""
     logger.record("rollout/ep_rew_mean", stats.ep_rew_mean)
     logger.record("rollout/ep_len_mean", stats.ep_len_mean)
     for name, summary in stats.objectives.items():
@@ -39,7 +41,8 @@ def log_generation(logger: Logger, stats: GenerationStats, measures: GenomeMeasu
     logger.record("population/mean_connections", stats.mean_connections)
     logger.record("time/generation", stats.generation)
     logger.record("time/evaluations", stats.episodes)
-    logger.record("time/fps", int(stats.steps_per_second))
+    logger.record("time/fps", int(fps))
+    logger.record("time/eval_fps", int(stats.steps_per_second))
     logger.record("time/generation_seconds", stats.generation_seconds)
     if stats.evaluation_split:
         logger.record("time/env_share", stats.evaluation_split["env_share"])

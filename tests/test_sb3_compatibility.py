@@ -87,3 +87,7 @@ def test_a_logger_given_with_set_logger_survives_learn_with_tensorboard_log(tmp_
     # One row a generation, both learn calls, and no TensorBoard folder of its own.
     assert len(rows) == 3 and "rollout/ep_rew_mean" in rows[0]
     assert not (tmp_path / "tb").exists()
+    # SB3's time/fps: the learn call's steps over its whole wall time, so never above the
+    # first generation's evaluation alone (time/eval_fps), which is part of that time.
+    first = rows[0]
+    assert 0 < int(first["time/fps"]) <= int(first["time/eval_fps"])
