@@ -132,15 +132,17 @@ class MENTOR:
         self.action_space = self.action_adapter.space
         self.layout = self._env.layout
         self._run = RunState.start(self.config, self.seed, self.layout, schedule)
-        for objective in self.objectives:
-            if hasattr(objective, "setup"):
-                objective.setup(self)
         self._best_network: BatchedNetwork | None = None  # the policy's, compiled on first use
         self._logger: Logger | None = None
         self._custom_logger = False  # set_logger's: learn keeps it (SB3's rule)
         self._learn_start = (time.time_ns(), 0)  # wall clock and steps at learn's start, for time/fps
         self._vec_env: Any = None
         self.run_dir = None if run_dir is None else Path(run_dir)
+        # Last, so that an objective's setup sees the whole model (before the first draw
+        # of the initial population, as ever: the run's random stream is unchanged).
+        for objective in self.objectives:
+            if hasattr(objective, "setup"):
+                objective.setup(self)
         if _setup_population:
             self.population = initial_population(self._breeding(), self.layout)
 

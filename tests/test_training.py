@@ -133,3 +133,17 @@ def test_learn_rejects_bad_budgets():
         model.learn(n_generations=-2)
     with pytest.raises(ValueError, match="learn needs"):
         model.learn()
+
+
+def test_an_objectives_setup_sees_the_whole_model(tmp_path):
+    from mentor_trainer.objectives import EpisodeReturn
+
+    seen = {}
+
+    class Watching(EpisodeReturn):
+        def setup(self, model):
+            seen["run_dir"], seen["logger"] = model.run_dir, model.logger
+
+    model = small_model(objectives=[Watching()], run_dir=tmp_path / "run")
+    assert seen["run_dir"] == tmp_path / "run" and seen["logger"] is not None
+    model.close()
