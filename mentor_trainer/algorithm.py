@@ -198,6 +198,13 @@ class MENTOR:
         self._logger = logger
         self._custom_logger = True
 
+    @property
+    def runner(self) -> Any:
+        """The backend that runs this model's training episodes: a ``VectorEnvRunner`` (in
+        this process), a ``ShardedRunner`` (worker processes) or a ``RayRunner`` (Ray
+        actors), as ``n_workers``, ``backend`` and the env chose (read-only)."""
+        return self._env.runner
+
     def get_env(self) -> Any:
         """The env wrapped as an SB3 ``VecEnv`` (one sub-env), for evaluation and callbacks."""
         if self._vec_env is None:

@@ -172,5 +172,5 @@ def test_action_squashing_is_used_in_workers_and_the_vector_runner():
     import mentor_envs  # noqa: F401  (registers the navigation ids)
 
     navigation = MENTOR("mentor/SwarmNavigation-v0", action_squashing="clip", population_size=2)
-    assert navigation._env.runner.action_adapter.squashing == "clip"
+    assert navigation.action_adapter.squashing == "clip"
     navigation.close()

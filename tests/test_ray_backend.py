@@ -74,7 +74,7 @@ def test_ray_runs_equal_the_local_run_on_single_envs_with_one_and_two_actors(ray
         model = small_model(seed=5, backend="ray", ray_actors=actors, ray_shard_episodes=6)
         try:
             model.learn(n_generations=2)
-            assert isinstance(model._env.runner, RayRunner) and model._env.runner.n_actors == actors
+            assert isinstance(model.runner, RayRunner) and model.runner.n_actors == actors
             assert same_run(local, model)
         finally:
             model.close()
@@ -91,7 +91,7 @@ def test_ray_run_equals_the_local_run_on_a_navigation_env(ray_instance):
     try:
         local.learn(n_generations=2)
         ray.learn(n_generations=2)
-        assert ray._env.runner.native_vector
+        assert ray.runner.native_vector
         assert same_run(local, ray)
     finally:
         local.close()
@@ -179,7 +179,7 @@ def test_a_saved_ray_model_loads_with_its_backend_and_starts_no_actors(tmp_path)
     loaded = MENTOR.load(path)
     try:
         assert (loaded.config.backend, loaded.config.ray_address, loaded.config.ray_actors) == ("ray", "auto", 2)
-        assert loaded._env.runner.n_actors == 0  # actors start with the first episodes, never to predict
+        assert loaded.runner.n_actors == 0  # actors start with the first episodes, never to predict
         loaded.predict(np.zeros(4, dtype=np.float32))
     finally:
         loaded.close()

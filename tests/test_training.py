@@ -35,7 +35,7 @@ def test_worker_processes_give_the_same_run_as_in_process():
     sharded = small_model(seed=5, n_workers=2)
     inline.learn(n_generations=2)
     sharded.learn(n_generations=2)
-    assert sharded._env.runner.n_workers == 2
+    assert sharded.runner.n_workers == 2
     assert history_without_times(inline) == history_without_times(sharded)
     sharded.close()
 
@@ -52,8 +52,8 @@ def test_navigation_episodes_split_over_worker_processes_give_the_same_run():
         model.learn(n_generations=4)
         runs.append(model)
     one, two = runs
-    assert isinstance(one._env.runner, VectorEnvRunner)  # 0 or 1 worker: the native batched env in process
-    assert isinstance(two._env.runner, ShardedRunner) and two._env.runner.n_workers == 2
+    assert isinstance(one.runner, VectorEnvRunner)  # 0 or 1 worker: the native batched env in process
+    assert isinstance(two.runner, ShardedRunner) and two.runner.n_workers == 2
     assert history_without_times(one) == history_without_times(two)
     assert genome_arrays(one.best_genome) == genome_arrays(two.best_genome)
     one.close()
