@@ -110,9 +110,9 @@ def test_the_cost_follows_safety_gymnasiums_convention():
             break
     assert total == info["episode_cost"] > 0.0 and info["constraint_violation"] > 0.0
     assert set(costs[:-1]) <= {0.0, 1.0}
-    if terminated:  # the battery emptied: the rest of the episode is charged at once
-        steps_left = env.unwrapped.episode_steps - len(costs)
-        assert costs[-1] == 1.0 + steps_left
+    assert terminated  # the battery emptied: the rest of the episode is charged at once
+    steps_left = env.unwrapped.episode_steps - len(costs)
+    assert steps_left > 0 and costs[-1] == 1.0 + steps_left
     # A day that keeps the charge up costs nothing.
     env = gym.make(V1, episode_hours=2.0)
     env.reset(seed=0)

@@ -242,7 +242,6 @@ class SolarSimulator:
         self._ray_angles = np.arange(TARGET_RAYS) * (2.0 * math.pi / TARGET_RAYS)
         self._ray_cos, self._ray_sin = np.cos(self._ray_angles), np.sin(self._ray_angles)
         self._ray_cells = (self._along * self.robot.translate_range[1] / cell).astype(np.float32)
-        self._ray_dist = self._along * self.robot.translate_range[1]
 
     def _cover(self, rows: np.ndarray, x0, y0, x1, y1) -> None:
         """Mark the coverage cells at points spaced at most a cell apart along the moves."""
