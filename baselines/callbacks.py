@@ -18,7 +18,7 @@ from stable_baselines3.common.logger import TensorBoardOutputFormat
 
 from baselines.suites import CURVE_SEED_OFFSET, SUCCESS_RETURN, SuiteResult, held_out_suites, suite_env_kwargs
 from mentor_envs.catalog import suite_size
-from mentor_trainer.assessment import evaluate_seeded, fresh_seeds
+from mentor_trainer.evaluation.assessment import evaluate_seeded, fresh_seeds
 
 
 class SeededCurveCallback(BaseCallback):

@@ -66,9 +66,9 @@ from baselines.compare_tables import curve_rows, markdown_table, plot_curves, ru
 from baselines.solar_reference import SolarReferenceController
 from baselines.suites import NAVIGATION_ENV_KWARGS, check_train_suite, train_env_kwargs
 from mentor_envs.catalog import is_navigation_env
-from mentor_trainer.assessment import parse_env_kwargs
+from mentor_trainer.evaluation.assessment import parse_env_kwargs
 from mentor_trainer.presets import PRESET_OBJECTIVES, PRESET_SCHEDULES, resolve_preset
-from mentor_trainer.run_directory import write_json, write_text_atomic
+from mentor_trainer.run.directory import write_json, write_text_atomic
 
 #: ``mentor``: MENTOR on its preset's own schedule and objectives (``mentor.yml``'s
 #: preset; ``tuned-solar``: the multi schedule on tasks and map under the battery

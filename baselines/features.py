@@ -2,7 +2,7 @@
 
 :class:`ProximityExtractor` is SB3's ``FlattenExtractor`` with a navigation robot's
 sensor readings (the first ``n_sensors`` observation entries) mapped as MENTOR's
-``sensor_encoding="proximity"`` maps them (:mod:`mentor_trainer.spaces`), so that a
+``sensor_encoding="proximity"`` maps them (:mod:`mentor_trainer.evaluation.spaces`), so that a
 comparison can give every algorithm the same network inputs. It lives inside the policy:
 training, ``predict`` and the saved model all apply it. A hyperparameter entry selects it
 with ``sensor_encoding: proximity`` (``baselines/sb3_run.py``).
@@ -15,7 +15,7 @@ import numpy as np
 import torch
 from stable_baselines3.common.torch_layers import BaseFeaturesExtractor
 
-from mentor_trainer.spaces import SENSOR_ENCODINGS, proximity, proximity_lengths
+from mentor_trainer.evaluation.spaces import SENSOR_ENCODINGS, proximity, proximity_lengths
 
 
 class ProximityExtractor(BaseFeaturesExtractor):

@@ -9,8 +9,8 @@ import numpy as np
 import torch
 
 from baselines.features import ProximityExtractor
-from mentor_trainer.genome import ACTIVATION_FLOPS
-from mentor_trainer.spaces import PROXIMITY_FLOPS
+from mentor_trainer.evaluation.spaces import PROXIMITY_FLOPS
+from mentor_trainer.method.genome import ACTIVATION_FLOPS
 
 _TORCH_ACTIVATION_NAMES = {torch.nn.Tanh: "tanh", torch.nn.ReLU: "relu", torch.nn.Sigmoid: "sigmoid"}
 
@@ -21,7 +21,7 @@ def policy_size(model: Any) -> tuple[int, int]:
     One rule for every algorithm (the thesis's cost counts, ``docs/method.md``):
 
     * a weight (bias included) costs 2 FLOPs (multiply and add) and counts as 1 parameter;
-    * an activation costs :data:`mentor_trainer.genome.ACTIVATION_FLOPS` per unit
+    * an activation costs :data:`mentor_trainer.method.genome.ACTIVATION_FLOPS` per unit
       (tanh and sigmoid 12, ReLU 1, linear 0);
     * an output squashing by tanh into the action bounds (MENTOR on ``Box`` actions
       with ``action_squashing="tanh"``, SAC) costs 12 per action dimension; clipping
@@ -32,7 +32,7 @@ def policy_size(model: Any) -> tuple[int, int]:
     figures: no parameters and no FLOPs, since the rule counts networks' FLOPs only.
 
     MENTOR: the best genome (parameters = enabled connections, FLOPs =
-    :func:`mentor_trainer.network.forward_flops` + the squashing). SB3: only the modules
+    :func:`mentor_trainer.evaluation.network.forward_flops` + the squashing). SB3: only the modules
     that ``policy.predict(obs, deterministic=True)`` runs (PPO: feature extractor, policy
     MLP, action head, not the value network; SAC: the actor, not the critics).
     """
@@ -45,7 +45,7 @@ def policy_size(model: Any) -> tuple[int, int]:
 
 
 def _mentor_size(model: Any) -> tuple[int, int]:
-    from mentor_trainer.network import forward_flops
+    from mentor_trainer.evaluation.network import forward_flops
 
     genome = model.best_genome if model.best_genome is not None else model.population[0]
     squash = 0

@@ -37,8 +37,8 @@ from baselines.common import (
 from baselines.features import apply_sensor_encoding
 from baselines.suites import check_train_suite, train_env_kwargs
 from baselines.vec_env import has_native_vector_env, make_native_vec_env
-from mentor_trainer.assessment import parse_env_kwargs
-from mentor_trainer.run_directory import write_json
+from mentor_trainer.evaluation.assessment import parse_env_kwargs
+from mentor_trainer.run.directory import write_json
 
 #: The SB3 class each algorithm trains (``ppo-lag``: PPO on a cost-shaped reward, :mod:`baselines.ppo_lag`).
 ALGORITHMS = {"ppo": PPO, "sac": SAC, "ppo-lag": PPO}

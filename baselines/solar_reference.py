@@ -2,7 +2,7 @@
 and v0's layout): the yardstick every learner on it must beat.
 
 :class:`SolarReferenceController` has SB3's ``predict`` (one observation or a batch), so
-:func:`mentor_trainer.assessment.assess`, :func:`~mentor_trainer.assessment.evaluate_seeded`
+:func:`mentor_trainer.evaluation.assessment.assess`, :func:`~mentor_trainer.evaluation.assessment.evaluate_seeded`
 and :mod:`baselines.compare` run it like any trained policy. It reads only the
 observation (the terms of :func:`mentor_envs.solar.task.observation_terms` for the env's
 settings) and keeps no state between calls: its charging hysteresis is carried by the

@@ -7,7 +7,7 @@
   :func:`mentor_envs.catalog.report_suites`) and their held-out ones (:func:`held_out_suites`);
 * the suites a final policy is evaluated on (:func:`evaluation_suites`) and the
   evaluation itself (:func:`evaluate_suites`, through
-  :func:`mentor_trainer.assessment.evaluate_seeded`), one :class:`SuiteResult` per suite.
+  :func:`mentor_trainer.evaluation.assessment.evaluate_seeded`), one :class:`SuiteResult` per suite.
 """
 
 from __future__ import annotations
@@ -20,7 +20,7 @@ import numpy as np
 import mentor_envs  # noqa: F401  (registers mentor/... ids)
 from mentor_envs.catalog import is_navigation_env, report_info_keys, report_suites, suite_size
 from mentor_envs.layouts import BUILTIN_SUITES
-from mentor_trainer.assessment import Assessment, evaluate_seeded, fresh_seeds
+from mentor_trainer.evaluation.assessment import Assessment, evaluate_seeded, fresh_seeds
 
 #: Success for Gymnasium benchmarks, which report no ``is_success``: an episode return at
 #: or above the threshold. LunarLander: its registered ``reward_threshold`` (200, "solved");

@@ -22,13 +22,13 @@ import numpy as np
 from stable_baselines3.common.vec_env import VecEnv, VecMonitor
 
 from mentor_envs.catalog import has_native_vector_env
-from mentor_trainer.evaluation import make_native_vector_env
+from mentor_trainer.evaluation.episodes import make_native_vector_env
 
 __all__ = ["NativeVecEnv", "make_native_vec_env", "has_native_vector_env"]
 
 
 class NativeVecEnv(VecEnv):
-    """SB3 view of :func:`mentor_trainer.evaluation.make_native_vector_env` (the env's own
+    """SB3 view of :func:`mentor_trainer.evaluation.episodes.make_native_vector_env` (the env's own
     vector env, autoreset disabled: this class resets finished sub-envs itself).
 
     :param env_id: a registered id with a native vector env.

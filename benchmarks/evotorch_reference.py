@@ -30,7 +30,7 @@ import gymnasium as gym
 import numpy as np
 import torch
 
-from mentor_trainer.assessment import fresh_seeds
+from mentor_trainer.evaluation.assessment import fresh_seeds
 
 
 def train(seconds: float, seed: int, actors: int, popsize: int, max_speed: float):

@@ -27,8 +27,8 @@ import torch
 import mentor_envs  # noqa: F401  (registers mentor/... ids)
 from mentor_trainer import MENTOR
 from mentor_trainer.export import INPUT_NAME, OUTPUT_NAME
-from mentor_trainer.genome import ACTIVATIONS
-from mentor_trainer.variation import add_edge, add_node
+from mentor_trainer.method.genome import ACTIVATIONS
+from mentor_trainer.method.variation import add_edge, add_node
 
 ENVS = (("LunarLander-v3", None), ("mentor/UGVNavigation-v0", "tuned"))
 BATCHES = (1, 256)

@@ -53,7 +53,7 @@ import mentor_envs  # noqa: F401
 import mentor_trainer
 from baselines.suites import TRAIN_SUITES
 from mentor_trainer import MENTOR
-from mentor_trainer.assessment import assess, parse_env_kwargs
+from mentor_trainer.evaluation.assessment import assess, parse_env_kwargs
 from mentor_trainer.presets import PRESET_GENERATIONS, resolve_preset
 
 ROBOTS = {"ugv": "mentor/UGVNavigation-v0", "swarm": "mentor/SwarmNavigation-v0"}

@@ -18,7 +18,7 @@ the run at N generations as well, and with a budget that never binds the run is 
 on every machine.
 
 ``--validation-champions K`` ends training with the validation pick
-(:mod:`mentor_trainer.validation`): the last K generations' bests replayed on 30
+(:mod:`mentor_trainer.run.validation`): the last K generations' bests replayed on 30
 episodes of their own, the best kept (the tasks with a tuned preset use it; 0 turns it
 off); its env steps are printed apart from the training steps, and its time is inside
 the wall-time column.
@@ -32,7 +32,7 @@ import time
 from stable_baselines3.common.callbacks import BaseCallback
 
 from mentor_trainer import MENTOR
-from mentor_trainer.assessment import evaluate_seeded, fresh_seeds
+from mentor_trainer.evaluation.assessment import evaluate_seeded, fresh_seeds
 
 #: name -> (env id, MENTOR keyword arguments, generation cap, goal on fresh seeds).
 #: The non-thesis settings were chosen by the short sweeps recorded in docs/results.md.

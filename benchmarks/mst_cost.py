@@ -20,7 +20,7 @@ import torch
 from scipy.sparse.csgraph import minimum_spanning_tree
 from scipy.spatial.distance import cdist
 
-from mentor_trainer.experience import batched_mst_lengths, mst_length
+from mentor_trainer.method.experience import batched_mst_lengths, mst_length
 
 
 def seconds(run, repeats: int) -> float:

@@ -1,6 +1,6 @@
 """The two-objective non-dominated sort on its own: the sweep against the dominance matrix.
 
-``mentor_trainer.selection.non_dominated_ranks`` ranks two objectives by a sort and a
+``mentor_trainer.method.selection.non_dominated_ranks`` ranks two objectives by a sort and a
 sweep (O(n log n)); the dominance matrix it used before (``_ranks_by_domination``,
 O(n^2) time and memory) is timed beside it up to ``--matrix-max`` genomes, and the two
 are checked equal there. Objectives are standard normal, with Deb's violations on a
@@ -20,7 +20,7 @@ import time
 
 import numpy as np
 
-from mentor_trainer.selection import _ranks_by_domination, non_dominated_ranks
+from mentor_trainer.method.selection import _ranks_by_domination, non_dominated_ranks
 
 
 def best_seconds(fn, repeats: int) -> float:

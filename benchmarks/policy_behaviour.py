@@ -29,7 +29,7 @@ import mentor_envs  # noqa: F401
 from baselines.suites import suite_env_kwargs
 from mentor_envs.catalog import is_navigation_env, suite_size
 from mentor_envs.layouts import BUILTIN_SUITES
-from mentor_trainer.assessment import OUTCOMES, episode_outcome, fresh_seeds, parse_env_kwargs
+from mentor_trainer.evaluation.assessment import OUTCOMES, episode_outcome, fresh_seeds, parse_env_kwargs
 
 ALGORITHMS = ("mentor", "ppo", "sac")
 COLUMNS = ("model", *OUTCOMES, "moves/episode", "median |rotation| (rad)",

@@ -274,7 +274,7 @@ MEANING = (
      "policy replayed once on every scenario of a suite: `train` (the training suite: UGV 80 scenarios, "
      "Swarm-robot 20), `unseen` (10 start/goal pairs on a layout of a design never trained on), `unseen-large` "
      "(50 pairs on 5 more layouts of that design). Gymnasium: the mean return over 100 fresh episode seeds "
-     "(`mentor_trainer.assessment.fresh_seeds`)."),
+     "(`mentor_trainer.evaluation.assessment.fresh_seeds`)."),
     ("A seed reproduces its run on one machine and package set, not across them (float rounding differs in "
      "the last bit and evolution takes another path): compare settings by their means over seeds. Wall-time "
      "budgets depend on the machine's load; compare them within a table."),

@@ -46,7 +46,7 @@ from baselines.policy_size import policy_size
 from baselines.solar_reference import SolarReferenceController
 from mentor_envs.catalog import suite_size
 from mentor_trainer import MENTOR
-from mentor_trainer.assessment import evaluate_seeded, fresh_seeds
+from mentor_trainer.evaluation.assessment import evaluate_seeded, fresh_seeds
 from mentor_trainer.presets import PRESET_GENERATIONS, resolve_preset
 
 ENV = "mentor/SolarExploration-v1"
@@ -58,7 +58,7 @@ COLUMNS = ("policy", "seed", *(f"{m} ({suite})" for suite in SUITES for m in MET
 
 def suite_report(policy: Any, suite: str) -> dict[str, float]:
     """``policy`` on every scenario-day of ``suite`` (the seeds and scenarios of
-    :func:`mentor_trainer.assessment.assess`)."""
+    :func:`mentor_trainer.evaluation.assessment.assess`)."""
     n = suite_size(ENV, scenarios=suite)
     keys = ("task_completion", "uncertainty_reduction", "constraint_violation", "min_charge_wh")
     result = evaluate_seeded(policy, ENV, fresh_seeds(n), env_kwargs={"scenarios": suite}, scenarios=list(range(n)),

@@ -72,7 +72,7 @@ def assessment_seconds(model_path: str | None) -> tuple[float, float, int]:
     on single envs, and the days; ``ValueError`` if the two replays differ."""
     from baselines.solar_reference import SolarReferenceController
     from mentor_trainer import MENTOR
-    from mentor_trainer.assessment import evaluate_seeded, fresh_seeds
+    from mentor_trainer.evaluation.assessment import evaluate_seeded, fresh_seeds
 
     if model_path:
         policy = MENTOR.load(model_path, n_workers=0)
@@ -96,7 +96,7 @@ def mentor_generations(population: int, episodes: int, generations: int) -> tupl
     the objectives and the constraint of docs/solar.md); the first generation, which
     builds the vector envs, is not counted."""
     from mentor_trainer import MENTOR
-    from mentor_trainer.objectives import InfoMean
+    from mentor_trainer.method.objectives import InfoMean
 
     model = MENTOR(SOLAR_ID, objectives=[InfoMean("task_completion", "tasks"), InfoMean("uncertainty_reduction", "map")],
                    constraints=["constraint_violation"], schedule="dual", seed=0, population_size=population,

@@ -4,7 +4,7 @@
 """
 
 from mentor_trainer import MENTOR
-from mentor_trainer.assessment import evaluate_seeded, fresh_seeds
+from mentor_trainer.evaluation.assessment import evaluate_seeded, fresh_seeds
 
 if __name__ == "__main__":
     model = MENTOR("LunarLander-v3", seed=0, tensorboard_log="runs/lunarlander", verbose=0)

@@ -20,8 +20,8 @@ from pathlib import Path
 
 import mentor_envs  # noqa: F401  (registers mentor/... envs)
 from mentor_trainer import MENTOR
-from mentor_trainer.assessment import assess
-from mentor_trainer.plotting import plot_run
+from mentor_trainer.evaluation.assessment import assess
+from mentor_trainer.figures import plot_run
 from mentor_trainer.presets import PRESET_GENERATIONS, resolve_preset
 
 

@@ -6,7 +6,11 @@ plotted their own way), how many scenarios a suite holds, and on which
 suites and final-info values a trained policy is reported; they ask here rather than each
 probing the env their own way. An env class states the last two as the class attributes
 ``report_suites`` (the training suite first, then the held-out ones) and
-``report_info_keys``; an env without them has no suites to report.
+``report_info_keys``; an env without them has no suites to report. It may also name the
+module that draws a policy trained on it (``policy_figures``, :func:`policy_figures`) and
+what ``mentor train`` optimises on it by default (``training_objectives``,
+:func:`training_objectives`), so that a new env brings its figures and defaults without
+any change to the trainer.
 
 A vector env class (a ``vector_entry_point``) states which autoreset modes it runs in as
 ``metadata["autoreset_modes"]``; listing ``AutoresetMode.DISABLED`` there is this
@@ -25,6 +29,8 @@ project's promise that (:func:`has_native_vector_env`):
 
 from __future__ import annotations
 
+import importlib
+from types import ModuleType
 from typing import Any
 
 import gymnasium as gym
@@ -45,8 +51,6 @@ def _entry_class(env_id: str | None) -> type | None:
         module, _, name = entry.partition(":")
         if not module.startswith("mentor_envs"):
             return None
-        import importlib
-
         entry = getattr(importlib.import_module(module), name, None)
     return entry if isinstance(entry, type) else None
 
@@ -109,6 +113,26 @@ def report_suites(env_id: str | None) -> tuple[str, ...]:
 def report_info_keys(env_id: str | None) -> tuple[str, ...]:
     """The final-info values a report of ``env_id``'s episodes collects."""
     return tuple(getattr(_entry_class(env_id), "report_info_keys", ("is_success",)))
+
+
+def policy_figures(env_id: str | None) -> ModuleType | None:
+    """The module that draws a policy trained on ``env_id`` (the env class's
+    ``policy_figures``, imported), or ``None`` when the env draws none.
+
+    Such a module has ``check_figure_options(*, scenario, scenarios, frame_hour)``, which
+    refuses bad options before anything is drawn, and ``draw_policy_figures(model, out_dir,
+    *, scenario, scenarios, frame_hour) -> list[Path]``, which writes the figures (``model``:
+    anything with ``predict``, ``env_id`` and ``env_kwargs``).
+    """
+    name = getattr(_entry_class(env_id), "policy_figures", None)
+    return None if name is None else importlib.import_module(name)
+
+
+def training_objectives(env_id: str | None, schedule: str) -> list[str] | None:
+    """The objectives ``mentor train`` optimises on ``env_id`` on ``schedule`` when none are
+    given (the env class's ``training_objectives``), or ``None``: the preset's."""
+    table = getattr(_entry_class(env_id), "training_objectives", None)
+    return None if table is None or schedule not in table else list(table[schedule])
 
 
 def env_suite_size(env: Any) -> int:

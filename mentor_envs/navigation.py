@@ -171,6 +171,11 @@ class NavigationEnv(RendererOwner, gym.Env):
     #: these suites, and these final-info values.
     report_suites = ("train", "unseen", "unseen-large")
     report_info_keys = ("is_success", "performance", "collision")
+    #: What ``mentor plot`` draws of a policy trained here (mentor_envs.catalog.policy_figures).
+    policy_figures = "mentor_envs.navigation_figures"
+    #: What ``mentor train`` optimises when no objectives are given, per schedule: the
+    #: thesis's performance F, and on the dual schedule the experience gain G beside it.
+    training_objectives = {"single": ("performance",), "dual": ("performance", "experience")}
 
     def __init__(
         self,

@@ -2,10 +2,10 @@
 
 The model holds the run's state and its public surface (``learn``, ``predict``,
 ``save``, ``load``, ...); the work is done by the modules it calls (docs/architecture.md):
-:mod:`~mentor_trainer.generation` (one generation), :mod:`~mentor_trainer.schedule` (the
-budget and the dual-stage switch), :mod:`~mentor_trainer.validation` (the final pick),
-:mod:`~mentor_trainer.refinement` (weight refinement), :mod:`~mentor_trainer.run_directory`
-(``run_dir`` files), :mod:`~mentor_trainer.reports` (the logger) and
+:mod:`~mentor_trainer.run.generation` (one generation), :mod:`~mentor_trainer.run.schedule` (the
+budget and the dual-stage switch), :mod:`~mentor_trainer.run.validation` (the final pick),
+:mod:`~mentor_trainer.run.refinement` (weight refinement), :mod:`~mentor_trainer.run.directory`
+(``run_dir`` files), :mod:`~mentor_trainer.run.reports` (the logger) and
 :mod:`~mentor_trainer.serialization` (files, from :meth:`MENTOR.get_state`).
 """
 
@@ -27,23 +27,23 @@ from stable_baselines3.common.logger import Logger
 from stable_baselines3.common.utils import configure_logger
 
 from mentor_trainer.config import MENTORConfig
+from mentor_trainer.evaluation.network import BatchedNetwork
+from mentor_trainer.evaluation.scoring import one_torch_thread
+from mentor_trainer.evaluation.spaces import ActionAdapter, ObservationAdapter
+from mentor_trainer.evaluation.training_env import open_training_env, preset_env_kwargs
 from mentor_trainer.export import PolicyModule, export_policy, policy_module
-from mentor_trainer.generation import GenerationSetup, GenerationStats, run_generation
-from mentor_trainer.genome import Genome, GenomeLayout
-from mentor_trainer.network import BatchedNetwork
-from mentor_trainer.objectives import InfoConstraint, Objective, resolve_constraints, resolve_objectives
+from mentor_trainer.method.genome import Genome, GenomeLayout
+from mentor_trainer.method.objectives import InfoConstraint, Objective, resolve_constraints, resolve_objectives
+from mentor_trainer.method.reproduction import Breeding, initial_population
 from mentor_trainer.presets import PRESET_CONSTRAINTS, PRESET_OBJECTIVES, PRESET_SCHEDULES, make_config, resolve_preset
-from mentor_trainer.refinement import RefinementSetup, refine
-from mentor_trainer.reports import GenerationProgress, RefinementProgress, log_generation, log_validation
-from mentor_trainer.reproduction import Breeding, initial_population
-from mentor_trainer.run_directory import append_generation, write_refinement
-from mentor_trainer.run_state import RunField, RunState, rebuild_arguments, resolve_seed
-from mentor_trainer.schedule import Budget, check_schedule
-from mentor_trainer.scoring import one_torch_thread
+from mentor_trainer.run.directory import append_generation, write_refinement
+from mentor_trainer.run.generation import GenerationSetup, GenerationStats, run_generation
+from mentor_trainer.run.refinement import RefinementSetup, refine
+from mentor_trainer.run.reports import GenerationProgress, RefinementProgress, log_generation, log_validation
+from mentor_trainer.run.schedule import Budget, check_schedule
+from mentor_trainer.run.state import RunField, RunState, rebuild_arguments, resolve_seed
+from mentor_trainer.run.validation import ValidationSetup, validation_means, validation_pick
 from mentor_trainer.serialization import read_state, same_space, save_state
-from mentor_trainer.spaces import ActionAdapter, ObservationAdapter
-from mentor_trainer.training_env import open_training_env, preset_env_kwargs
-from mentor_trainer.validation import ValidationSetup, validation_means, validation_pick
 
 __all__ = ["MENTOR", "GenerationStats"]
 
@@ -56,7 +56,7 @@ class MENTOR:
     :param preset: a named parameter set of :data:`mentor_trainer.presets.PRESETS`
         (e.g. ``"thesis-lunarlander"``), or a family, ``"thesis"`` or ``"tuned"``, for that
         family's preset of the env; keyword hyperparameters override it.
-    :param objectives: objective names or objects (see :mod:`mentor_trainer.objectives`);
+    :param objectives: objective names or objects (see :mod:`mentor_trainer.method.objectives`);
         the first one is the performance objective. ``None``: the preset's, else ``"return"``.
     :param constraints: final-info keys (or constraint objects) whose value is an
         episode's constraint violation, ``>= 0`` (0: held). Selection then uses Deb's
@@ -64,7 +64,7 @@ class MENTOR:
         by their total violation (docs/trainer.md, "Constraints").
     :param schedule: ``"single"``: the first objective only, tournament selection.
         ``"dual"``: stage 1 selects on all objectives for ``stage1_fraction`` of the
-        budget, stage 2 on the first one (see :mod:`mentor_trainer.schedule`).
+        budget, stage 2 on the first one (see :mod:`mentor_trainer.run.schedule`).
         ``"multi"``: all objectives for the whole run. ``None``: the preset's, else
         ``"single"``. All three run the same episodes per generation: equal budgets,
         equal evaluations.
@@ -304,7 +304,7 @@ class MENTOR:
         and ``max_seconds`` always count this call's generations and seconds. A
         callback's ``on_step`` fires once per generation; returning ``False`` stops
         training. With ``validation_champions`` > 0 training ends with the validation
-        pick (:mod:`mentor_trainer.validation`), before the callbacks' ``on_training_end``.
+        pick (:mod:`mentor_trainer.run.validation`), before the callbacks' ``on_training_end``.
         """
         budget = Budget.split(total_timesteps, n_generations, max_seconds, self.config.refinement_fraction)
         if not isinstance(log_interval, int) or log_interval < 1:
@@ -351,7 +351,7 @@ class MENTOR:
         return callback
 
     def _run_generation(self, log: bool) -> GenerationStats:
-        """One generation (:func:`mentor_trainer.generation.run_generation`), its state
+        """One generation (:func:`mentor_trainer.run.generation.run_generation`), its state
         kept, its line written to ``run_dir`` and, when ``log``, logged."""
         setup = GenerationSetup(self.config, self.objectives, self._env.evaluator,
                                 self._env.training_suite.scenario_count, tuple(self.constraints))
@@ -391,7 +391,7 @@ class MENTOR:
                        self.validation_timesteps, self.num_timesteps)
 
     def _refine(self, step_budget: int | None, seconds_until: float | None, progress_bar: bool) -> None:
-        """Weight refinement of ``best_genome`` (:func:`mentor_trainer.refinement.refine`)."""
+        """Weight refinement of ``best_genome`` (:func:`mentor_trainer.run.refinement.refine`)."""
         setup = RefinementSetup(self.config, self.objectives[0], self._env.evaluator, self._env.refinement_suite,
                                 self.rng, self._run.keys,
                                 partial(validation_means, self._validation(), generation=self.generation)

@@ -27,11 +27,11 @@ from importlib.metadata import EntryPoint, entry_points
 from pathlib import Path
 from typing import Any
 
-from mentor_envs.catalog import is_navigation_env
-from mentor_trainer.assessment import OUTCOMES, assess, parse_env_kwargs
+from mentor_envs.catalog import training_objectives
+from mentor_trainer.evaluation.assessment import OUTCOMES, assess, parse_env_kwargs
 from mentor_trainer.presets import PRESET_GENERATIONS, PRESET_QUICK_GENERATIONS, TUNED_PRESET_OF_ENV, resolve_preset
-from mentor_trainer.run_directory import write_json
-from mentor_trainer.schedule import SCHEDULES
+from mentor_trainer.run.directory import write_json
+from mentor_trainer.run.schedule import SCHEDULES
 
 #: The entry-point group of the commands other packages add to ``mentor``.
 COMMAND_GROUP = "mentor.commands"
@@ -97,7 +97,7 @@ def _suite_lines(name: str, result: dict[str, Any]) -> list[str]:
 
 
 def format_evaluation(result: dict[str, Any]) -> list[str]:
-    """Lines of an :func:`mentor_trainer.assessment.assess` report (one block per suite)."""
+    """Lines of an :func:`mentor_trainer.evaluation.assessment.assess` report (one block per suite)."""
     if "episodes" in result:  # fresh seeds of a Gymnasium task
         return _suite_lines("fresh seeds", result)
     return [line for name, suite in result.items() for line in _suite_lines(name, suite)]
@@ -138,8 +138,8 @@ def _train(args: argparse.Namespace) -> int:
     hyperparameters = _parse_hyperparameters(args.set or [])
     env_kwargs = parse_env_kwargs(args.env_kwargs)
     objectives = args.objectives.split(",") if args.objectives else None
-    if objectives is None and is_navigation_env(args.env):
-        objectives = ["performance", "experience"] if args.schedule == "dual" else ["performance"]
+    if objectives is None:
+        objectives = training_objectives(args.env, args.schedule or "single")
     if args.preset is None and args.env in ENV_PRESETS:
         args.preset = ENV_PRESETS[args.env]
     args.preset = resolve_preset(args.preset, args.env)
@@ -319,7 +319,7 @@ def build_parser(argv: Sequence[str] | None = None) -> argparse.ArgumentParser:
     export.add_argument("--out", default=None, help="file to write (default: the model path with .onnx or .pt2)")
     export.set_defaults(func=_export)
 
-    from mentor_trainer.plotting import add_plot_arguments
+    from mentor_trainer.figures import add_plot_arguments
 
     add_plot_arguments(commands.add_parser("plot", help="draw the figures of a run directory (PNG)"))
 

@@ -17,8 +17,8 @@ from typing import Any
 
 import torch
 
-from mentor_trainer.genome import ACTIVATIONS
-from mentor_trainer.spaces import ACTION_SQUASHINGS, OBSERVATION_SCALINGS, SENSOR_ENCODINGS
+from mentor_trainer.evaluation.spaces import ACTION_SQUASHINGS, OBSERVATION_SCALINGS, SENSOR_ENCODINGS
+from mentor_trainer.method.genome import ACTIVATIONS
 
 _PROBABILITIES = (
     "elite_fraction",
@@ -64,7 +64,7 @@ class MENTORConfig:
     :param weight_limit: weights are clipped to ``[-weight_limit, weight_limit]``.
     :param activation_mutation_prob: per hidden node, probability of a new activation.
     :param activation_options: activations a mutation may choose (names of
-        :data:`mentor_trainer.genome.ACTIVATIONS`).
+        :data:`mentor_trainer.method.genome.ACTIVATIONS`).
     :param hidden_activation: activation of the prescribed hidden layer's neurons and of
         hidden nodes added by mutation.
     :param add_node_prob, add_edge_prob, remove_node_prob, remove_edge_prob: probabilities
@@ -77,7 +77,7 @@ class MENTORConfig:
         a share of every child's edges each generation, which grows networks faster than
         selection can use the new nodes.
 
-    Niching (:mod:`mentor_trainer.niching`)
+    Niching (:mod:`mentor_trainer.method.niching`)
     :param compatibility_disjoint_coefficient, compatibility_excess_coefficient,
         compatibility_weight_coefficient: the ``c2``, ``c1`` and ``c3`` of the distance.
     :param compatibility_threshold: initial niche radius in distance units.
@@ -93,7 +93,7 @@ class MENTORConfig:
         ``top_extra_episodes`` more; a genome's fitness is the mean over all its episodes.
     :param top_extra_episodes: the extra episodes of the top genomes.
 
-    Final pick (:mod:`mentor_trainer.validation`)
+    Final pick (:mod:`mentor_trainer.run.validation`)
     :param validation_champions: when ``learn`` ends, the best genomes of the last this
         many generations are replayed on ``validation_episodes`` episodes of their own and
         the best of them becomes ``best_genome``; 0 (the default) keeps the last
@@ -116,7 +116,7 @@ class MENTORConfig:
         thesis's, linear ranking: the best has twice the average chance) or
         ``"tournament"`` (``tournament_size``, as in the single stage).
 
-    Weight refinement (not in the thesis; :mod:`mentor_trainer.refinement`)
+    Weight refinement (not in the thesis; :mod:`mentor_trainer.run.refinement`)
     :param refinement_fraction: share of ``learn``'s budget (of its generations, env
         steps and seconds) spent after the generations on CMA-ES over the weights of the
         best genome (after the validation pick, when there is one); 0 (the default)
@@ -145,7 +145,7 @@ class MENTORConfig:
     Evaluation
     :param observation_scaling: ``"none"`` (network inputs are the observations) or
         ``"bounds"`` (Box entries with finite bounds mapped to ``[-1, 1]``; see
-        :mod:`mentor_trainer.spaces`). The navigation presets use ``"bounds"``.
+        :mod:`mentor_trainer.evaluation.spaces`). The navigation presets use ``"bounds"``.
     :param sensor_encoding: ``"distance"`` (a navigation robot's sensor readings enter
         the network as the other inputs do) or ``"proximity"`` (they enter as
         ``2 exp(-d / c) - 1``, ``c`` an eighth of the sensor range, which spreads the near
@@ -158,7 +158,7 @@ class MENTORConfig:
     :param n_workers: processes stepping the envs (``None``: one per CPU core). Envs
         without a native vector env run single envs in each process (0: in this
         process); the navigation envs run one native batched env per process (0 or 1:
-        one, in this process). See :mod:`mentor_trainer.evaluation`.
+        one, in this process). See :mod:`mentor_trainer.evaluation.episodes`.
     :param max_nodes: capacity of a compiled network; a genome with more nodes is an
         error, reported, never truncated.
     :param device: torch device of the batched forward pass and of the experience MSTs
@@ -168,7 +168,7 @@ class MENTORConfig:
         ``"cpu"`` unless ``MENTOR.load(..., device=...)`` says otherwise.
     :param backend: where the episodes run: ``"local"`` (this machine's processes,
         ``n_workers``) or ``"ray"`` (Ray actors on this machine or a cluster, see
-        :mod:`mentor_trainer.ray_backend` and docs/cluster.md; needs the ``ray`` extra;
+        :mod:`mentor_trainer.evaluation.ray_backend` and docs/cluster.md; needs the ``ray`` extra;
         ``n_workers`` is not used then).
     :param ray_address: with ``backend="ray"``: ``None`` starts a Ray of this machine's
         cores when Ray is not initialised in this process yet; ``"auto"`` (the cluster

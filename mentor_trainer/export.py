@@ -1,10 +1,10 @@
 """A model's policy as a plain ``torch.nn.Module`` and as an ONNX or ``.pt2`` file (docs/export.md).
 
 :func:`policy_module` turns the best genome into a :class:`PolicyModule`: the network of
-:func:`mentor_trainer.network.compile_population` for that one genome, held as buffers
+:func:`mentor_trainer.evaluation.network.compile_population` for that one genome, held as buffers
 (the weights ``[M, M]``, a boolean mask per activation), statically unrolled to its
 depth, together with the model's observation encoding and action post-processing
-(:mod:`mentor_trainer.spaces`). Its output is the action ``model.predict(obs)`` returns,
+(:mod:`mentor_trainer.evaluation.spaces`). Its output is the action ``model.predict(obs)`` returns,
 to float32 precision; there is no Python control flow that depends on the data, so
 ``torch.export`` and ONNX capture it whole.
 
@@ -33,9 +33,9 @@ import torch
 import torch.nn.functional as F
 from gymnasium import spaces
 
-from mentor_trainer.genome import ACTIVATION_IDS
-from mentor_trainer.network import compile_population
-from mentor_trainer.spaces import ActionAdapter, ObservationAdapter, proximity_lengths
+from mentor_trainer.evaluation.network import compile_population
+from mentor_trainer.evaluation.spaces import ActionAdapter, ObservationAdapter, proximity_lengths
+from mentor_trainer.method.genome import ACTIVATION_IDS
 
 #: Values of ``format`` of :func:`export_policy`.
 EXPORT_FORMATS = ("onnx", "pt2")
@@ -52,8 +52,8 @@ _INSTALL_HINT = 'exporting to ONNX needs the packages onnx and onnxscript: pip i
 
 
 def _activation(activation: int, z: torch.Tensor) -> torch.Tensor:
-    """The activation ``activation`` (an id of :data:`mentor_trainer.genome.ACTIVATIONS`)
-    of ``z``, written as :mod:`mentor_trainer.network` evaluates it (sigmoid through tanh)."""
+    """The activation ``activation`` (an id of :data:`mentor_trainer.method.genome.ACTIVATIONS`)
+    of ``z``, written as :mod:`mentor_trainer.evaluation.network` evaluates it (sigmoid through tanh)."""
     if activation == ACTIVATION_IDS["sigmoid"]:
         return 0.5 * torch.tanh(0.5 * z) + 0.5
     if activation == ACTIVATION_IDS["tanh"]:
@@ -103,7 +103,7 @@ class PolicyModule(torch.nn.Module):
         self._set_observation_encoding(observations)
         self._set_action_decoding(actions)
 
-    # --- set-up from the model's adapters (mentor_trainer.spaces) --------------------
+    # --- set-up from the model's adapters (mentor_trainer.evaluation.spaces) --------------------
     def _set_observation_encoding(self, adapter: ObservationAdapter) -> None:
         space = adapter.space
         self.discrete_observation = isinstance(space, spaces.Discrete)

@@ -20,7 +20,7 @@ from typing import Any
 import yaml
 
 from mentor_trainer.config import MENTORConfig
-from mentor_trainer.schedule import SCHEDULES
+from mentor_trainer.run.schedule import SCHEDULES
 
 #: The file the presets are read from when this module is imported.
 PRESETS_FILE = Path(__file__).with_name("presets.yaml")

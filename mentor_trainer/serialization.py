@@ -31,7 +31,7 @@ from typing import Any
 import gymnasium as gym
 import numpy as np
 
-from mentor_trainer.genome import Genome
+from mentor_trainer.method.genome import Genome
 
 FORMAT = "mentor-model"
 FORMAT_VERSION = 1

@@ -12,10 +12,10 @@ import pytest
 import mentor_envs  # noqa: F401  (registers the envs)
 from mentor_envs.catalog import has_native_vector_env, report_info_keys
 from mentor_trainer import assessment
-from mentor_trainer.assessment import evaluate_seeded, fresh_seeds
-from mentor_trainer.evaluation import VectorEnvRunner
-from mentor_trainer.process_pool import ShardedRunner
-from mentor_trainer.runners import make_runner
+from mentor_trainer.evaluation.assessment import evaluate_seeded, fresh_seeds
+from mentor_trainer.evaluation.episodes import VectorEnvRunner
+from mentor_trainer.evaluation.process_pool import ShardedRunner
+from mentor_trainer.evaluation.runners import make_runner
 
 SWARM, UGV, SOLAR = "mentor/SwarmNavigation-v0", "mentor/UGVNavigation-v0", "mentor/SolarExploration-v0"
 

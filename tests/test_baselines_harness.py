@@ -163,7 +163,7 @@ def test_evaluation_suites_use_the_env_kwargs():
 
 def test_mentor_policy_size_counts_the_squashing_it_uses():
     from mentor_trainer import MENTOR
-    from mentor_trainer.network import forward_flops
+    from mentor_trainer.evaluation.network import forward_flops
 
     # Pendulum has one action dimension: one tanh, no cost for a clip, a multiply-add for the linear map.
     for squashing, squash_flops in (("tanh", 12), ("clip", 0), ("linear", 2)):
@@ -175,8 +175,8 @@ def test_mentor_policy_size_counts_the_squashing_it_uses():
 
 def test_mentor_policy_size_counts_the_proximity_map():
     from mentor_trainer import MENTOR
-    from mentor_trainer.network import forward_flops
-    from mentor_trainer.spaces import PROXIMITY_FLOPS
+    from mentor_trainer.evaluation.network import forward_flops
+    from mentor_trainer.evaluation.spaces import PROXIMITY_FLOPS
 
     model = MENTOR("mentor/SwarmNavigation-v0", preset="tuned", population_size=2, n_workers=0, seed=0)
     assert model.config.sensor_encoding == "proximity" and model.config.action_squashing == "clip"
@@ -189,7 +189,7 @@ def test_sensor_encoding_puts_mentors_proximity_map_inside_an_sb3_policy(tmp_pat
     import torch
 
     from baselines.features import apply_sensor_encoding
-    from mentor_trainer.spaces import PROXIMITY_FLOPS, ObservationAdapter
+    from mentor_trainer.evaluation.spaces import PROXIMITY_FLOPS, ObservationAdapter
 
     env_kwargs = {"include_pose": False}
     hp = {"policy_kwargs": {"net_arch": [8, 8]}}

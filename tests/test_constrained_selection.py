@@ -11,7 +11,7 @@ from pymoo.core.problem import Problem
 from pymoo.operators.survival.rank_and_crowding import RankAndCrowding
 from pymoo.util.dominator import Dominator
 
-from mentor_trainer.selection import elite_indices, multi_objective_scores, non_dominated_ranks
+from mentor_trainer.method.selection import elite_indices, multi_objective_scores, non_dominated_ranks
 
 # Rows 0-2 feasible (row 2 dominated by row 1), rows 3-5 infeasible. Row 3 has the best
 # objectives of all but violates by 0.5; rows 4 and 5 violate equally, and row 4 dominates

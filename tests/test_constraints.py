@@ -7,7 +7,7 @@ import pytest
 from gymnasium import spaces
 
 from mentor_trainer import MENTOR
-from mentor_trainer.objectives import GenerationRecord, InfoConstraint, InfoMean
+from mentor_trainer.method.objectives import GenerationRecord, InfoConstraint, InfoMean
 
 BUDGET = 3.0
 STEPS = 10

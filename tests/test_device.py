@@ -61,7 +61,7 @@ def test_a_cuda_run_matches_the_cpu_forward_to_float32_precision():
         model.learn(n_generations=1)
         runs[device] = model
     obs = np.random.default_rng(0).normal(size=(64, 8)).astype(np.float32)
-    from mentor_trainer.network import compile_population
+    from mentor_trainer.evaluation.network import compile_population
 
     genomes = runs["cpu"].population
     layout = runs["cpu"].layout

@@ -1,4 +1,4 @@
-"""Tests for mentor_trainer.experience: exact Euclidean MST lengths."""
+"""Tests for mentor_trainer.method.experience: exact Euclidean MST lengths."""
 
 import numpy as np
 import pytest
@@ -7,7 +7,7 @@ from scipy.sparse.csgraph import minimum_spanning_tree
 from scipy.spatial.distance import cdist
 
 from mentor_trainer import experience
-from mentor_trainer.experience import batched_mst_lengths, mst_length, subsample_points, unique_points
+from mentor_trainer.method.experience import batched_mst_lengths, mst_length, subsample_points, unique_points
 
 UNIT_SQUARE = np.array([[0.0, 0.0], [1.0, 0.0], [1.0, 1.0], [0.0, 1.0]])
 

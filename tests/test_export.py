@@ -15,10 +15,10 @@ import mentor_envs  # noqa: F401  (registers mentor/... ids)
 from mentor_trainer import MENTOR
 from mentor_trainer.cli import main
 from mentor_trainer.export import EXPORT_FORMATS, INPUT_NAME, METADATA_FILE, OUTPUT_NAME, export_policy
-from mentor_trainer.genome import ACTIVATIONS, NodeKind
-from mentor_trainer.variation import add_edge, add_node
+from mentor_trainer.method.genome import ACTIVATIONS, NodeKind
+from mentor_trainer.method.variation import add_edge, add_node
 
-#: Every IO setting of mentor_trainer.spaces on some env: the robots' tuned presets (bounds
+#: Every IO setting of mentor_trainer.evaluation.spaces on some env: the robots' tuned presets (bounds
 #: scaling, proximity sensors, clipped actions), tanh and linear squashing, a Discrete action.
 ENVS = {
     "lunarlander": ("LunarLander-v3", None, {}),

@@ -3,7 +3,7 @@
 import numpy as np
 import pytest
 
-from mentor_trainer.genome import (
+from mentor_trainer.method.genome import (
     ACTIVATION_IDS,
     Genome,
     GenomeLayout,
@@ -11,8 +11,8 @@ from mentor_trainer.genome import (
     NodeKind,
     initial_genome,
 )
+from mentor_trainer.method.variation import add_edge, add_node, crossover, mutate, remove_edge, remove_node
 from mentor_trainer.presets import make_config
-from mentor_trainer.variation import add_edge, add_node, crossover, mutate, remove_edge, remove_node
 
 LAYOUT = GenomeLayout(n_inputs=8, n_outputs=4)
 

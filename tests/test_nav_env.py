@@ -322,7 +322,7 @@ class _Fixed:
 
 
 def test_assess_counts_success_collision_and_time_out_from_the_final_info():
-    from mentor_trainer.assessment import assess
+    from mentor_trainer.evaluation.assessment import assess
 
     empty, big = Layout((10.0, 10.0)), Layout((40.0, 40.0))
     suite = ScenarioSuite("hand", [
@@ -347,7 +347,7 @@ def test_assess_counts_success_collision_and_time_out_from_the_final_info():
 
 
 def test_outcome_counts_needs_the_final_infos_it_reads():
-    from mentor_trainer.assessment import evaluate_seeded, fresh_seeds, outcome_counts
+    from mentor_trainer.evaluation.assessment import evaluate_seeded, fresh_seeds, outcome_counts
 
     result = evaluate_seeded(_Fixed(0.0, 2.0), "mentor/UGVNavigation-v0", fresh_seeds(2), info_keys=("is_success",))
     with pytest.raises(ValueError, match="collision"):

@@ -6,10 +6,10 @@ import numpy as np
 import pytest
 import torch
 
-from mentor_trainer.genome import ACTIVATIONS, NodeKind
-from mentor_trainer.network import BatchedNetwork, compile_population, complexity, forward_flops, minimal_flops
+from mentor_trainer.evaluation.network import BatchedNetwork, compile_population, complexity, forward_flops, minimal_flops
+from mentor_trainer.method.genome import ACTIVATIONS, NodeKind
+from mentor_trainer.method.variation import mutate
 from mentor_trainer.presets import make_config
-from mentor_trainer.variation import mutate
 from tests.test_genome_variation import LAYOUT, make_population
 
 REFERENCE = {
@@ -127,7 +127,7 @@ def test_a_network_gives_the_same_float32_output_at_every_row_of_a_batch():
 def test_activations_round_alike_whatever_the_tensor_length():
     # torch.sigmoid's SIMD and scalar paths differ by an ulp on some inputs: the compiled
     # networks use a sigmoid through tanh, which does not.
-    from mentor_trainer.network import _TORCH_ACTIVATIONS
+    from mentor_trainer.evaluation.network import _TORCH_ACTIVATIONS
 
     x = torch.randn(2000, generator=torch.Generator().manual_seed(0)) * 4
     for activation, function in _TORCH_ACTIVATIONS.items():

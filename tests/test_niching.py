@@ -4,8 +4,8 @@ offspring quotas, on small genomes whose expected numbers are worked out by hand
 import numpy as np
 import pytest
 
-from mentor_trainer.genome import ConnectionGene, Genome
-from mentor_trainer.niching import (
+from mentor_trainer.method.genome import ConnectionGene, Genome
+from mentor_trainer.method.niching import (
     NicheState,
     assign_niches,
     compatibility_distance,

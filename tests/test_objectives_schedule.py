@@ -7,8 +7,8 @@ import pytest
 
 import mentor_envs  # noqa: F401  (registers the navigation envs)
 from mentor_trainer import MENTOR
-from mentor_trainer.experience import mst_length
-from mentor_trainer.objectives import ExperienceGain, GenerationRecord
+from mentor_trainer.method.experience import mst_length
+from mentor_trainer.method.objectives import ExperienceGain, GenerationRecord
 
 SWARM = "mentor/SwarmNavigation-v0"
 TINY = dict(population_size=10, episodes_per_genome=3, top_extra_episodes=2, top_fraction=0.2, n_workers=0)
@@ -67,7 +67,7 @@ def test_experience_gain_is_the_mst_of_the_union_of_scaled_points():
 def test_experience_gain_sees_the_readings_as_proximities_when_the_network_does():
     import gymnasium as gym
 
-    from mentor_trainer.spaces import ObservationAdapter
+    from mentor_trainer.evaluation.spaces import ObservationAdapter
 
     space = gym.spaces.Box(np.zeros(3, np.float32), np.array([4.0, 4.0, 10.0], np.float32))
 
@@ -184,7 +184,7 @@ def test_dual_schedule_switches_stage_and_keeps_evaluations_equal(tmp_path):
         assert all(line["genome_ranks"][i] == 0 for i in line["pareto_front"])
         assert len(line["genome_niches"]) == 10 and len(line["genome_complexity"]) == 10
     # stage 2's first population holds stage 1's best half (Pareto rank, then crowding) unchanged
-    from mentor_trainer.selection import elite_indices, multi_objective_scores
+    from mentor_trainer.method.selection import elite_indices, multi_objective_scores
 
     last_stage1 = lines[1]
     seeds = elite_indices(multi_objective_scores(np.array(last_stage1["genome_objectives"])), 5)
@@ -217,7 +217,7 @@ def test_time_budget_stops_training_and_puts_the_dual_switch_at_its_fraction(mon
     import time
     import types
 
-    import mentor_trainer.generation as generation
+    import mentor_trainer.run.generation as generation
 
     # A clock that moves only while a generation is evaluated: one second a generation.
     clock = {"now": 0.0}
@@ -263,7 +263,7 @@ def test_dual_needs_two_objectives():
 
 @pytest.mark.parametrize("stage2_selection", ["rank_proportionate", "tournament"])
 def test_stage2_selects_parents_as_configured(monkeypatch, stage2_selection):
-    import mentor_trainer.reproduction as reproduction
+    import mentor_trainer.method.reproduction as reproduction
 
     calls = []
     for name in ("tournament_select", "rank_proportionate_select"):

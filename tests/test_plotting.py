@@ -1,4 +1,4 @@
-"""mentor_trainer.plotting: the figures of a run, drawn from real tiny runs."""
+"""mentor_trainer.figures: the figures of a run, drawn from real tiny runs."""
 
 from __future__ import annotations
 
@@ -11,8 +11,9 @@ import numpy as np
 import pytest
 
 import mentor_envs  # noqa: F401  (registers mentor/... ids)
+from mentor_envs import navigation_figures as N
 from mentor_trainer import MENTOR
-from mentor_trainer import plotting as P
+from mentor_trainer import figures as P
 
 matplotlib = pytest.importorskip("matplotlib")
 from matplotlib.backends.backend_agg import FigureCanvasAgg  # noqa: E402
@@ -240,8 +241,7 @@ def test_performance_vs_complexity_of_the_final_population(runs):
 # --- trajectory --------------------------------------------------------------------------------
 def test_record_trajectory_follows_the_best_network(runs):
     model = MENTOR.load(runs["dual"] / "model.zip", n_workers=0)
-    data = P.record_trajectory(model, scenario=2, scenarios="unseen")
-    model.close()
+    data = N.record_trajectory(model, scenario=2, scenarios="unseen")
     poses, sensors, actions = data["poses"], data["sensors"], data["actions"]
     steps = len(actions)
     assert steps >= 1 and poses.shape == (steps + 1, 3) and sensors.shape == (steps + 1, 3)
@@ -251,14 +251,17 @@ def test_record_trajectory_follows_the_best_network(runs):
     assert np.all(actions[:, 1] >= robot.translate_range[0] - 1e-6) and np.all(actions[:, 1] <= robot.translate_range[1] + 1e-6)
     assert np.all((sensors >= 0) & (sensors <= robot.sensor_range))
     assert "performance" in data["info"] and data["suite"] == "unseen"
-    # the same floats again from the path (the model is deterministic, so is the env)
-    again = P.record_trajectory(runs["dual"] / "model.zip", scenario=2)
+    # the same floats again (the model is deterministic, so is the env)
+    again = N.record_trajectory(model, scenario=2)
     np.testing.assert_array_equal(again["poses"], poses)
+    model.close()
 
 
 def test_plot_trajectory_draws_the_layout_the_path_and_the_time_series(runs):
-    fig = P.plot_trajectory(runs["dual"] / "model.zip", scenario=0)
-    data = P.record_trajectory(runs["dual"], scenario=0)
+    model = MENTOR.load(runs["dual"] / "model.zip", n_workers=0)
+    fig = N.plot_trajectory(model, scenario=0)
+    data = N.record_trajectory(model, scenario=0)
+    model.close()
     layout = data["scenario"].layout
     assert len(fig.axes) == 4
     assert len(_by_gid(fig, "obstacle")) == len(layout.obstacles) > 0
@@ -276,12 +279,16 @@ def test_plot_trajectory_draws_the_layout_the_path_and_the_time_series(runs):
 
 
 def test_trajectory_errors(runs):
+    model = MENTOR.load(runs["dual"] / "model.zip", n_workers=0)
     with pytest.raises(ValueError, match="scenario 10 is out of range.*10 scenarios"):
-        P.plot_trajectory(runs["dual"] / "model.zip", scenario=10)
+        N.plot_trajectory(model, scenario=10)
+    model.close()
     with pytest.raises(FileNotFoundError, match="nothing.zip"):
-        P.plot_trajectory(runs["root"] / "nothing.zip")
+        P.plot_run(runs["root"] / "nothing.zip")
+    cartpole = MENTOR.load(runs["cartpole"] / "model.zip", n_workers=0)
     with pytest.raises(ValueError, match="not a navigation env"):
-        P.plot_trajectory(runs["cartpole"] / "model.zip")
+        N.plot_trajectory(cartpole)
+    cartpole.close()
 
 
 # --- plot_run and the command line ---------------------------------------------------------------
@@ -304,7 +311,7 @@ def test_plot_run_skips_what_does_not_apply_and_says_so(runs, tmp_path):
     assert sorted(p.name for p in paths) == ["convergence.png", "niche_sizes.png", "performance_vs_complexity.png"]
     assert all(p.parent == run / "plots" and p.is_file() for p in paths)
     assert any("pareto_front.png" in m and "single objective" in m for m in messages)
-    assert any("trajectory.png" in m and "not a navigation env" in m for m in messages)
+    assert any("policy's figures" in m and "CartPole-v1 draws none" in m for m in messages)
     (run / "model.zip").unlink()
     messages.clear()
     P.plot_run(run, log=messages.append)

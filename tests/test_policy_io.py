@@ -41,7 +41,7 @@ def test_action_squashing_tanh_clip_or_linear():
     import torch
     from gymnasium import spaces
 
-    from mentor_trainer.spaces import ActionAdapter
+    from mentor_trainer.evaluation.spaces import ActionAdapter
 
     space = spaces.Box(np.array([-1.0, 0.0, -np.inf]), np.array([1.0, 4.0, np.inf]), dtype=np.float32)
     outputs = torch.tensor([[0.5, -3.0, 7.0], [-2.0, 2.5, -9.0]])
@@ -73,7 +73,7 @@ def test_clipped_actions_in_training_predict_and_the_saved_model(tmp_path):
     obs = np.random.default_rng(0).normal(size=(50, 3)).astype(np.float32) * 100
     actions, _ = model.predict(obs)
     assert np.all(np.abs(actions) <= 2.0)
-    from mentor_trainer.network import compile_population
+    from mentor_trainer.evaluation.network import compile_population
 
     network = compile_population([model.best_genome], model.layout, max_nodes=model.config.max_nodes)
     raw = network.select(np.zeros(50, dtype=np.int64)).forward(model.observation_adapter(obs))
@@ -87,7 +87,7 @@ def test_clipped_actions_in_training_predict_and_the_saved_model(tmp_path):
 def test_observation_scaling_maps_finite_bounds_to_unit_interval():
     from gymnasium import spaces
 
-    from mentor_trainer.spaces import ObservationAdapter
+    from mentor_trainer.evaluation.spaces import ObservationAdapter
 
     space = spaces.Box(np.array([0.0, -2.0, -np.inf]), np.array([4.0, 10.0, np.inf]), dtype=np.float32)
     adapter = ObservationAdapter(space, "bounds")
@@ -100,7 +100,7 @@ def test_observation_scaling_maps_finite_bounds_to_unit_interval():
 def test_proximity_encoding_spreads_the_near_field_and_leaves_other_inputs_to_the_scaling():
     from gymnasium import spaces
 
-    from mentor_trainer.spaces import PROXIMITY_LENGTH, ObservationAdapter
+    from mentor_trainer.evaluation.spaces import PROXIMITY_LENGTH, ObservationAdapter
 
     # Two 4 m sensors, then a signal in [0, 10]: the layout of a navigation observation.
     space = spaces.Box(np.zeros(3, np.float32), np.array([4.0, 4.0, 10.0], np.float32), dtype=np.float32)

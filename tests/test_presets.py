@@ -200,8 +200,8 @@ def test_a_preset_says_what_it_optimises_and_the_arguments_win():
 
 
 def test_the_multi_schedule_selects_on_every_objective_all_run():
-    from mentor_trainer.objectives import GenerationRecord
-    from mentor_trainer.schedule import StageSchedule
+    from mentor_trainer.method.objectives import GenerationRecord
+    from mentor_trainer.run.schedule import StageSchedule
 
     class Shorter:  # a second objective that disagrees with the return
         name, info_keys, needs_transitions = "shorter", (), False

@@ -12,7 +12,7 @@ import pytest
 from gymnasium.envs.classic_control.cartpole import CartPoleEnv
 
 from mentor_trainer import MENTOR
-from mentor_trainer.ray_backend import RayRunner, _Connection, shard_layout
+from mentor_trainer.evaluation.ray_backend import RayRunner, _Connection, shard_layout
 from tests.models import genome_arrays, history_without_times, small_model
 
 ROOT = Path(__file__).resolve().parents[1]

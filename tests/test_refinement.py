@@ -7,8 +7,8 @@ import pytest
 
 import mentor_envs  # noqa: F401  (registers the navigation ids)
 from mentor_trainer import MENTOR
-from mentor_trainer.genome import ACTIVATION_IDS, GenomeLayout, InnovationRegistry, initial_genome
-from mentor_trainer.refinement import SNAPSHOT_EVERY, WeightSearch
+from mentor_trainer.method.genome import ACTIVATION_IDS, GenomeLayout, InnovationRegistry, initial_genome
+from mentor_trainer.run.refinement import SNAPSHOT_EVERY, WeightSearch
 from tests.models import SMALL, genome_arrays, small_model
 
 
@@ -131,7 +131,7 @@ def test_the_dual_stage_switch_is_planned_on_the_generations_share():
 
 
 def test_the_refinement_can_draw_its_episodes_afresh_from_another_suite(monkeypatch):
-    import mentor_trainer.scoring as scoring
+    import mentor_trainer.evaluation.scoring as scoring
     from mentor_envs.layouts import ScenarioSuite
 
     model = MENTOR("mentor/SwarmNavigation-v0", preset="tuned-swarm", objectives=["performance"], seed=2,

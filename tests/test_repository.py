@@ -108,7 +108,16 @@ def test_modules_import_each_other_without_cycles():
 def test_serialization_and_the_tensorboard_figures_know_nothing_of_the_trainer():
     graph = _graph()
     assert not {"mentor_trainer", "mentor_trainer.algorithm"} & graph["mentor_trainer.serialization"]
-    assert graph["mentor_trainer.figures"] == set()
+    assert graph["mentor_trainer.figures.drawing"] == {"mentor_envs.figure_files"}
+
+
+def test_the_trainer_knows_no_env_by_name():
+    # What an env is, what it reports and what it draws are asked of the catalog; the
+    # figure files are the env-neutral canvas every figure is drawn on.
+    allowed = {"mentor_envs", "mentor_envs.catalog", "mentor_envs.figure_files"}
+    offenders = {name: sorted(targets - allowed) for name, targets in _graph().items()
+                 if name.startswith("mentor_trainer") and {t for t in targets if t.startswith("mentor_envs")} - allowed}
+    assert not offenders, offenders
 
 
 @pytest.mark.parametrize("forbidden", ["baselines", "benchmarks", "examples"])

@@ -3,13 +3,13 @@
 import numpy as np
 import pytest
 
-from mentor_trainer.evaluation import EpisodeResults
-from mentor_trainer.generation import GenerationSetup, evaluate_population
-from mentor_trainer.genome import GenomeLayout, InnovationRegistry
-from mentor_trainer.objectives import EpisodeReturn
+from mentor_trainer.evaluation.episodes import EpisodeResults
+from mentor_trainer.evaluation.scoring import Evaluator, episode_plan
+from mentor_trainer.method.genome import GenomeLayout, InnovationRegistry
+from mentor_trainer.method.objectives import EpisodeReturn
+from mentor_trainer.method.reproduction import Breeding, GenomeKeys, initial_population, reproduce, seed_stage2
 from mentor_trainer.presets import make_config
-from mentor_trainer.reproduction import Breeding, GenomeKeys, initial_population, reproduce, seed_stage2
-from mentor_trainer.scoring import Evaluator, episode_plan
+from mentor_trainer.run.generation import GenerationSetup, evaluate_population
 
 LAYOUT = GenomeLayout(3, 2)
 NO_MUTATION = dict(weight_mutation_prob=0.0, activation_mutation_prob=0.0, add_node_prob=0.0, add_edge_prob=0.0,

@@ -16,8 +16,8 @@ import pytest
 
 import mentor_envs  # noqa: F401  (registers the navigation ids)
 from mentor_trainer import MENTOR
-from mentor_trainer.genome import Genome
-from mentor_trainer.network import compile_population
+from mentor_trainer.evaluation.network import compile_population
+from mentor_trainer.method.genome import Genome
 from mentor_trainer.serialization import FORMAT_VERSION, read_state, save_state
 from tests.models import genome_arrays, history_without_times, small_model
 

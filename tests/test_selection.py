@@ -1,4 +1,4 @@
-"""Tests for mentor_trainer.selection (objectives maximised; pymoo minimises: -F)."""
+"""Tests for mentor_trainer.method.selection (objectives maximised; pymoo minimises: -F)."""
 
 from math import comb
 
@@ -7,7 +7,7 @@ import pytest
 from pymoo.operators.survival.rank_and_crowding.metrics import calc_crowding_distance
 from pymoo.util.nds.non_dominated_sorting import NonDominatedSorting
 
-from mentor_trainer.selection import (
+from mentor_trainer.method.selection import (
     crowding_distance,
     elite_indices,
     multi_objective_scores,
@@ -286,7 +286,7 @@ def test_bad_input_raises_value_error_naming_the_argument(call, match):
 
 
 def test_one_objective_ranks_by_sorting_equal_the_dominance_matrix():
-    from mentor_trainer.selection import _ranks_by_domination
+    from mentor_trainer.method.selection import _ranks_by_domination
 
     rng = np.random.default_rng(5)
     values = rng.integers(-3, 4, size=200).astype(np.float64)
@@ -300,7 +300,7 @@ def test_one_objective_ranks_by_sorting_equal_the_dominance_matrix():
 
 @pytest.mark.parametrize("seed", range(4))
 def test_two_objective_ranks_by_the_sweep_equal_the_dominance_matrix(seed):
-    from mentor_trainer.selection import _ranks_by_domination
+    from mentor_trainer.method.selection import _ranks_by_domination
 
     rng = np.random.default_rng(seed)
     n = 300
@@ -327,7 +327,7 @@ def test_two_objective_ranks_agree_with_pymoo():
 
 
 def test_tournaments_of_a_large_pool_draw_distinct_candidates_at_linear_cost():
-    from mentor_trainer.selection import DENSE_TOURNAMENT_DRAWS, _distinct_draws
+    from mentor_trainer.method.selection import DENSE_TOURNAMENT_DRAWS, _distinct_draws
 
     m = 5000
     assert m * m > DENSE_TOURNAMENT_DRAWS  # the large-pool path

@@ -17,9 +17,10 @@ pytest.importorskip("pygame")
 from matplotlib.image import imread  # noqa: E402
 
 from mentor_envs.catalog import is_solar_env  # noqa: E402
+from mentor_envs.solar.figures import plot_solar_day, record_solar_day  # noqa: E402
+from mentor_trainer import MENTOR  # noqa: E402
 from mentor_trainer.cli import main  # noqa: E402
-from mentor_trainer.run_plots import plot_pareto_front  # noqa: E402
-from mentor_trainer.solar_plots import plot_solar_day, record_solar_day  # noqa: E402
+from mentor_trainer.figures.run_plots import plot_pareto_front  # noqa: E402
 
 SOLAR = "mentor/SolarExploration-v1"
 PNG_MAGIC = b"\x89PNG\r\n\x1a\n"
@@ -101,7 +102,9 @@ def test_the_front_rings_only_non_dominated_feasible_genomes(solar_run):
 
 def test_the_day_plot_covers_a_whole_day_of_the_saved_policy(solar_run):
     run, _ = solar_run
-    data = record_solar_day(run, scenario=0, scenarios="unseen")
+    model = MENTOR.load(run / "model.zip", n_workers=0)
+    data = record_solar_day(model, scenario=0, scenarios="unseen")
+    model.close()
     steps = data["steps"]
     assert steps == data["episode_steps"] == 720 or (data["terminated"] and steps < 720)
     assert all(len(data[k]) == steps + 1 for k in ("clock_h", "charge_wh", "irradiance", "clear_sky", "panel"))
@@ -126,9 +129,11 @@ def test_the_day_plot_covers_a_whole_day_of_the_saved_policy(solar_run):
 
 def test_record_solar_day_errors_name_the_problem(solar_run):
     run, _ = solar_run
+    model = MENTOR.load(run / "model.zip", n_workers=0)
     with pytest.raises(ValueError, match="scenario 99 is out of range"):
-        record_solar_day(run, scenario=99)
+        record_solar_day(model, scenario=99)
     with pytest.raises(ValueError, match="frame_hour"):
-        record_solar_day(run, frame_hour=-1.0)
+        record_solar_day(model, frame_hour=-1.0)
     with pytest.raises(ValueError, match="nowhere"):
-        record_solar_day(run, scenarios="nowhere")
+        record_solar_day(model, scenarios="nowhere")
+    model.close()

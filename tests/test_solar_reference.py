@@ -10,7 +10,7 @@ import pytest
 import mentor_envs  # noqa: F401
 from baselines.solar_reference import SolarReferenceController
 from mentor_envs.solar.campus import CampusSuite
-from mentor_trainer.assessment import evaluate_seeded, fresh_seeds
+from mentor_trainer.evaluation.assessment import evaluate_seeded, fresh_seeds
 
 ENV = "mentor/SolarExploration-v1"
 V0 = "mentor/SolarExploration-v0"

@@ -197,7 +197,7 @@ def test_versions_side_by_side():
 
 def test_a_model_of_one_version_evaluated_on_the_other_is_a_clear_error():
     from mentor_trainer import MENTOR
-    from mentor_trainer.assessment import evaluate_seeded
+    from mentor_trainer.evaluation.assessment import evaluate_seeded
 
     model = MENTOR(V0, preset="tuned", population_size=2, n_workers=0, seed=0)
     try:

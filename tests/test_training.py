@@ -41,8 +41,8 @@ def test_worker_processes_give_the_same_run_as_in_process():
 
 
 def test_navigation_episodes_split_over_worker_processes_give_the_same_run():
-    from mentor_trainer.evaluation import VectorEnvRunner
-    from mentor_trainer.process_pool import ShardedRunner
+    from mentor_trainer.evaluation.episodes import VectorEnvRunner
+    from mentor_trainer.evaluation.process_pool import ShardedRunner
 
     kwargs = dict(population_size=12, episodes_per_genome=4, top_extra_episodes=4, add_node_prob=0.5,
                   activation_mutation_prob=0.3, objectives=["performance", "experience"], schedule="dual")
@@ -136,7 +136,7 @@ def test_learn_rejects_bad_budgets():
 
 
 def test_an_objectives_setup_sees_the_whole_model(tmp_path):
-    from mentor_trainer.objectives import EpisodeReturn
+    from mentor_trainer.method.objectives import EpisodeReturn
 
     seen = {}
 

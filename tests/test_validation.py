@@ -5,8 +5,8 @@ import pytest
 
 import mentor_envs  # noqa: F401  (registers the navigation ids)
 from mentor_trainer import MENTOR
-from mentor_trainer.assessment import evaluate_seeded
-from mentor_trainer.validation import ChampionArchive, pick_champion, validation_generator
+from mentor_trainer.evaluation.assessment import evaluate_seeded
+from mentor_trainer.run.validation import ChampionArchive, pick_champion, validation_generator
 from tests.models import SMALL, genome_arrays, history_without_times
 
 PICK = dict(validation_champions=3, validation_episodes=4)
@@ -208,7 +208,7 @@ def test_an_error_during_the_pick_surfaces_as_it_is_and_the_pick_env_is_closed(m
         def close(self):
             BrokenRunner.closed = True
 
-    import mentor_trainer.scoring as scoring
+    import mentor_trainer.evaluation.scoring as scoring
 
     monkeypatch.setattr(scoring, "open_runner", lambda *args, **kwargs: BrokenRunner())
     with pytest.raises(RuntimeError, match="the validation env broke"):

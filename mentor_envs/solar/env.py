@@ -198,6 +198,8 @@ class SolarExplorationEnv(RendererOwner, gym.Env):
     #: What a trained policy is reported on (:mod:`mentor_envs.catalog`): every scenario-day
     #: of these suites, and these final-info values.
     report_suites = ("train", "validation", "unseen")
+    #: What ``mentor plot`` draws of a policy trained here (mentor_envs.catalog.policy_figures).
+    policy_figures = "mentor_envs.solar.figures"
     report_info_keys = ("is_success", "task_completion", "uncertainty_reduction", "constraint_violation",
                         "min_charge_wh", "episode_cost")
     #: The suite names ``scenarios`` accepts, and the built-in suite each stands for.

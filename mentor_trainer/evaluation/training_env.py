@@ -14,12 +14,12 @@ from typing import Any
 import gymnasium as gym
 
 from mentor_trainer.config import MENTORConfig
-from mentor_trainer.genome import GenomeLayout
+from mentor_trainer.evaluation.ray_backend import require_ray
+from mentor_trainer.evaluation.runners import AnyRunner, open_runner, ray_settings
+from mentor_trainer.evaluation.scoring import Evaluator, Suite
+from mentor_trainer.evaluation.spaces import IOSettings
+from mentor_trainer.method.genome import GenomeLayout
 from mentor_trainer.presets import PRESET_ENV_KWARGS
-from mentor_trainer.ray_backend import require_ray
-from mentor_trainer.runners import AnyRunner, open_runner, ray_settings
-from mentor_trainer.scoring import Evaluator, Suite
-from mentor_trainer.spaces import IOSettings
 
 
 @dataclass(frozen=True)
@@ -138,7 +138,7 @@ def preset_env_kwargs(preset: str | None, env: str | gym.Env, env_kwargs: dict[s
 @dataclass(frozen=True)
 class TrainingEnv:
     """A model's env, opened: what it is, its runner (workers already started), the
-    :class:`~mentor_trainer.scoring.Evaluator` on it and the suites episodes run on."""
+    :class:`~mentor_trainer.evaluation.scoring.Evaluator` on it and the suites episodes run on."""
 
     facts: EnvFacts
     runner: AnyRunner

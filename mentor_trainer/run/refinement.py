@@ -25,10 +25,10 @@ import cma
 import numpy as np
 
 from mentor_trainer.config import MENTORConfig
-from mentor_trainer.genome import Genome
-from mentor_trainer.objectives import Objective
-from mentor_trainer.scoring import Evaluator, Suite, episode_plan
-from mentor_trainer.validation import pick_champion
+from mentor_trainer.evaluation.scoring import Evaluator, Suite, episode_plan
+from mentor_trainer.method.genome import Genome
+from mentor_trainer.method.objectives import Objective
+from mentor_trainer.run.validation import pick_champion
 
 #: The mean of the search distribution joins the pick's candidates every this many
 #: iterations (and after the last).
@@ -140,7 +140,7 @@ class RefinementSetup:
     :param rng: the run's generator (CMA-ES's samples and the episode plans).
     :param new_key: the key of a picked genome that is not the start.
     :param validate: the validation means of a list of genomes and the env steps they
-        took (:func:`mentor_trainer.validation.validation_means`); ``None``: no pick.
+        took (:func:`mentor_trainer.run.validation.validation_means`); ``None``: no pick.
     """
 
     config: MENTORConfig

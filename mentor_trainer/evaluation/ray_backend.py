@@ -1,11 +1,11 @@
 """Episodes on Ray actors: the runner of ``MENTOR(..., backend="ray")`` (docs/cluster.md).
 
 :class:`RayRunner` has the interface of the local runners of
-:mod:`mentor_trainer.evaluation` (``run(network, genome_index, seeds, scenarios, *,
+:mod:`mentor_trainer.evaluation.episodes` (``run(network, genome_index, seeds, scenarios, *,
 info_keys, record_transitions)`` and ``close()``). Its work is done by long-lived Ray
 actors, one CPU each, started on the first ``run`` and kept until ``close`` (so once per
 model, reused by every generation). Each actor holds its own envs, as a local worker
-process does: one native batched env (:class:`~mentor_trainer.evaluation.VectorEnvRunner`)
+process does: one native batched env (:class:`~mentor_trainer.evaluation.episodes.VectorEnvRunner`)
 where the env has one the local backend would use, else single envs.
 
 Per ``run`` call the compiled networks go to Ray's object store once (``ray.put``); the
@@ -50,10 +50,10 @@ import gymnasium as gym
 import numpy as np
 import torch
 
-from mentor_trainer.evaluation import EnvShard, EpisodeResults, EvaluationTiming, VectorEnvRunner
-from mentor_trainer.network import BatchedNetwork
-from mentor_trainer.process_pool import default_n_workers, make_from_spec, resolve_spec
-from mentor_trainer.spaces import IOSettings
+from mentor_trainer.evaluation.episodes import EnvShard, EpisodeResults, EvaluationTiming, VectorEnvRunner
+from mentor_trainer.evaluation.network import BatchedNetwork
+from mentor_trainer.evaluation.process_pool import default_n_workers, make_from_spec, resolve_spec
+from mentor_trainer.evaluation.spaces import IOSettings
 
 #: Episodes per shard when the config does not say (``ray_shard_episodes``). A shard runs
 #: as one batch whose last few long episodes step alone, and a native vector env steps its

@@ -12,13 +12,13 @@ from typing import Any
 import numpy as np
 
 from mentor_trainer.config import MENTORConfig
-from mentor_trainer.genome import Genome, GenomeLayout, InnovationRegistry
-from mentor_trainer.niching import NicheState
-from mentor_trainer.objectives import BUILTIN_OBJECTIVES
-from mentor_trainer.reproduction import GenomeKeys
-from mentor_trainer.schedule import StageSchedule
-from mentor_trainer.scoring import SEED_LIMIT
-from mentor_trainer.validation import ChampionArchive
+from mentor_trainer.evaluation.scoring import SEED_LIMIT
+from mentor_trainer.method.genome import Genome, GenomeLayout, InnovationRegistry
+from mentor_trainer.method.niching import NicheState
+from mentor_trainer.method.objectives import BUILTIN_OBJECTIVES
+from mentor_trainer.method.reproduction import GenomeKeys
+from mentor_trainer.run.schedule import StageSchedule
+from mentor_trainer.run.validation import ChampionArchive
 
 #: What loading a model may set for the loaded run.
 #: The run settings among them (config fields of this machine's, not of the model's).

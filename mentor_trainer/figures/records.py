@@ -1,4 +1,4 @@
-"""Reading what a run wrote to its run directory (see :mod:`mentor_trainer.run_directory`):
+"""Reading what a run wrote to its run directory (see :mod:`mentor_trainer.run.directory`):
 the generation records of ``generations.jsonl``, one generation of them, the objectives
 they name, and where a dual run's stage 2 starts.
 """
@@ -13,7 +13,7 @@ from typing import Any
 
 import numpy as np
 
-from mentor_trainer.run_directory import GENERATIONS_FILE, MODEL_FILE
+from mentor_trainer.run.directory import GENERATIONS_FILE, MODEL_FILE
 
 __all__ = ["GENERATIONS_FILE", "MODEL_FILE", "load_generations", "read_records", "select_generation", "require",
            "objective_index", "source_name", "stage_switch_position"]

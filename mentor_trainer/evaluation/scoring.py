@@ -17,12 +17,12 @@ from typing import Any
 import numpy as np
 import torch
 
-from mentor_trainer.genome import Genome, GenomeLayout
-from mentor_trainer.network import BatchedNetwork, compile_population
-from mentor_trainer.objectives import GenerationRecord, Objective, total_violation
-from mentor_trainer.ray_backend import RaySettings
-from mentor_trainer.runners import AnyRunner, open_runner
-from mentor_trainer.spaces import IOSettings
+from mentor_trainer.evaluation.network import BatchedNetwork, compile_population
+from mentor_trainer.evaluation.ray_backend import RaySettings
+from mentor_trainer.evaluation.runners import AnyRunner, open_runner
+from mentor_trainer.evaluation.spaces import IOSettings
+from mentor_trainer.method.genome import Genome, GenomeLayout
+from mentor_trainer.method.objectives import GenerationRecord, Objective, total_violation
 
 #: Episode seeds are drawn from ``[0, SEED_LIMIT)``.
 SEED_LIMIT = 2**31 - 1

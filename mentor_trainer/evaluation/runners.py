@@ -1,11 +1,11 @@
 """The evaluation backend for an env: :func:`make_runner`.
 
-* :class:`~mentor_trainer.evaluation.VectorEnvRunner`: envs whose ``vector_entry_point``
+* :class:`~mentor_trainer.evaluation.episodes.VectorEnvRunner`: envs whose ``vector_entry_point``
   runs with autoreset disabled (:func:`mentor_envs.catalog.has_native_vector_env`: the
   navigation and energy tasks), in this process;
-* :class:`~mentor_trainer.process_pool.ShardedRunner`: worker processes, each with single
+* :class:`~mentor_trainer.evaluation.process_pool.ShardedRunner`: worker processes, each with single
   envs or, for those envs, a native vector env of its own; or single envs in this process;
-* :class:`~mentor_trainer.ray_backend.RayRunner`: Ray actors (``backend="ray"``).
+* :class:`~mentor_trainer.evaluation.ray_backend.RayRunner`: Ray actors (``backend="ray"``).
 """
 
 from __future__ import annotations
@@ -14,10 +14,10 @@ from typing import Any
 
 import gymnasium as gym
 
-from mentor_trainer.evaluation import VectorEnvRunner
-from mentor_trainer.process_pool import ShardedRunner, default_n_workers, make_from_spec, resolve_spec
-from mentor_trainer.ray_backend import RayRunner, RaySettings
-from mentor_trainer.spaces import IOSettings
+from mentor_trainer.evaluation.episodes import VectorEnvRunner
+from mentor_trainer.evaluation.process_pool import ShardedRunner, default_n_workers, make_from_spec, resolve_spec
+from mentor_trainer.evaluation.ray_backend import RayRunner, RaySettings
+from mentor_trainer.evaluation.spaces import IOSettings
 
 #: A runner of the local backend.
 Runner = VectorEnvRunner | ShardedRunner
@@ -35,7 +35,7 @@ def ray_settings(config: Any) -> RaySettings | None:
 def open_runner(env: Any, env_kwargs: dict[str, Any] | None, n_workers: int | None, io: IOSettings,
                 ray: RaySettings | None = None) -> AnyRunner:
     """The runner of ``env``: the local backend's (:func:`make_runner`) or, with ``ray``
-    settings, a :class:`~mentor_trainer.ray_backend.RayRunner`."""
+    settings, a :class:`~mentor_trainer.evaluation.ray_backend.RayRunner`."""
     if ray is None:
         return make_runner(env, env_kwargs, n_workers, io)
     return RayRunner(env, env_kwargs, io, ray)

@@ -17,15 +17,15 @@ from typing import Any
 import numpy as np
 
 from mentor_trainer.config import MENTORConfig
-from mentor_trainer.genome import Genome
-from mentor_trainer.network import complexity
-from mentor_trainer.niching import NicheState, assign_niches, niche_sizes, update_niche_state
-from mentor_trainer.objectives import GenerationRecord, Objective, best_first, total_violation
-from mentor_trainer.reproduction import OUTPUT_ACTIVATION, Breeding, reproduce, seed_stage2
-from mentor_trainer.schedule import StageSchedule
-from mentor_trainer.scoring import Evaluator, episode_plan, merge_records, one_torch_thread
-from mentor_trainer.selection import elite_indices, multi_objective_scores, non_dominated_ranks
-from mentor_trainer.validation import ChampionArchive
+from mentor_trainer.evaluation.network import complexity
+from mentor_trainer.evaluation.scoring import Evaluator, episode_plan, merge_records, one_torch_thread
+from mentor_trainer.method.genome import Genome
+from mentor_trainer.method.niching import NicheState, assign_niches, niche_sizes, update_niche_state
+from mentor_trainer.method.objectives import GenerationRecord, Objective, best_first, total_violation
+from mentor_trainer.method.reproduction import OUTPUT_ACTIVATION, Breeding, reproduce, seed_stage2
+from mentor_trainer.method.selection import elite_indices, multi_objective_scores, non_dominated_ranks
+from mentor_trainer.run.schedule import StageSchedule
+from mentor_trainer.run.validation import ChampionArchive
 
 
 @dataclass
@@ -54,7 +54,7 @@ class GenerationStats:
     #: Per constraint its mean violation, and ``feasible_share``; empty without constraints.
     constraints: dict[str, float] = field(default_factory=dict)
     #: The evaluation's process-seconds by part (``env``, ``forward``, ``bookkeeping``,
-    #: ``idle``: see :class:`mentor_trainer.evaluation.EvaluationTiming`), ``env_share``
+    #: ``idle``: see :class:`mentor_trainer.evaluation.episodes.EvaluationTiming`), ``env_share``
     #: (the share of the evaluating processes' time spent inside the env), ``wall`` (the
     #: runs' wall-clock seconds) and ``processes``.
     evaluation_split: dict[str, float] = field(default_factory=dict)

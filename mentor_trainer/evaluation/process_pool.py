@@ -3,7 +3,7 @@
 Each worker process holds its own envs (single envs, or one native vector env) and
 receives the compiled weights of its genomes once per call; it runs its episodes to the
 end and sends back their results. Nothing crosses a process boundary per step
-(:mod:`mentor_trainer.evaluation` has the hot loop itself and the determinism notes).
+(:mod:`mentor_trainer.evaluation.episodes` has the hot loop itself and the determinism notes).
 """
 
 from __future__ import annotations
@@ -19,9 +19,9 @@ import gymnasium as gym
 import numpy as np
 import torch
 
-from mentor_trainer.evaluation import EnvShard, EpisodeBook, EpisodeResults, EvaluationTiming, VectorEnvRunner
-from mentor_trainer.network import BatchedNetwork
-from mentor_trainer.spaces import IOSettings
+from mentor_trainer.evaluation.episodes import EnvShard, EpisodeBook, EpisodeResults, EvaluationTiming, VectorEnvRunner
+from mentor_trainer.evaluation.network import BatchedNetwork
+from mentor_trainer.evaluation.spaces import IOSettings
 
 
 def resolve_spec(env: Any, env_kwargs: dict[str, Any] | None) -> tuple[gym.envs.registration.EnvSpec | None,

@@ -20,7 +20,7 @@ from dataclasses import dataclass
 import numpy as np
 import torch
 
-from mentor_trainer.genome import ACTIVATION_FLOPS, ACTIVATION_IDS, ACTIVATIONS, Genome, GenomeLayout, NodeKind
+from mentor_trainer.method.genome import ACTIVATION_FLOPS, ACTIVATION_IDS, ACTIVATIONS, Genome, GenomeLayout, NodeKind
 
 
 def _sigmoid(z: torch.Tensor) -> torch.Tensor:

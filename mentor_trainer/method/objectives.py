@@ -42,12 +42,12 @@ class GenerationRecord:
     :param info: final-info values per requested key ``[E]`` (NaN where missing).
     :param transitions: per episode, the ``[T, 2 * obs_dim + act_dim]`` array of
         ``(observation, action, next observation)`` rows (only when an objective asked
-        for them), see :class:`mentor_trainer.evaluation.EpisodeResults`.
+        for them), see :class:`mentor_trainer.evaluation.episodes.EpisodeResults`.
     :param phase: per episode, 0 for the episodes every genome ran, 1 for the top
         genomes' extra episodes.
     :param rng: the run's generator, for objectives that sub-sample.
     :param timing: where the evaluation's seconds went
-        (:class:`mentor_trainer.evaluation.EvaluationTiming`), when it was measured.
+        (:class:`mentor_trainer.evaluation.episodes.EvaluationTiming`), when it was measured.
     """
 
     n_genomes: int
@@ -185,7 +185,7 @@ class ExperienceGain:
         return points / self._scale
 
     def __call__(self, record: GenerationRecord) -> np.ndarray:
-        from mentor_trainer.experience import batched_mst_lengths, subsample_points
+        from mentor_trainer.method.experience import batched_mst_lengths, subsample_points
 
         if self._columns is None:
             raise ValueError("ExperienceGain.setup(model) must run before it is used")

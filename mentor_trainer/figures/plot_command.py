@@ -5,7 +5,7 @@ from __future__ import annotations
 
 import argparse
 
-from mentor_trainer.run_plots import PLOTS_DIR, plot_run
+from mentor_trainer.figures.run_plots import PLOTS_DIR, plot_run
 
 
 def add_plot_arguments(parser: argparse.ArgumentParser) -> argparse.ArgumentParser:

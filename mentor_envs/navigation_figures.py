@@ -1,6 +1,14 @@
-"""A trained model driven through one navigation scenario: the rollout
+"""A trained policy driven through one navigation scenario: the rollout
 (:func:`record_trajectory`) and its figure (:func:`plot_trajectory`): the path on the
 layout with the robot's body and sensor rays, and the readings and actions per step.
+
+The navigation envs name this module as their ``policy_figures``
+(:func:`mentor_envs.catalog.policy_figures`): ``mentor plot`` draws
+:func:`draw_policy_figures` for a run on one of them.
+
+A *model* here is anything with ``predict(obs, deterministic=True)``, ``env_id`` and
+``env_kwargs``, as a trained ``mentor_trainer.MENTOR`` has (``MENTOR.load(path)`` opens a
+saved one).
 """
 
 from __future__ import annotations
@@ -12,29 +20,12 @@ from typing import TYPE_CHECKING, Any
 
 import numpy as np
 
-from mentor_trainer.figures import new_figure, save_figure
-from mentor_trainer.run_files import MODEL_FILE
+from mentor_envs.figure_files import new_figure, save_figure
 
 if TYPE_CHECKING:  # pragma: no cover
     from matplotlib.figure import Figure
 
-
-def open_model(model: Any) -> tuple[Any, bool]:
-    """``model`` itself, or the model loaded from its path (``model.zip`` or its run
-    directory); and whether it was loaded here, so the caller must close it."""
-    if isinstance(model, (str, Path)):
-        path = Path(model)
-        if path.is_dir():
-            path = path / MODEL_FILE
-        if not path.is_file() and path.suffix != ".zip" and path.with_suffix(".zip").is_file():
-            path = path.with_suffix(".zip")
-        if not path.is_file():
-            raise FileNotFoundError(f"model file {str(path)!r} does not exist")
-        import mentor_envs  # noqa: F401  (registers the mentor/... ids)
-        from mentor_trainer.algorithm import MENTOR
-
-        return MENTOR.load(path, n_workers=0), True
-    return model, False
+TRAJECTORY_FILE = "trajectory.png"
 
 
 def _navigation_env(model: Any, scenarios: Any) -> Any:
@@ -59,7 +50,7 @@ def _navigation_env(model: Any, scenarios: Any) -> Any:
 def record_trajectory(model: Any, scenario: int = 0, scenarios: Any = "unseen") -> dict[str, Any]:
     """Run the model's best network through one scenario of a navigation env.
 
-    :param model: a ``MENTOR`` model or the path of its ``model.zip`` (or its run dir).
+    :param model: a trained model (module docstring).
     :param scenario: index in the suite.
     :param scenarios: ``"unseen"``, ``"train"`` or a ``ScenarioSuite``.
     :returns: ``poses`` ``[T+1, 3]`` (x, y, heading after reset and after each step),
@@ -68,48 +59,43 @@ def record_trajectory(model: Any, scenario: int = 0, scenarios: Any = "unseen") 
         ``rewards`` ``[T]``, ``info`` (the last step's), ``scenario`` (the ``Scenario``),
         ``robot`` (the ``RobotSpec``), ``env_id``, ``suite`` (its name).
     """
-    model, owned = open_model(model)
+    env = _navigation_env(model, scenarios)
     try:
-        env = _navigation_env(model, scenarios)
-        try:
-            unwrapped = env.unwrapped
-            n = len(unwrapped.scenarios)
-            if not isinstance(scenario, (int, np.integer)) or not 0 <= int(scenario) < n:
-                raise ValueError(f"scenario {scenario!r} is out of range: the suite {unwrapped.scenarios.name!r} "
-                                 f"has {n} scenarios (0..{n - 1})")
-            robot = unwrapped.robot
-            s = robot.n_sensors
-            low, high = env.action_space.low, env.action_space.high
-            obs, _ = env.reset(options={"scenario": int(scenario)})
-            poses, sensors, actions, rewards = [unwrapped.pose], [np.asarray(obs[:s])], [], []
-            info: dict = {}
-            while True:
-                action, _ = model.predict(obs, deterministic=True)
-                action = np.clip(np.asarray(action, dtype=np.float64).reshape(-1), low, high)
-                obs, reward, terminated, truncated, info = env.step(action.astype(np.float32))
-                poses.append(unwrapped.pose)
-                sensors.append(np.asarray(obs[:s]))
-                actions.append(action)
-                rewards.append(reward)
-                if terminated or truncated:
-                    break
-            return {
-                "poses": np.asarray(poses, dtype=np.float64),
-                "sensors": np.asarray(sensors, dtype=np.float64),
-                "actions": np.asarray(actions, dtype=np.float64).reshape(-1, 2),
-                "rewards": np.asarray(rewards, dtype=np.float64),
-                "info": dict(info),
-                "scenario": unwrapped.scenarios[int(scenario)],
-                "scenario_index": int(scenario),
-                "robot": robot,
-                "env_id": model.env_id,
-                "suite": getattr(unwrapped.scenarios, "name", str(scenarios)),
-            }
-        finally:
-            env.close()
+        unwrapped = env.unwrapped
+        n = len(unwrapped.scenarios)
+        if not isinstance(scenario, (int, np.integer)) or not 0 <= int(scenario) < n:
+            raise ValueError(f"scenario {scenario!r} is out of range: the suite {unwrapped.scenarios.name!r} "
+                             f"has {n} scenarios (0..{n - 1})")
+        robot = unwrapped.robot
+        s = robot.n_sensors
+        low, high = env.action_space.low, env.action_space.high
+        obs, _ = env.reset(options={"scenario": int(scenario)})
+        poses, sensors, actions, rewards = [unwrapped.pose], [np.asarray(obs[:s])], [], []
+        info: dict = {}
+        while True:
+            action, _ = model.predict(obs, deterministic=True)
+            action = np.clip(np.asarray(action, dtype=np.float64).reshape(-1), low, high)
+            obs, reward, terminated, truncated, info = env.step(action.astype(np.float32))
+            poses.append(unwrapped.pose)
+            sensors.append(np.asarray(obs[:s]))
+            actions.append(action)
+            rewards.append(reward)
+            if terminated or truncated:
+                break
+        return {
+            "poses": np.asarray(poses, dtype=np.float64),
+            "sensors": np.asarray(sensors, dtype=np.float64),
+            "actions": np.asarray(actions, dtype=np.float64).reshape(-1, 2),
+            "rewards": np.asarray(rewards, dtype=np.float64),
+            "info": dict(info),
+            "scenario": unwrapped.scenarios[int(scenario)],
+            "scenario_index": int(scenario),
+            "robot": robot,
+            "env_id": model.env_id,
+            "suite": getattr(unwrapped.scenarios, "name", str(scenarios)),
+        }
     finally:
-        if owned:
-            model.close()
+        env.close()
 
 
 def _body_corners(robot: Any, pose: Sequence[float]) -> np.ndarray:
@@ -129,21 +115,21 @@ def _outcome(info: dict) -> str:
 
 
 def plot_trajectory(
-    model_path: Any, scenario: int = 0, scenarios: Any = "unseen", save: str | Path | None = None
+    model: Any, scenario: int = 0, scenarios: Any = "unseen", save: str | Path | None = None
 ) -> Figure:
     """The best network driven through one navigation scenario: (left) the path on the
     layout (arena walls, obstacles, start pose, goal and goal radius, the body at the
     start and the end, the sensor rays at the end); (right) the sensor readings, the
     rotate action and the translate action per step.
 
-    :param model_path: ``model.zip`` (or its run directory), or a loaded ``MENTOR``.
+    :param model: a trained model (module docstring).
     :param scenario: index in the suite; ``scenarios``: ``"unseen"`` (default), ``"train"``
         or a ``ScenarioSuite``.
     :raises ValueError: the model's env is not a navigation env, or no such scenario.
     """
     from matplotlib.patches import Circle, Polygon, Rectangle
 
-    data = record_trajectory(model_path, scenario, scenarios)
+    data = record_trajectory(model, scenario, scenarios)
     robot, sc, poses = data["robot"], data["scenario"], data["poses"]
     layout = sc.layout
     w, h = layout.arena_size
@@ -216,3 +202,17 @@ def plot_trajectory(
         a.tick_params(labelbottom=False)
     save_figure(fig, save)
     return fig
+
+
+def check_figure_options(*, scenario: Any = 0, scenarios: Any = "unseen", frame_hour: Any = 12.0) -> None:
+    """Nothing to check before drawing: a bad scenario is refused when it is driven
+    (``frame_hour`` is the energy task's and does not apply here)."""
+
+
+def draw_policy_figures(model: Any, out_dir: str | Path, *, scenario: int = 0, scenarios: Any = "unseen",
+                        frame_hour: float = 12.0) -> list[Path]:
+    """``trajectory.png`` in ``out_dir``: :func:`plot_trajectory` of scenario ``scenario``
+    of ``scenarios``; returns its path. ``frame_hour`` does not apply."""
+    path = Path(out_dir) / TRAJECTORY_FILE
+    plot_trajectory(model, scenario=scenario, scenarios=scenarios, save=path)
+    return [path]

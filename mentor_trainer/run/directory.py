@@ -1,5 +1,5 @@
 """What a run writes to its ``run_dir`` (``MENTOR(run_dir=...)``; read back by
-:mod:`mentor_trainer.run_files`):
+:mod:`mentor_trainer.figures.records`):
 
 * ``generations.jsonl``: one JSON object a generation, its statistics and every genome's
   key, objectives, non-dominated rank, niche, complexity and episode count (and, with

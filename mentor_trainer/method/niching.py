@@ -22,7 +22,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from mentor_trainer.genome import Genome
+from mentor_trainer.method.genome import Genome
 
 
 def compatibility_distance(

@@ -6,7 +6,7 @@ suite). Each env step evaluates the networks of all running episodes in one batc
 forward pass; finished episodes are masked, never stepped again.
 
 Two loops, in this process or inside each worker of
-:class:`~mentor_trainer.process_pool.ShardedRunner` (:func:`mentor_trainer.runners.make_runner`
+:class:`~mentor_trainer.evaluation.process_pool.ShardedRunner` (:func:`mentor_trainer.evaluation.runners.make_runner`
 picks the backend):
 
 * :class:`VectorEnvRunner` -- envs registered with a ``vector_entry_point`` that runs
@@ -46,8 +46,8 @@ from typing import Any
 import gymnasium as gym
 import numpy as np
 
-from mentor_trainer.network import BatchedNetwork
-from mentor_trainer.spaces import IOSettings
+from mentor_trainer.evaluation.network import BatchedNetwork
+from mentor_trainer.evaluation.spaces import IOSettings
 
 
 @dataclass

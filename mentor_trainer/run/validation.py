@@ -34,9 +34,9 @@ from typing import Any
 
 import numpy as np
 
-from mentor_trainer.genome import Genome
-from mentor_trainer.objectives import Objective
-from mentor_trainer.scoring import Evaluator, Suite, episode_plan
+from mentor_trainer.evaluation.scoring import Evaluator, Suite, episode_plan
+from mentor_trainer.method.genome import Genome
+from mentor_trainer.method.objectives import Objective
 
 #: Mixed into the validation generator's seed so that its stream never equals the run's.
 _VALIDATION_STREAM = 0x56414C  # "VAL"

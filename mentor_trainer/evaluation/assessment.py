@@ -30,7 +30,7 @@ import gymnasium as gym
 import numpy as np
 
 from mentor_envs.catalog import has_native_vector_env, report_info_keys, report_suites, suite_size
-from mentor_trainer.evaluation import make_native_vector_env
+from mentor_trainer.evaluation.episodes import make_native_vector_env
 
 FRESH_SEED_BASE = 2_000_000_000
 

@@ -8,8 +8,8 @@
   with the largest niche's share as a line.
 * :func:`plot_performance_vs_complexity`: performance vs network complexity (FLOPs ratio).
 * :func:`plot_run`: all that apply, as PNG files (the trajectory too, from
-  :mod:`mentor_trainer.trajectory`; for the energy-autonomy task the day plot and a
-  rendered frame, from :mod:`mentor_trainer.solar_plots`).
+  :mod:`mentor_envs.navigation_figures`; for the energy-autonomy task the day plot and a
+  rendered frame, from :mod:`mentor_envs.solar.figures`).
 """
 
 from __future__ import annotations
@@ -20,18 +20,18 @@ from typing import TYPE_CHECKING, Any
 
 import numpy as np
 
-from mentor_trainer.figures import (
+from mentor_envs.catalog import policy_figures
+from mentor_envs.figure_files import new_figure, save_figure
+from mentor_trainer.figures.drawing import (
     axis_label,
     check_fitness,
     draw_constrained_front,
     draw_niches,
     draw_pareto,
     integer_ticks,
-    new_figure,
     niche_matrix,
-    save_figure,
 )
-from mentor_trainer.run_files import (
+from mentor_trainer.figures.records import (
     MODEL_FILE,
     load_generations,
     objective_index,
@@ -41,15 +41,11 @@ from mentor_trainer.run_files import (
     source_name,
     stage_switch_position,
 )
-from mentor_trainer.solar_plots import check_frame_hour, plot_solar_day, record_solar_day, save_frame
-from mentor_trainer.trajectory import open_model, plot_trajectory
 
 if TYPE_CHECKING:  # pragma: no cover
     from matplotlib.figure import Figure
 
 PLOTS_DIR = "plots"
-SOLAR_DAY_FILE = "solar_day.png"
-SOLAR_FRAME_FILE = "solar_frame.png"
 _RUN_COLOURS = ("tab:blue", "tab:orange", "tab:green", "tab:red", "tab:purple", "tab:brown", "tab:pink", "tab:gray")
 
 
@@ -59,7 +55,7 @@ def plot_pareto_front(run_dir_or_records: Any, generation: int = -1, save: str |
     red and connected. A run with constraints (its records hold ``genome_violation``)
     is drawn by feasibility instead: feasible genomes (violation 0) as dots, infeasible
     ones as crosses coloured by their violation, the non-dominated feasible genomes
-    ringed (:func:`mentor_trainer.figures.draw_constrained_front`).
+    ringed (:func:`mentor_trainer.figures.drawing.draw_constrained_front`).
 
     :param run_dir_or_records: a run directory or its list of generation records.
     :param generation: the generation number as recorded (from 1); negative counts from
@@ -220,7 +216,6 @@ def plot_run(
     run_dir: str | Path,
     out_dir: str | Path | None = None,
     compare_with: Iterable[str | Path] = (),
-    *,
     scenario: int = 0,
     scenarios: Any = "unseen",
     frame_hour: float = 12.0,
@@ -231,59 +226,75 @@ def plot_run(
 
     ``pareto_front.png`` (runs with two or more objectives), ``convergence.png`` (with the
     ``compare_with`` runs on the same axes), ``niche_sizes.png``,
-    ``performance_vs_complexity.png`` and, when ``model.zip`` is there, the model driven
+    ``performance_vs_complexity.png`` and, when ``model.zip`` is there and its env draws
+    figures of a policy (:func:`mentor_envs.catalog.policy_figures`), the model driven
     through scenario ``scenario`` of the suite ``scenarios``: ``trajectory.png`` for a
-    navigation env; for the energy-autonomy task the day plot ``solar_day.png``
-    (:func:`mentor_trainer.solar_plots.plot_solar_day`) and ``solar_frame.png``, the
-    episode rendered at local time ``frame_hour``. For a run with constraints
-    ``pareto_front.png`` marks feasible and infeasible genomes. What is skipped is
-    reported through ``log`` (``None``: silent).
+    navigation env; for the energy-autonomy task the day plot ``solar_day.png`` and
+    ``solar_frame.png``, the episode rendered at local time ``frame_hour``. For a run with
+    constraints ``pareto_front.png`` marks feasible and infeasible genomes. What is
+    skipped is reported through ``log`` (``None``: silent). Bad options are refused
+    before anything is drawn.
     """
     say = log or (lambda message: None)
-    frame_hour = check_frame_hour(frame_hour)
     run_dir = Path(run_dir)
     records = load_generations(run_dir)
     others = [Path(p) for p in compare_with]
     for other in others:
         load_generations(other)   # fail before drawing anything
-    out = Path(out_dir) if out_dir is not None else run_dir / PLOTS_DIR
-    out.mkdir(parents=True, exist_ok=True)
-    written: list[Path] = []
-
-    def emit(name: str, draw: Callable[[], Figure]) -> None:
-        path = out / name
-        fig = draw()
-        save_figure(fig, path)
-        written.append(path)
-
-    names = records[-1].get("objective_names") or list(records[-1].get("objectives", {}))
-    if len(names) >= 2 and "genome_objectives" in records[-1]:
-        emit("pareto_front.png", lambda: plot_pareto_front(run_dir, -1))
-    else:
-        say(f"skipped pareto_front.png: the run has a single objective ({', '.join(names)})")
-    labels = _compare_labels([run_dir, *others])
-    emit("convergence.png", lambda: plot_convergence([run_dir, *others], labels=labels))
-    emit("niche_sizes.png", lambda: plot_niche_sizes(run_dir))
-    emit("performance_vs_complexity.png", lambda: plot_performance_vs_complexity(run_dir, -1))
     model_path = run_dir / MODEL_FILE
-    if not model_path.is_file():
-        say(f"skipped trajectory.png: no {MODEL_FILE} in {str(run_dir)!r}")
-    else:
-        from mentor_envs.catalog import is_navigation_env, is_solar_env
+    model = env_figures = None
+    if model_path.is_file():
+        model = open_model(model_path)
+        env_figures = policy_figures(model.env_id)
+    try:
+        if env_figures is not None:
+            env_figures.check_figure_options(scenario=scenario, scenarios=scenarios, frame_hour=frame_hour)
+        out = Path(out_dir) if out_dir is not None else run_dir / PLOTS_DIR
+        out.mkdir(parents=True, exist_ok=True)
+        written: list[Path] = []
 
-        model, _ = open_model(model_path)
-        try:
-            if is_navigation_env(model.env_id):
-                emit("trajectory.png", lambda: plot_trajectory(model, scenario=scenario, scenarios=scenarios))
-            elif is_solar_env(model.env_id):
-                day = record_solar_day(model, scenario=scenario, scenarios=scenarios, frame_hour=frame_hour)
-                emit(SOLAR_DAY_FILE, lambda: plot_solar_day(day))
-                written.append(save_frame(day["frame"], out / SOLAR_FRAME_FILE))
-            else:
-                say(f"skipped trajectory.png: {model.env_id or 'the env'} is not a navigation env")
-        finally:
+        def emit(name: str, draw: Callable[[], Figure]) -> None:
+            path = out / name
+            fig = draw()
+            save_figure(fig, path)
+            written.append(path)
+
+        names = records[-1].get("objective_names") or list(records[-1].get("objectives", {}))
+        if len(names) >= 2 and "genome_objectives" in records[-1]:
+            emit("pareto_front.png", lambda: plot_pareto_front(run_dir, -1))
+        else:
+            say(f"skipped pareto_front.png: the run has a single objective ({', '.join(names)})")
+        labels = _compare_labels([run_dir, *others])
+        emit("convergence.png", lambda: plot_convergence([run_dir, *others], labels=labels))
+        emit("niche_sizes.png", lambda: plot_niche_sizes(run_dir))
+        emit("performance_vs_complexity.png", lambda: plot_performance_vs_complexity(run_dir, -1))
+        if model is None:
+            say(f"skipped the policy's figures: no {MODEL_FILE} in {str(run_dir)!r}")
+        elif env_figures is None:
+            say(f"skipped the policy's figures: {model.env_id or 'the env'} draws none")
+        else:
+            written += env_figures.draw_policy_figures(model, out, scenario=scenario, scenarios=scenarios,
+                                                       frame_hour=frame_hour)
+        return written
+    finally:
+        if model is not None:
             model.close()
-    return written
+
+
+def open_model(path: str | Path) -> Any:
+    """The model saved at ``path`` (``model.zip``, or a run directory holding one), loaded
+    to run in this process."""
+    path = Path(path)
+    if path.is_dir():
+        path = path / MODEL_FILE
+    if not path.is_file() and path.suffix != ".zip" and path.with_suffix(".zip").is_file():
+        path = path.with_suffix(".zip")
+    if not path.is_file():
+        raise FileNotFoundError(f"model file {str(path)!r} does not exist")
+    import mentor_envs  # noqa: F401  (registers the mentor/... ids)
+    from mentor_trainer.algorithm import MENTOR
+
+    return MENTOR.load(path, n_workers=0)
 
 
 def _compare_labels(paths: Sequence[Path]) -> list[str]:

@@ -12,8 +12,8 @@ from typing import Any
 import numpy as np
 from stable_baselines3.common.logger import Figure, Logger
 
-from mentor_trainer.figures import figure_niches, figure_pareto
-from mentor_trainer.generation import GenerationStats, GenomeMeasures
+from mentor_trainer.figures.drawing import figure_niches, figure_pareto
+from mentor_trainer.run.generation import GenerationStats, GenomeMeasures
 
 #: Generations between the figures (Pareto front, niche sizes) logged to TensorBoard.
 FIGURE_INTERVAL = 10
@@ -115,7 +115,7 @@ class RefinementProgress:
     """Reports each weight-refinement iteration (:func:`log_refinement`) and, when
     ``enabled``, counts its env steps up to ``step_budget`` on a bar of its own; a context
     manager that closes the bar, and the ``on_iteration`` of
-    :func:`mentor_trainer.refinement.refine`."""
+    :func:`mentor_trainer.run.refinement.refine`."""
 
     def __init__(self, logger: Logger, enabled: bool, step_budget: int | None) -> None:
         self.logger = logger

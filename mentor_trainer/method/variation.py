@@ -11,7 +11,7 @@ from __future__ import annotations
 import numpy as np
 
 from mentor_trainer.config import MENTORConfig
-from mentor_trainer.genome import (
+from mentor_trainer.method.genome import (
     ACTIVATION_IDS,
     ConnectionGene,
     Genome,

@@ -2,18 +2,16 @@
 
 :func:`figure_pareto` and :func:`figure_niches` are what the trainer logs to TensorBoard
 (``stable_baselines3.common.logger.Figure``); the run plots
-(:mod:`mentor_trainer.run_plots`) draw with the same functions.
+(:mod:`mentor_trainer.figures.run_plots`) draw with the same functions.
 
-Figures are built with :class:`matplotlib.figure.Figure` on an Agg canvas, never through
-``pyplot``: nothing needs a display, no global backend is changed, and figures are freed
-when they go out of scope (no ``plt.close`` needed). matplotlib is imported on first use.
+Figures are made with :mod:`mentor_envs.figure_files` (an Agg canvas, no ``pyplot``), as
+the envs' figures are; it and matplotlib are imported on first use, so that logging a
+run loads no plotting until a figure is drawn.
 """
 
 from __future__ import annotations
 
-import os
 from collections.abc import Sequence
-from pathlib import Path
 from typing import TYPE_CHECKING, Any
 
 import numpy as np
@@ -21,33 +19,6 @@ import numpy as np
 if TYPE_CHECKING:  # pragma: no cover
     from matplotlib.axes import Axes
     from matplotlib.figure import Figure
-
-SAVE_DPI = 120
-
-
-def new_figure(figsize: tuple[float, float] = (6.4, 4.8)) -> Figure:
-    """A figure on its own Agg canvas (no pyplot, no display, no global state)."""
-    from matplotlib.backends.backend_agg import FigureCanvasAgg
-    from matplotlib.figure import Figure
-
-    fig = Figure(figsize=figsize, layout="constrained")
-    FigureCanvasAgg(fig)
-    return fig
-
-
-def save_figure(fig: Figure, path: str | Path | None) -> None:
-    """Write ``fig`` to ``path`` (format from its suffix; ``None``: nothing), through a
-    temporary file in the same folder renamed into place."""
-    if path is not None:
-        path = Path(path)
-        path.parent.mkdir(parents=True, exist_ok=True)
-        temporary = path.with_name(f".{path.stem}.partial{path.suffix}")
-        try:
-            fig.savefig(temporary, dpi=SAVE_DPI)
-            os.replace(temporary, path)
-        finally:
-            temporary.unlink(missing_ok=True)
-
 
 _AXIS_LABELS = {
     "performance": "performance F",
@@ -167,6 +138,8 @@ def figure_pareto(fitness: Any, ranks: Any, names: Sequence[str] | None = None, 
     (:func:`draw_constrained_front`)."""
     fitness, ranks = check_fitness(fitness, ranks)
     names = list(names) if names is not None else [f"objective {k}" for k in range(fitness.shape[1])]
+    from mentor_envs.figure_files import new_figure
+
     fig = new_figure()
     ax = fig.add_subplot()
     if violation is None:
@@ -237,6 +210,8 @@ def figure_niches(niche_sizes_history: Any, relative: bool = True, generations: 
     gens = np.arange(1, len(sizes) + 1) if generations is None else np.asarray(generations)
     if len(gens) != len(sizes):
         raise ValueError(f"generations: {len(gens)} given for {len(sizes)} rows of niche sizes")
+    from mentor_envs.figure_files import new_figure
+
     fig = new_figure()
     draw_niches(fig.add_subplot(), gens, sizes, relative)
     return fig

@@ -2,27 +2,34 @@
 (``mentor/SolarExploration-v1`` and v0, ``docs/solar.md``): the rollout
 (:func:`record_solar_day`), its day plot (:func:`plot_solar_day`: battery charge with the
 threshold, irradiance, panel state and the two objectives over the day's clock) and one
-rendered frame of it (:func:`save_frame`).
+rendered frame of it.
+
+The energy task's envs name this module as their ``policy_figures``
+(:func:`mentor_envs.catalog.policy_figures`): ``mentor plot`` draws
+:func:`draw_policy_figures` for a run on one of them. A *model* is anything with
+``predict(obs, deterministic=True)``, ``env_id`` and ``env_kwargs``, as a trained
+``mentor_trainer.MENTOR`` has.
 """
 
 from __future__ import annotations
 
 import math
-import os
 from pathlib import Path
 from typing import TYPE_CHECKING, Any
 
 import numpy as np
 
-from mentor_trainer.figures import new_figure, save_figure
-from mentor_trainer.trajectory import open_model
+from mentor_envs.figure_files import new_figure, save_figure, save_frame
 
 if TYPE_CHECKING:  # pragma: no cover
     from matplotlib.figure import Figure
 
-__all__ = ["record_solar_day", "plot_solar_day", "save_frame", "check_frame_hour", "DAY_SECONDS"]
+__all__ = ["record_solar_day", "plot_solar_day", "check_frame_hour", "draw_policy_figures", "DAY_SECONDS",
+           "SOLAR_DAY_FILE", "SOLAR_FRAME_FILE"]
 
 DAY_SECONDS = 86400.0
+SOLAR_DAY_FILE = "solar_day.png"
+SOLAR_FRAME_FILE = "solar_frame.png"
 
 
 def _solar_env(model: Any, scenarios: Any) -> Any:
@@ -66,7 +73,7 @@ def record_solar_day(model: Any, scenario: int = 0, scenarios: Any = "unseen",
     when the battery empties. One ``rgb_array`` frame is rendered, at the first step
     whose local clock reaches ``frame_hour`` (or at the episode's end if it never does).
 
-    :param model: a ``MENTOR`` model or the path of its ``model.zip`` (or its run dir).
+    :param model: a trained model (module docstring).
     :param scenario: index in the suite.
     :param scenarios: ``"unseen"`` (default), ``"train"`` or a ``CampusSuite``.
     :param frame_hour: local time of the rendered frame, hours in [0, 24).
@@ -85,16 +92,11 @@ def record_solar_day(model: Any, scenario: int = 0, scenarios: Any = "unseen",
         scenario, or ``frame_hour`` out of range.
     """
     frame_hour = check_frame_hour(frame_hour)
-    model, owned = open_model(model)
+    env = _solar_env(model, scenarios)
     try:
-        env = _solar_env(model, scenarios)
-        try:
-            return _roll_out(model, env, scenario, scenarios, frame_hour)
-        finally:
-            env.close()
+        return _roll_out(model, env, scenario, scenarios, frame_hour)
     finally:
-        if owned:
-            model.close()
+        env.close()
 
 
 def _roll_out(model: Any, env: Any, scenario: int, scenarios: Any, frame_hour: float) -> dict[str, Any]:
@@ -228,20 +230,17 @@ def plot_solar_day(data: dict[str, Any], save: str | Path | None = None) -> Figu
     return fig
 
 
-def save_frame(frame: Any, path: str | Path) -> Path:
-    """Write an ``(H, W, 3)`` uint8 frame as PNG at ``path``, through a temporary file
-    renamed into place; returns the path."""
-    from matplotlib.image import imsave
+def check_figure_options(*, scenario: Any = 0, scenarios: Any = "unseen", frame_hour: Any = 12.0) -> None:
+    """Refuse a ``frame_hour`` out of [0, 24) before anything is drawn (``ValueError``)."""
+    check_frame_hour(frame_hour)
 
-    frame = np.asarray(frame)
-    if frame.ndim != 3 or frame.shape[2] != 3 or frame.dtype != np.uint8:
-        raise ValueError(f"frame must be an (H, W, 3) uint8 array, got {frame.dtype} {frame.shape}")
-    path = Path(path)
-    path.parent.mkdir(parents=True, exist_ok=True)
-    temporary = path.with_name(f".{path.stem}.partial{path.suffix}")
-    try:
-        imsave(temporary, frame, format="png")
-        os.replace(temporary, path)
-    finally:
-        temporary.unlink(missing_ok=True)
-    return path
+
+def draw_policy_figures(model: Any, out_dir: str | Path, *, scenario: int = 0, scenarios: Any = "unseen",
+                        frame_hour: float = 12.0) -> list[Path]:
+    """``solar_day.png`` (:func:`plot_solar_day` of scenario ``scenario`` of ``scenarios``)
+    and ``solar_frame.png`` (the episode rendered at local time ``frame_hour``) in
+    ``out_dir``; returns their paths."""
+    out = Path(out_dir)
+    day = record_solar_day(model, scenario=scenario, scenarios=scenarios, frame_hour=frame_hour)
+    plot_solar_day(day, save=out / SOLAR_DAY_FILE)
+    return [out / SOLAR_DAY_FILE, save_frame(day["frame"], out / SOLAR_FRAME_FILE)]

@@ -14,10 +14,10 @@ from dataclasses import dataclass
 import numpy as np
 
 from mentor_trainer.config import MENTORConfig
-from mentor_trainer.genome import ACTIVATION_IDS, Genome, GenomeLayout, InnovationRegistry, initial_genome
-from mentor_trainer.niching import offspring_quotas
-from mentor_trainer.selection import elite_indices, multi_objective_scores, rank_proportionate_select, tournament_select
-from mentor_trainer.variation import crossover, mutate
+from mentor_trainer.method.genome import ACTIVATION_IDS, Genome, GenomeLayout, InnovationRegistry, initial_genome
+from mentor_trainer.method.niching import offspring_quotas
+from mentor_trainer.method.selection import elite_indices, multi_objective_scores, rank_proportionate_select, tournament_select
+from mentor_trainer.method.variation import crossover, mutate
 
 #: The activation of every output node: the action adapter maps the raw outputs.
 OUTPUT_ACTIVATION = ACTIVATION_IDS["linear"]

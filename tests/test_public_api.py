@@ -1,0 +1,61 @@
+"""The trainer's public names and the import paths users rely on."""
+
+import importlib
+import subprocess
+import sys
+import warnings
+
+import pytest
+
+import mentor_trainer
+from mentor_trainer.moved_modules import MOVED
+
+
+def test_the_public_names_are_pinned():
+    assert sorted(mentor_trainer.__all__) == sorted([
+        "ACTIVATIONS", "MENTOR", "PRESETS", "ConnectionGene", "GenerationStats", "Genome", "InnovationRegistry",
+        "MENTORConfig", "NodeGene", "NodeKind", "make_config"])
+    for name in mentor_trainer.__all__:
+        assert getattr(mentor_trainer, name) is not None
+
+
+def test_the_figures_namespace_loads_its_functions_on_first_use():
+    from mentor_trainer import figures
+
+    assert sorted(figures.__all__) == sorted([
+        "GENERATIONS_FILE", "MODEL_FILE", "PLOTS_DIR", "load_generations", "plot_pareto_front", "plot_convergence",
+        "plot_niche_sizes", "plot_performance_vs_complexity", "plot_run", "figure_pareto", "figure_niches",
+        "add_plot_arguments", "run_plot"])
+    from mentor_trainer.figures.run_plots import plot_run
+
+    assert figures.plot_run is plot_run
+    with pytest.raises(AttributeError, match="no attribute 'nothing'"):
+        figures.nothing  # noqa: B018
+
+
+@pytest.mark.parametrize("old", sorted(MOVED))
+def test_an_old_import_path_gives_the_moved_module_with_a_deprecation_warning(old):
+    new = importlib.import_module(MOVED[old])
+    code = (
+        "import warnings, importlib\n"
+        "warnings.simplefilter('always')\n"
+        "with warnings.catch_warnings(record=True) as caught:\n"
+        f"    old = importlib.import_module({old!r})\n"
+        f"new = importlib.import_module({MOVED[old]!r})\n"
+        "assert old is new, (old, new)\n"
+        f"assert new.__spec__.name == {MOVED[old]!r}, new.__spec__.name\n"
+        "messages = [str(w.message) for w in caught if w.category is DeprecationWarning]\n"
+        f"assert any({MOVED[old]!r} in m for m in messages), messages\n"
+    )
+    done = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, timeout=120)
+    assert done.returncode == 0, done.stderr
+    assert new.__name__ == MOVED[old]
+
+
+def test_the_documented_import_paths_raise_no_warning():
+    with warnings.catch_warnings():
+        warnings.simplefilter("error", DeprecationWarning)
+        from mentor_trainer import MENTOR, MENTORConfig  # noqa: F401
+        from mentor_trainer.evaluation.assessment import evaluate_seeded  # noqa: F401
+        from mentor_trainer.method.objectives import Objective  # noqa: F401
+        from mentor_trainer.presets import make_config  # noqa: F401
