@@ -35,14 +35,3 @@ def fake_clock(monkeypatch):
 
     monkeypatch.setattr("time.perf_counter", perf_counter)
     return clock
-
-
-@pytest.fixture(scope="package")
-def ray_instance():
-    """One local Ray of 2 CPUs for every test that asks for it, shut down after the last
-    (the package scope of ``tests``: the whole test run). Models find it initialised, so
-    they join it and never shut it down."""
-    ray = pytest.importorskip("ray")
-    ray.init(num_cpus=2, include_dashboard=False)
-    yield ray
-    ray.shutdown()

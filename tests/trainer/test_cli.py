@@ -10,7 +10,7 @@ import pytest
 
 from mentor_trainer.cli import main
 
-ROOT = Path(__file__).resolve().parents[1]
+ROOT = Path(__file__).resolve().parents[2]
 TINY = ["population_size=8", "episodes_per_genome=2", "top_extra_episodes=1", "n_workers=0"]
 
 
@@ -195,7 +195,7 @@ def _imports(path: Path) -> set[str]:
 
 
 def test_the_trainer_imports_none_of_the_packages_above_it():
-    for path in sorted((ROOT / "mentor_trainer").glob("*.py")):
+    for path in sorted((ROOT / "mentor_trainer").rglob("*.py")):
         above = {name for name in _imports(path) if name.split(".")[0] in ("baselines", "benchmarks", "examples")}
         assert not above, (path.name, above)
 

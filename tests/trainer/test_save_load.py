@@ -21,7 +21,7 @@ from mentor_trainer.method.genome import Genome
 from mentor_trainer.serialization import FORMAT_VERSION, read_state, save_state
 from tests.models import genome_arrays, history_without_times, small_model
 
-DATA = Path(__file__).parent / "data"
+DATA = Path(__file__).resolve().parents[1] / "data"
 EXPECTED = json.loads((DATA / "format1-expected.json").read_text())
 
 

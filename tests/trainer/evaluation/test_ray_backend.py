@@ -15,7 +15,7 @@ from mentor_trainer import MENTOR
 from mentor_trainer.evaluation.ray_backend import RayRunner, _Connection, shard_layout
 from tests.models import genome_arrays, history_without_times, small_model
 
-ROOT = Path(__file__).resolve().parents[1]
+ROOT = Path(__file__).resolve().parents[3]
 
 
 class ExitingCartPole(CartPoleEnv):
@@ -48,8 +48,19 @@ class RaisingCartPole(CartPoleEnv):
         raise ValueError("the cart left the track")
 
 
-gym.register("tests/ExitingCartPole-v0", entry_point="tests.test_ray_backend:ExitingCartPole", max_episode_steps=500)
-gym.register("tests/RaisingCartPole-v0", entry_point="tests.test_ray_backend:RaisingCartPole", max_episode_steps=500)
+gym.register("tests/ExitingCartPole-v0", entry_point=f"{__name__}:ExitingCartPole", max_episode_steps=500)
+gym.register("tests/RaisingCartPole-v0", entry_point=f"{__name__}:RaisingCartPole", max_episode_steps=500)
+
+
+@pytest.fixture(scope="module")
+def ray_instance():
+    """One local Ray of 2 CPUs for every test that asks for it, shut down after the last
+    (the module's tests). Models find it initialised, so
+    they join it and never shut it down."""
+    ray = pytest.importorskip("ray")
+    ray.init(num_cpus=2, include_dashboard=False)
+    yield ray
+    ray.shutdown()
 
 
 def population_arrays(model):

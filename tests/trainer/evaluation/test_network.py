@@ -10,7 +10,7 @@ from mentor_trainer.evaluation.network import BatchedNetwork, compile_population
 from mentor_trainer.method.genome import ACTIVATIONS, NodeKind
 from mentor_trainer.method.variation import mutate
 from mentor_trainer.presets import make_config
-from tests.test_genome_variation import LAYOUT, make_population
+from tests.trainer.method.test_genome_variation import LAYOUT, make_population
 
 REFERENCE = {
     "linear": lambda z: z,
