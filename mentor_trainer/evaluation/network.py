@@ -36,7 +36,7 @@ def _sigmoid(z: torch.Tensor) -> torch.Tensor:
 #: row lies in memory (copies of one network gave different float32 results), so a
 #: network's output depended on its row in the batch, and a run on how its episodes were
 #: split between worker processes. With 64-byte rows every row is summed alike
-#: (tests/test_network.py). The padding costs less than a product-and-sum that would
+#: (tests/trainer/evaluation/test_network.py). The padding costs less than a product-and-sum that would
 #: also be exact.
 SLOT_ALIGNMENT = 16
 
