@@ -31,6 +31,7 @@ from mentor_trainer.evaluation.network import BatchedNetwork
 from mentor_trainer.evaluation.scoring import one_torch_thread
 from mentor_trainer.evaluation.spaces import ActionAdapter, ObservationAdapter
 from mentor_trainer.evaluation.training_env import open_training_env, preset_env_kwargs
+from mentor_trainer.evaluation.workers import WorkerLost
 from mentor_trainer.export import PolicyModule, export_policy, policy_module
 from mentor_trainer.method.genome import Genome, GenomeLayout
 from mentor_trainer.method.objectives import InfoConstraint, Objective, resolve_constraints, resolve_objectives
@@ -132,7 +133,8 @@ class MENTOR:
         self.action_space = self.action_adapter.space
         self.layout = self._env.layout
         self._run = RunState.start(self.config, self.seed, self.layout, schedule)
-        self._best_network: BatchedNetwork | None = None  # the policy's, compiled on first use
+        # The policy's genome and its network, compiled on first use; a new genome compiles anew.
+        self._best_network: tuple[Genome, BatchedNetwork] | None = None
         self._logger: Logger | None = None
         self._custom_logger = False  # set_logger's: learn keeps it (SB3's rule)
         self._learn_start = (time.time_ns(), 0)  # wall clock and steps at learn's start, for time/fps
@@ -170,7 +172,6 @@ class MENTOR:
     @best_genome.setter
     def best_genome(self, genome: Genome | None) -> None:
         self._run.best_genome = genome
-        self._best_network = None
 
     @property
     def stage(self) -> int:
@@ -239,11 +240,11 @@ class MENTOR:
         Networks are deterministic, so ``deterministic`` changes nothing; ``state`` and
         ``episode_start`` are accepted for compatibility and ignored (feed-forward).
         """
-        if self._best_network is None:
-            genome = self.best_genome if self.best_genome is not None else (self.population or [None])[0]
-            if genome is None:
-                raise ValueError("the model has no genome to predict with")
-            self._best_network = self._env.evaluator.compile([genome])
+        genome = self.best_genome if self.best_genome is not None else (self.population or [None])[0]
+        if genome is None:
+            raise ValueError("the model has no genome to predict with")
+        if self._best_network is None or self._best_network[0] is not genome:
+            self._best_network = (genome, self._env.evaluator.compile([genome]))
         obs = np.asarray(observation)
         space_shape = self.observation_adapter.raw_shape
         single = obs.shape == space_shape
@@ -252,7 +253,7 @@ class MENTOR:
             raise ValueError(
                 f"observation must have shape {space_shape} or (n, *{space_shape}), got {tuple(obs.shape)}"
             )
-        rows = self._best_network.select(np.zeros(len(batch), dtype=np.int64))
+        rows = self._best_network[1].select(np.zeros(len(batch), dtype=np.int64))
         with one_torch_thread():  # small batches: threads only add synchronisation
             actions = self.action_adapter(rows.forward(self.observation_adapter(batch)))
         return (actions[0] if single else actions), None
@@ -314,6 +315,9 @@ class MENTOR:
         if not self._custom_logger and (self._logger is None or self.tensorboard_log is not None):
             self._logger = configure_logger(self.verbose, self.tensorboard_log, tb_log_name, reset_num_timesteps)
         self._run.stages.plan(self.generation, self.num_timesteps, budget, reset_num_timesteps)
+        # What every generation of this call reads and never changes.
+        self._generation_setup = GenerationSetup(self.config, self.objectives, self._env.evaluator,
+                                                 self._env.training_suite.scenario_count, tuple(self.constraints))
         callback = self._init_callback(callback)
         callback.on_training_start({"total_timesteps": total_timesteps, "n_generations": n_generations}, {})
         start_steps, start_seconds = self.num_timesteps, self._run.stages.train_seconds
@@ -353,15 +357,18 @@ class MENTOR:
     def _run_generation(self, log: bool) -> GenerationStats:
         """One generation (:func:`mentor_trainer.run.generation.run_generation`), its state
         kept, its line written to ``run_dir`` and, when ``log``, logged."""
-        setup = GenerationSetup(self.config, self.objectives, self._env.evaluator,
-                                self._env.training_suite.scenario_count, tuple(self.constraints))
-        result = run_generation(setup, self._breeding(), self.population, self.niche_state, self._run.stages,
-                                self.champions, self.generation, self.num_timesteps)
+        rng_state = self.rng.bit_generator.state
+        try:
+            result = run_generation(self._generation_setup, self._breeding(), self._run)
+        except WorkerLost as error:
+            # The episodes run before anything else changes: with the generator's draws
+            # undone, the model is exactly as it was after the last generation.
+            self.rng.bit_generator.state = rng_state
+            raise WorkerLost(error.worker, f"{error}, in generation {self.generation + 1}. The model is as it was after "
+                             f"generation {self.generation}: model.save(path), then MENTOR.load(path).learn(..., "
+                             "reset_num_timesteps=False) goes on with the run") from error
+        self._run.apply_generation(result)
         stats = result.stats
-        self.population, self.niche_state = result.population, result.niche_state
-        self.generation, self.num_timesteps = stats.generation, stats.num_timesteps
-        self.best_genome, self.best_fitness = result.best_genome, result.best_fitness
-        self.history.append(stats.to_dict())
         names = [o.name for o in self.objectives]
         if self.run_dir is not None:
             switch = self._run.stages.switch
@@ -383,10 +390,7 @@ class MENTOR:
         """The archived champion with the best validation mean becomes ``best_genome``."""
         archive = self.champions
         chosen, means, report = validation_pick(self._validation(), archive, self.generation)
-        self.best_genome = archive.genomes[chosen].copy()
-        self.best_fitness = float(means[chosen])
-        self.validation_timesteps += report["env_steps"]
-        self.validation = report
+        self._run.apply_validation(chosen, means, report)
         log_validation(self.logger, means, chosen, archive.generations[chosen], archive.last_best_index,
                        self.validation_timesteps, self.num_timesteps)
 
@@ -399,10 +403,7 @@ class MENTOR:
         with RefinementProgress(self.logger, progress_bar, step_budget) as progress:
             result = refine(setup, self.best_genome, self.generation, self.num_timesteps,
                             self._run.stages.train_seconds, step_budget, seconds_until, progress)
-        self.num_timesteps, self._run.stages.train_seconds = result.num_timesteps, result.train_seconds
-        self.validation_timesteps += result.validation_steps
-        self.best_genome, self.best_fitness = result.genome, result.fitness
-        self.refinement = result.report
+        self._run.apply_refinement(result)
         if self.run_dir is not None:
             write_refinement(self.run_dir, self.refinement)
 
@@ -439,7 +440,6 @@ class MENTOR:
         if layout != self.layout:
             raise ValueError(f"corrupt MENTOR file: layout {layout} does not match the env's {self.layout}")
         self._run.load_state_dict(state)
-        self._best_network = None
 
     @classmethod
     def from_state(cls, state: dict[str, Any], env: str | gym.Env | None = None, **kwargs: Any) -> MENTOR:

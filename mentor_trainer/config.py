@@ -18,6 +18,7 @@ from typing import Any
 import torch
 
 from mentor_trainer.evaluation.spaces import ACTION_SQUASHINGS, OBSERVATION_SCALINGS, SENSOR_ENCODINGS
+from mentor_trainer.evaluation.workers import SHARD_EPISODES
 from mentor_trainer.method.genome import ACTIVATIONS
 
 _PROBABILITIES = (
@@ -240,7 +241,7 @@ class MENTORConfig:
     backend: str = "local"
     ray_address: str | None = None
     ray_actors: int | None = None
-    ray_shard_episodes: int = 128
+    ray_shard_episodes: int = SHARD_EPISODES
 
     def __post_init__(self) -> None:
         _check_int("population_size", self.population_size, minimum=2)

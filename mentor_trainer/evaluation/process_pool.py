@@ -3,95 +3,58 @@
 Each worker process holds its own envs (single envs, or one native vector env) and
 receives the compiled weights of its genomes once per call; it runs its episodes to the
 end and sends back their results. Nothing crosses a process boundary per step
-(:mod:`mentor_trainer.evaluation.episodes` has the hot loop itself and the determinism notes).
+(:mod:`mentor_trainer.evaluation.episodes` has the hot loop itself and the determinism
+notes). A worker process that dies while it runs its shard (killed, out of memory) is
+started again and the shard sent to it again (:mod:`mentor_trainer.evaluation.workers`).
 """
 
 from __future__ import annotations
 
-import dataclasses
 import multiprocessing as mp
-import os
-import time
 from collections.abc import Callable, Sequence
 from typing import Any
 
 import gymnasium as gym
 import numpy as np
-import torch
 
-from mentor_trainer.evaluation.episodes import EnvShard, EpisodeBook, EpisodeResults, EvaluationTiming, VectorEnvRunner
+from mentor_trainer.evaluation.episodes import EnvShard, EpisodeResults
 from mentor_trainer.evaluation.network import BatchedNetwork
 from mentor_trainer.evaluation.spaces import IOSettings
+from mentor_trainer.evaluation.workers import SHARD_ATTEMPTS, ShardTask, WorkerEnvs, WorkerLost, WorkerRunner
 
-
-def resolve_spec(env: Any, env_kwargs: dict[str, Any] | None) -> tuple[gym.envs.registration.EnvSpec | None,
-                                                                     dict[str, Any]]:
-    """The spec other processes make ``env`` from (an id, or an env made by
-    ``gymnasium.make``; ``None`` for an instance without one) and the kwargs to make it with.
-
-    :raises ValueError: an unknown env id.
-    """
-    env_kwargs = dict(env_kwargs or {})
-    if isinstance(env, str):
-        if env.startswith("mentor/"):
-            # The project's own envs register on import: a saved navigation model loads in a
-            # script that never imported mentor_envs.
-            import mentor_envs  # noqa: F401
-        try:
-            return gym.spec(env), env_kwargs
-        except gym.error.Error as error:
-            raise ValueError(f"env: unknown Gymnasium env id {env!r} ({error})") from error
-    spec = getattr(env, "spec", None)
-    if spec is not None and not env_kwargs:
-        # An instance made by gymnasium.make: rebuild copies from its spec, with its kwargs.
-        env_kwargs = dict(spec.kwargs)
-        spec = dataclasses.replace(spec, kwargs={})
-    return spec, env_kwargs
-
-
-def make_from_spec(spec: gym.envs.registration.EnvSpec, kwargs: dict[str, Any]) -> Callable[[], gym.Env]:
-    def make() -> gym.Env:
-        return gym.make(spec, disable_env_checker=True, **kwargs)
-
-    return make
+#: What a worker's pipe raises when its process has died.
+_DEAD_WORKER = (EOFError, BrokenPipeError, ConnectionResetError, OSError)
 
 
 def _worker_main(conn: Any, spec: gym.envs.registration.EnvSpec, kwargs: dict[str, Any],
                  io: IOSettings, native_vector: bool = False) -> None:
-    # One core per worker: torch's own thread pool would only fight the other workers.
-    torch.set_num_threads(1)
-    shard: EnvShard | VectorEnvRunner
-    # The spec itself, not its id: make_vec imports the entry point's module, so a worker
-    # started by "spawn" finds the mentor/ envs without importing mentor_envs first.
-    shard = VectorEnvRunner(spec, kwargs, io) if native_vector else EnvShard(make_from_spec(spec, kwargs), io)
+    envs = WorkerEnvs(spec, kwargs, io, native_vector)
     try:
         while True:
             command, payload = conn.recv()
             if command == "run":
-                network, genome_index, seeds, scenarios, info_keys, record_transitions = payload
-                try:
-                    conn.send(("ok", shard.run(network, genome_index, seeds, scenarios, info_keys=info_keys,
-                                               record_transitions=record_transitions)))
-                except Exception as error:  # report env errors to the trainer, keep serving
-                    conn.send(("error", f"{type(error).__name__}: {error}"))
+                conn.send(envs.run(*payload))
             elif command == "close":
                 break
     except (EOFError, KeyboardInterrupt):
         pass
     finally:
-        shard.close()
+        envs.close()
         conn.close()
 
 
-class ShardedRunner:
+class ShardedRunner(WorkerRunner):
     """Episodes spread over ``n_workers`` processes (0: single envs in this process).
+
+    Episode e of a request runs in worker ``e % n_workers``.
 
     :param make_env: makes one env; used in this process when ``n_workers == 0``.
     :param spec: the env's spec; workers make their envs from it (so it needs an
         importable entry point). Required when ``n_workers > 0``.
-    :param native_vector: each worker runs its episodes as sub-envs of one native vector
-        env (:class:`VectorEnvRunner`) instead of single envs; needs ``n_workers > 0``.
+    :raises ValueError: ``n_workers > 0`` without a spec.
     """
+
+    worker_kind = "worker process"
 
     def __init__(
         self,
@@ -101,36 +64,85 @@ class ShardedRunner:
         env_kwargs: dict[str, Any] | None = None,
         n_workers: int = 0,
         io: IOSettings = IOSettings(),
-        native_vector: bool = False,
     ) -> None:
-        if native_vector and n_workers < 1:
-            raise ValueError(f"native_vector needs n_workers >= 1 (0 is VectorEnvRunner in this process), got {n_workers}")
-        self._inline = EnvShard(make_env, io) if n_workers == 0 else None
-        probe = self._inline.envs[0] if self._inline else make_env()
-        self.observation_adapter, self.action_adapter = io.adapters(probe.observation_space, probe.action_space)
-        if self._inline is None:
-            probe.close()
         self._workers: list[Any] = []
         self._processes: list[mp.Process] = []
-        if n_workers > 0:
-            if spec is None:
-                raise ValueError("n_workers > 0 needs an env with a spec (made by gymnasium.make or an id)")
-            # "fork" (Linux's default, as in Gymnasium's AsyncVectorEnv) starts workers in
-            # milliseconds and needs no ``if __name__ == "__main__"`` guard in user scripts.
-            methods = mp.get_all_start_methods()
-            context = mp.get_context("fork" if "fork" in methods else "spawn")
-            for _ in range(n_workers):
-                parent, child = context.Pipe()
-                process = context.Process(target=_worker_main,
-                                          args=(child, spec, dict(env_kwargs or {}), io, native_vector), daemon=True)
-                process.start()
-                child.close()
-                self._workers.append(parent)
-                self._processes.append(process)
+        self._inline: EnvShard | None = None
+        if n_workers == 0:
+            self._inline = EnvShard(make_env, io)
+            self.observation_adapter, self.action_adapter = self._inline.observation_adapter, self._inline.action_adapter
+            return
+        if spec is None:
+            raise ValueError("n_workers > 0 needs an env with a spec (made by gymnasium.make or an id)")
+        super().__init__(spec, dict(env_kwargs or {}), io)
+        # "fork" (Linux's default, as in Gymnasium's AsyncVectorEnv) starts workers in
+        # milliseconds and needs no ``if __name__ == "__main__"`` guard in user scripts.
+        methods = mp.get_all_start_methods()
+        self._context = mp.get_context("fork" if "fork" in methods else "spawn")
+        for _ in range(n_workers):
+            self._workers.append(None)
+            self._processes.append(None)  # type: ignore[arg-type]
+            self._start_worker(len(self._workers) - 1)
+
+    def _start_worker(self, slot: int) -> None:
+        parent, child = self._context.Pipe()
+        process = self._context.Process(target=_worker_main,
+                                        args=(child, self.spec, self.env_kwargs, self.io, self.native_vector),
+                                        daemon=True)
+        process.start()
+        child.close()
+        self._workers[slot], self._processes[slot] = parent, process
+
+    def _restart_worker(self, slot: int) -> None:
+        self._workers[slot].close()
+        dead = self._processes[slot]
+        dead.join(timeout=5)
+        if dead.is_alive():
+            dead.kill()
+        self._start_worker(slot)
 
     @property
     def n_workers(self) -> int:
         return len(self._processes)
+
+    def shards(self, n_episodes: int) -> list[np.ndarray]:
+        return [np.arange(w, n_episodes, self.n_workers) for w in range(self.n_workers)]
+
+    def run_shards(self, network: BatchedNetwork, tasks: list[ShardTask], info_keys: tuple[str, ...],
+                   record_transitions: bool) -> list[tuple[str, Any]]:
+        # Worker w runs the w-th shard (shards() gives one per worker; empty ones are dropped).
+        slots = [int(task.episodes[0]) % self.n_workers for task in tasks]
+        payloads = []
+        for task in tasks:
+            genomes, local = np.unique(task.genome_index, return_inverse=True)
+            payloads.append((network.select(genomes), local, task.seeds, task.scenarios, info_keys,
+                             record_transitions))
+        attempts = [0] * len(tasks)
+        results: list[tuple[str, Any] | None] = [None] * len(tasks)
+        sent = [self._send(slot, payload) for slot, payload in zip(slots, payloads, strict=True)]
+        for k, slot in enumerate(slots):
+            while results[k] is None:
+                try:
+                    if not sent[k]:
+                        raise EOFError
+                    results[k] = self._workers[slot].recv()
+                except _DEAD_WORKER as error:
+                    attempts[k] += 1
+                    if attempts[k] >= SHARD_ATTEMPTS:
+                        raise WorkerLost(f"worker process {slot}",
+                                         f"worker process {slot} died {attempts[k]} times running its shard of "
+                                         f"{len(tasks[k].episodes)} episodes (last: {type(error).__name__})") from error
+                    self._restart_worker(slot)
+                    sent[k] = self._send(slot, payloads[k])
+        return results  # type: ignore[return-value]
+
+    def _send(self, slot: int, payload: tuple[Any, ...]) -> bool:
+        """Send a shard to worker ``slot``; False when its process is gone."""
+        try:
+            self._workers[slot].send(("run", payload))
+        except _DEAD_WORKER:
+            return False
+        return True
 
     def run(
         self,
@@ -142,46 +154,12 @@ class ShardedRunner:
         info_keys: Sequence[str] = (),
         record_transitions: bool = False,
     ) -> EpisodeResults:
-        genome_index = np.asarray(genome_index)
-        seeds = np.asarray(seeds)
-        scenarios = None if scenarios is None else np.asarray(scenarios)
-        info_keys = tuple(info_keys)
         if self._inline is not None:
-            return self._inline.run(network, genome_index, seeds, scenarios, info_keys, record_transitions)
-        started = time.monotonic()  # the loops' clock (evaluation.py)
-        n = len(seeds)
-        shards = [np.arange(w, n, len(self._workers)) for w in range(len(self._workers))]
-        busy = []
-        for worker, episodes in zip(self._workers, shards, strict=True):
-            if len(episodes) == 0:
-                continue
-            genomes, local = np.unique(genome_index[episodes], return_inverse=True)
-            sc = None if scenarios is None else scenarios[episodes]
-            worker.send(("run", (network.select(genomes), local, seeds[episodes], sc, info_keys, record_transitions)))
-            busy.append((worker, episodes))
-        book = EpisodeBook(n, info_keys, False)
-        timing = EvaluationTiming(processes=len(busy))
-        transitions: list[np.ndarray] | None = [np.zeros((0, 0))] * n if record_transitions else None
-        errors = []
-        for worker, episodes in busy:
-            status, part = worker.recv()
-            if status != "ok":
-                errors.append(part)
-                continue
-            timing.gather(part.timing)
-            book.returns[episodes] = part.returns
-            book.lengths[episodes] = part.lengths
-            for key in info_keys:
-                book.info[key][episodes] = part.info[key]
-            if transitions is not None:
-                for k, episode in enumerate(episodes):
-                    transitions[episode] = part.transitions[k]
-        if errors:
-            raise RuntimeError(f"an env raised in a worker process: {errors[0]}")
-        timing.wall = time.monotonic() - started
-        results = book.results(timing)
-        results.transitions = transitions
-        return results
+            return self._inline.run(network, np.asarray(genome_index), np.asarray(seeds),
+                                    None if scenarios is None else np.asarray(scenarios), tuple(info_keys),
+                                    record_transitions)
+        return super().run(network, genome_index, seeds, scenarios, info_keys=info_keys,
+                           record_transitions=record_transitions)
 
     def close(self) -> None:
         if self._inline is not None:
@@ -189,20 +167,12 @@ class ShardedRunner:
         for worker in self._workers:
             try:
                 worker.send(("close", ()))
-            except (BrokenPipeError, OSError):
+            except _DEAD_WORKER:
                 pass
             worker.close()
         for process in self._processes:
             process.join(timeout=5)
             if process.is_alive():
                 process.terminate()
-        self._processes.clear()
+        self._processes = []
         self._workers = []
-
-
-def default_n_workers() -> int:
-    """One worker process per CPU core available to this process."""
-    try:
-        return max(1, len(os.sched_getaffinity(0)))
-    except AttributeError:  # pragma: no cover - not Linux
-        return max(1, os.cpu_count() or 1)

@@ -29,9 +29,11 @@ Faults: an actor that dies while running a shard (killed, out of memory) is rest
 by Ray (``max_restarts``) and the shard run again (``max_task_retries``); should the
 actor stay dead, a fresh actor takes its place and the shard is sent again. Envs are
 reset with each episode's seed, so a shard run again gives the same result and the run
-equals the unbroken one. A shard whose actors die :data:`SHARD_ATTEMPTS` times ends the
-run with a ``RuntimeError``. An env that raises inside a shard ends the run with a
-``RuntimeError`` naming the env's error, once the shards already sent have come back.
+equals the unbroken one. A shard whose actors die
+:data:`~mentor_trainer.evaluation.workers.SHARD_ATTEMPTS` times ends the run with
+:class:`~mentor_trainer.evaluation.workers.WorkerLost`. An env that raises inside a shard
+ends the run with a ``RuntimeError`` naming the env's error, once the shards already sent
+have come back (:mod:`mentor_trainer.evaluation.workers`, shared with the process pool).
 
 Ray is imported on the first ``run`` only: a model that is loaded to predict never
 starts it.
@@ -40,9 +42,7 @@ starts it.
 from __future__ import annotations
 
 import importlib.util
-import time
 from collections import deque
-from collections.abc import Sequence
 from dataclasses import dataclass
 from typing import Any
 
@@ -50,21 +50,22 @@ import gymnasium as gym
 import numpy as np
 import torch
 
-from mentor_trainer.evaluation.episodes import EnvShard, EpisodeResults, EvaluationTiming, VectorEnvRunner
 from mentor_trainer.evaluation.network import BatchedNetwork
-from mentor_trainer.evaluation.process_pool import default_n_workers, make_from_spec, resolve_spec
 from mentor_trainer.evaluation.spaces import IOSettings
+from mentor_trainer.evaluation.workers import (
+    SHARD_ATTEMPTS,
+    SHARD_EPISODES,
+    ShardTask,
+    WorkerEnvs,
+    WorkerLost,
+    WorkerRunner,
+    default_n_workers,
+    resolve_spec,
+)
 
-#: Episodes per shard when the config does not say (``ray_shard_episodes``). A shard runs
-#: as one batch whose last few long episodes step alone, and a native vector env steps its
-#: robots together: larger shards pay those costs less often, smaller ones spread over
-#: more actors (docs/cluster.md).
-SHARD_EPISODES = 128
 #: Ray restarts of a dead actor, and Ray's retries of the calls it was running.
 ACTOR_RESTARTS = 1
 TASK_RETRIES = 1
-#: How many times the driver sends one shard before the run fails.
-SHARD_ATTEMPTS = 3
 #: Shards queued per actor while more shards wait than there are actors: the next one
 #: waits in the actor while it runs one. Near the end of a request only idle actors take
 #: shards, so that none waits behind a busy actor while another is free.
@@ -156,31 +157,20 @@ def _network_rows(arrays: dict[str, Any], rows: np.ndarray) -> BatchedNetwork:
                           arrays["depth"], arrays["layout"], None if arrays["depths"] is None else arrays["depths"][rows])
 
 
-class _ShardActor:
+class _ShardActor(WorkerEnvs):
     """The envs of one Ray actor; runs one shard per call."""
-
-    def __init__(self, spec: gym.envs.registration.EnvSpec, kwargs: dict[str, Any], io: IOSettings,
-                 native_vector: bool) -> None:
-        # One core per actor: torch's own thread pool would only fight the other actors.
-        torch.set_num_threads(1)
-        self.shard: VectorEnvRunner | EnvShard = (
-            VectorEnvRunner(spec, kwargs, io) if native_vector else EnvShard(make_from_spec(spec, kwargs), io))
 
     def ready(self) -> bool:
         return True
 
-    def run(self, network: dict[str, Any], genome_index: np.ndarray, seeds: np.ndarray, scenarios: np.ndarray | None,
-            info_keys: tuple[str, ...], record_transitions: bool) -> tuple[str, Any]:
-        try:
-            genomes, local = np.unique(genome_index, return_inverse=True)
-            result = self.shard.run(_network_rows(network, genomes), local, seeds, scenarios, info_keys=info_keys,
-                                    record_transitions=record_transitions)
-        except Exception as error:  # reported to the driver, which raises it; the actor keeps serving
-            return "error", f"{type(error).__name__}: {error}"
-        return "ok", result
+    def run_rows(self, network: dict[str, Any], genome_index: np.ndarray, seeds: np.ndarray,
+                 scenarios: np.ndarray | None, info_keys: tuple[str, ...], record_transitions: bool) -> tuple[str, Any]:
+        """:meth:`WorkerEnvs.run` on the rows of the object store's networks this shard uses."""
+        genomes, local = np.unique(genome_index, return_inverse=True)
+        return self.run(_network_rows(network, genomes), local, seeds, scenarios, info_keys, record_transitions)
 
 
-class RayRunner:
+class RayRunner(WorkerRunner):
     """Episodes run by Ray actors (module docstring: shards, determinism, faults).
 
     :param env: an env id, or an env made by ``gymnasium.make`` (actors make copies).
@@ -190,26 +180,15 @@ class RayRunner:
     :raises ValueError: an env the actors cannot make.
     """
 
+    worker_kind = "Ray actor"
+
     def __init__(self, env: str | gym.Env, env_kwargs: dict[str, Any] | None, io: IOSettings = IOSettings(),
                  settings: RaySettings = RaySettings()) -> None:
         self.settings = settings
-        self.io = io
-        spec, self.env_kwargs = resolve_spec(env, env_kwargs)
+        spec, env_kwargs = resolve_spec(env, env_kwargs)
         if spec is None:
             raise ValueError(f'backend="ray" needs an env id or an env made by gymnasium.make, got {env!r} without a spec')
-        self.spec = spec
-        from mentor_envs.catalog import has_native_vector_env  # here: loading a saved model registers no envs
-
-        # Without AutoresetMode.DISABLED: single envs, as the local backend does.
-        self.native_vector = has_native_vector_env(self.spec)
-        if self.native_vector:
-            probe = VectorEnvRunner(self.spec, self.env_kwargs, io)
-            self.observation_adapter, self.action_adapter = probe.observation_adapter, probe.action_adapter
-            probe.close()
-        else:
-            single = gym.make(self.spec, disable_env_checker=True, **self.env_kwargs)
-            self.observation_adapter, self.action_adapter = io.adapters(single.observation_space, single.action_space)
-            single.close()
+        super().__init__(spec, env_kwargs, io)
         self._actors: list[Any] = []
         self._actor_class: Any = None
         self._connected = False
@@ -217,6 +196,9 @@ class RayRunner:
     @property
     def n_actors(self) -> int:
         """Actors running (0 before the first ``run`` and after ``close``)."""
+        return len(self._actors)
+
+    def processes(self, n_tasks: int) -> int:
         return len(self._actors)
 
     def _new_actor(self) -> Any:
@@ -248,66 +230,34 @@ class RayRunner:
             raise
         return ray
 
-    def run(
-        self,
-        network: BatchedNetwork,
-        genome_index: np.ndarray,
-        seeds: np.ndarray,
-        scenarios: np.ndarray | None = None,
-        *,
-        info_keys: Sequence[str] = (),
-        record_transitions: bool = False,
-    ) -> EpisodeResults:
-        """Run episode e with ``network`` row ``genome_index[e]`` from
-        ``reset(seed=seeds[e])`` (scenario ``scenarios[e]``), on the actors (started
-        on the first call).
+    def shards(self, n_episodes: int) -> list[np.ndarray]:
+        return shard_layout(n_episodes, self.settings.shard_episodes)
+
+    def run_shards(self, network: BatchedNetwork, tasks: list[ShardTask], info_keys: tuple[str, ...],
+                   record_transitions: bool) -> list[tuple[str, Any]]:
+        """Every task's result, in order, on the actors (started on the first call): free
+        actors take the next shard; a shard whose actor died goes back to the queue
+        (module docstring, Faults).
 
         :raises ImportError: Ray is not installed.
-        :raises RuntimeError: an env raised (its error named), or a shard's actors kept dying.
         """
         ray = self._start()
-        started = time.monotonic()  # the loops' clock (evaluation.py)
-        genome_index, seeds = np.asarray(genome_index), np.asarray(seeds)
-        scenarios = None if scenarios is None else np.asarray(scenarios)
-        info_keys = tuple(info_keys)
-        n = len(seeds)
-        shards = shard_layout(n, self.settings.shard_episodes)
         arrays = ray.put(_network_arrays(network))
-        tasks = [(arrays, genome_index[s], seeds[s], None if scenarios is None else scenarios[s], info_keys,
-                  record_transitions) for s in shards]
-        parts = self._dispatch(ray, tasks)
-        returns, lengths = np.zeros(n, dtype=np.float64), np.zeros(n, dtype=np.int64)
-        info = {key: np.full(n, np.nan) for key in info_keys}
-        transitions: list[np.ndarray] | None = [np.zeros((0, 0))] * n if record_transitions else None
-        timing = EvaluationTiming(processes=len(self._actors))
-        for episodes, part in zip(shards, parts):
-            timing.gather(part.timing)
-            returns[episodes], lengths[episodes] = part.returns, part.lengths
-            for key in info_keys:
-                info[key][episodes] = part.info[key]
-            if transitions is not None:
-                for k, episode in enumerate(episodes):
-                    transitions[episode] = part.transitions[k]
-        timing.wall = time.monotonic() - started
-        return EpisodeResults(returns, lengths, info, transitions, timing)
-
-    def _dispatch(self, ray: Any, tasks: list[tuple[Any, ...]]) -> list[EpisodeResults]:
-        """Every task's result, in order: free actors take the next shard; a shard whose
-        actor died goes back to the queue (module docstring, Faults)."""
-        queue = deque(range(len(tasks)))
-        attempts = [0] * len(tasks)
-        results: list[Any] = [None] * len(tasks)
+        calls = [(arrays, t.genome_index, t.seeds, t.scenarios, info_keys, record_transitions) for t in tasks]
+        queue = deque(range(len(calls)))
+        attempts = [0] * len(calls)
+        results: list[Any] = [None] * len(calls)
         in_flight: dict[Any, tuple[int, int, Any]] = {}  # call -> (shard, actor slot, actor)
         load = [0] * len(self._actors)
-        errors: list[str] = []
+        failed = False
         while queue or in_flight:
-            while queue and not errors:
+            while queue and not failed:
                 slot = int(np.argmin(load))
                 if load[slot] >= (SHARDS_IN_FLIGHT if len(queue) > len(self._actors) else 1):
                     break
                 shard = queue.popleft()
                 actor = self._actors[slot]
-                in_flight[actor.run.remote(*tasks[shard])] = (shard, slot, actor)
+                in_flight[actor.run_rows.remote(*calls[shard])] = (shard, slot, actor)
                 load[slot] += 1
             if not in_flight:
                 break
@@ -315,23 +265,22 @@ class RayRunner:
             shard, slot, actor = in_flight.pop(call)
             load[slot] -= 1
             try:
-                status, part = ray.get(call)
+                results[shard] = ray.get(call)
             except ray.exceptions.RayActorError as error:
                 attempts[shard] += 1
                 if attempts[shard] >= SHARD_ATTEMPTS:
-                    raise RuntimeError(f"the Ray actors running shard {shard} died {attempts[shard]} times; "
-                                       f"last: {error}") from error
+                    raise WorkerLost(f"Ray actor {slot}", f"the Ray actors running shard {shard} died "
+                                     f"{attempts[shard]} times; last: {error}") from error
                 if self._actors[slot] is actor:  # not yet replaced for another of its calls
                     ray.kill(actor)
                     self._actors[slot] = self._new_actor()
                 queue.appendleft(shard)
                 continue
-            if status == "ok":
-                results[shard] = part
-            else:
-                errors.append(part)
-        if errors:
-            raise RuntimeError(f"an env raised in a Ray actor: {errors[0]}")
+            # After an env error no new shard is sent; those already sent come back.
+            failed = failed or results[shard][0] != "ok"
+        if failed:  # the shards never sent report the first env error
+            first = next(r for r in results if r is not None and r[0] != "ok")
+            return [first if r is None else r for r in results]
         return results
 
     def close(self) -> None:

@@ -15,9 +15,10 @@ from typing import Any
 import gymnasium as gym
 
 from mentor_trainer.evaluation.episodes import VectorEnvRunner
-from mentor_trainer.evaluation.process_pool import ShardedRunner, default_n_workers, make_from_spec, resolve_spec
+from mentor_trainer.evaluation.process_pool import ShardedRunner
 from mentor_trainer.evaluation.ray_backend import RayRunner, RaySettings
 from mentor_trainer.evaluation.spaces import IOSettings
+from mentor_trainer.evaluation.workers import default_n_workers, make_from_spec, resolve_spec
 
 #: A runner of the local backend.
 Runner = VectorEnvRunner | ShardedRunner
@@ -55,15 +56,10 @@ def make_runner(env: str | gym.Env | gym.vector.VectorEnv, env_kwargs: dict[str,
 
     spec, env_kwargs = resolve_spec(env, env_kwargs)
     workers = default_n_workers() if n_workers is None else n_workers
-    # A vector env without AutoresetMode.DISABLED (e.g. Gymnasium's CartPoleVectorEnv)
-    # cannot leave finished sub-envs unstepped: its single envs run instead.
-    if spec is not None and has_native_vector_env(spec):
-        runner = VectorEnvRunner(spec.id, env_kwargs, io)  # built here: a bad env keyword fails before any worker starts
-        if workers <= 1:
-            return runner
-        runner.close()
-        return ShardedRunner(make_from_spec(spec, env_kwargs), spec=spec, env_kwargs=env_kwargs, n_workers=workers,
-                             io=io, native_vector=True)
+    # A native vector env runs in this process unless several workers share its episodes
+    # (the worker runners ask the same capability for their own envs).
+    if spec is not None and workers <= 1 and has_native_vector_env(spec):
+        return VectorEnvRunner(spec.id, env_kwargs, io)
     if spec is not None:
         return ShardedRunner(make_from_spec(spec, env_kwargs), spec=spec, env_kwargs=env_kwargs, n_workers=workers,
                              io=io)

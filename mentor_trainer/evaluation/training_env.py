@@ -18,6 +18,7 @@ from mentor_trainer.evaluation.ray_backend import require_ray
 from mentor_trainer.evaluation.runners import AnyRunner, open_runner, ray_settings
 from mentor_trainer.evaluation.scoring import Evaluator, Suite
 from mentor_trainer.evaluation.spaces import IOSettings
+from mentor_trainer.evaluation.workers import resolve_spec
 from mentor_trainer.method.genome import GenomeLayout
 from mentor_trainer.presets import PRESET_ENV_KWARGS
 
@@ -43,12 +44,8 @@ def probe_env(env: str | gym.Env, env_kwargs: dict[str, Any]) -> EnvFacts:
     from mentor_envs.catalog import env_suite_size
 
     if isinstance(env, str):
-        if env.startswith("mentor/"):
-            import mentor_envs  # noqa: F401  (registers the project's envs)
-        try:
-            probe = gym.make(env, disable_env_checker=True, **env_kwargs)
-        except gym.error.Error as error:
-            raise ValueError(f"env: unknown Gymnasium env id {env!r} ({error})") from error
+        spec, kwargs = resolve_spec(env, env_kwargs)
+        probe = gym.make(spec, disable_env_checker=True, **kwargs)
         unwrapped = probe.unwrapped
         probe.close()
     else:

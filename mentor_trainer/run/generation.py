@@ -12,7 +12,7 @@ from __future__ import annotations
 
 import time
 from dataclasses import dataclass, field
-from typing import Any
+from typing import Any, Protocol
 
 import numpy as np
 
@@ -25,7 +25,6 @@ from mentor_trainer.method.objectives import GenerationRecord, Objective, best_f
 from mentor_trainer.method.reproduction import OUTPUT_ACTIVATION, Breeding, reproduce, seed_stage2
 from mentor_trainer.method.selection import elite_indices, multi_objective_scores, non_dominated_ranks
 from mentor_trainer.run.schedule import StageSchedule
-from mentor_trainer.run.validation import ChampionArchive
 
 
 @dataclass
@@ -98,8 +97,11 @@ class GenerationSetup:
 
 @dataclass(frozen=True)
 class GenerationResult:
-    """What a generation changed: the next population and niche state, the counters,
-    the generation's best genome (a copy) and its first objective, the measures."""
+    """What a generation changed, for the run state to take on
+    (:meth:`mentor_trainer.run.state.RunState.apply_generation`): the next population and
+    niche state, the counters, the generation's best genome (a copy) and its first
+    objective, the measures, the genomes the validation archive keeps, whether stage 2
+    starts, and the generation's training seconds."""
 
     population: list[Genome]
     niche_state: NicheState
@@ -107,6 +109,9 @@ class GenerationResult:
     best_genome: Genome
     best_fitness: float
     measures: GenomeMeasures
+    champions: list[Genome]
+    stage2_starts: bool
+    seconds: float
 
 
 def evaluate_population(setup: GenerationSetup, network: Any, n: int, rng: np.random.Generator) -> GenerationRecord:
@@ -130,33 +135,30 @@ def evaluate_population(setup: GenerationSetup, network: Any, n: int, rng: np.ra
     return record
 
 
-def run_generation(
-    setup: GenerationSetup,
-    breeding: Breeding,
-    population: list[Genome],
-    niche_state: NicheState,
-    schedule: StageSchedule,
-    champions: ChampionArchive,
-    generation: int,
-    num_timesteps: int,
-) -> GenerationResult:
-    """Generation ``generation + 1`` of ``population``, which had taken ``num_timesteps``
-    env steps so far.
+class RunProgress(Protocol):
+    """What a generation reads of the run (a :class:`~mentor_trainer.run.state.RunState`)."""
 
-    Changes ``schedule`` (its stage at the switch, its training seconds), ``champions``
-    (this generation's best are archived) and, through ``breeding``, the generator and
-    the innovation registry.
+    population: list[Genome]
+    niche_state: NicheState
+    stages: StageSchedule
+    generation: int
+    num_timesteps: int
+
+
+def run_generation(setup: GenerationSetup, breeding: Breeding, run: RunProgress) -> GenerationResult:
+    """The next generation of ``run`` (read, never written: the result says what changed).
+
+    Draws from ``breeding``'s generator and numbers new genes in its registry.
     """
     with one_torch_thread():
-        return _run_generation(setup, breeding, population, niche_state, schedule, champions, generation,
-                               num_timesteps)
+        return _run_generation(setup, breeding, run)
 
 
-def _run_generation(setup: GenerationSetup, breeding: Breeding, population: list[Genome], niche_state: NicheState,
-                    schedule: StageSchedule, champions: ChampionArchive, generation: int,
-                    num_timesteps: int) -> GenerationResult:
+def _run_generation(setup: GenerationSetup, breeding: Breeding, run: RunProgress) -> GenerationResult:
     started = time.perf_counter()
     cfg = setup.config
+    population, niche_state, schedule = run.population, run.niche_state, run.stages
+    generation, num_timesteps = run.generation, run.num_timesteps
     n = len(population)
     stage = schedule.stage
     network = setup.evaluator.compile(population)
@@ -204,19 +206,16 @@ def _run_generation(setup: GenerationSetup, breeding: Breeding, population: list
         for k, o in enumerate(setup.objectives)
     }
     generation += 1
-    # The archive keeps the best of the top group (best first; ``best`` is its first).
-    champions.add(generation, [population[i] for i in ranked[: cfg.validation_per_generation]])
     # Seconds so far include this generation's, up to the moment of the check.
     trained = schedule.train_seconds + (time.perf_counter() - started)
-    if schedule.switch_due(generation, num_timesteps, trained):
+    stage2_starts = schedule.switch_due(generation, num_timesteps, trained)
+    if stage2_starts:
         next_population = seed_stage2(breeding, population, scores, fitness[:, 0])
-        schedule.stage = 2
     else:
         next_population = reproduce(breeding, population, scores, niche_of, schedule.selection(cfg.stage2_selection))
     next_niche_state = update_niche_state(niche_state, population, niche_of, scores, cfg.target_niches)
     variation_seconds = time.perf_counter() - t0
     elapsed = time.perf_counter() - started
-    schedule.train_seconds += elapsed
     stats = GenerationStats(
         generation=generation,
         num_timesteps=int(num_timesteps),
@@ -255,8 +254,10 @@ def _run_generation(setup: GenerationSetup, breeding: Breeding, population: list
         episodes=record.episodes_per_genome,
         violation=violation,
     )
+    # The archive keeps the best of the top group (best first; ``best`` is its first).
+    champions = [population[i] for i in ranked[: cfg.validation_per_generation]]
     return GenerationResult(next_population, next_niche_state, stats, population[best].copy(),
-                            float(fitness[best, 0]), measures)
+                            float(fitness[best, 0]), measures, champions, stage2_starts, elapsed)
 
 
 def _constraint_summary(setup: GenerationSetup, record: GenerationRecord, violation: np.ndarray | None) -> dict[str, float]:

@@ -161,6 +161,12 @@ class StageSchedule:
             or (seconds is not None and trained_seconds >= seconds)
         )
 
+    def advance(self, seconds: float, stage2_starts: bool) -> None:
+        """Take on one generation: its training ``seconds``, and stage 2 when it switched."""
+        self.train_seconds += seconds
+        if stage2_starts:
+            self.stage = 2
+
     def state_dict(self) -> dict[str, Any]:
         return {"stage": self.stage, "switch": self.switch, "train_seconds": self.train_seconds}
 

@@ -17,6 +17,8 @@ from mentor_trainer.method.genome import Genome, GenomeLayout, InnovationRegistr
 from mentor_trainer.method.niching import NicheState
 from mentor_trainer.method.objectives import BUILTIN_OBJECTIVES
 from mentor_trainer.method.reproduction import GenomeKeys
+from mentor_trainer.run.generation import GenerationResult
+from mentor_trainer.run.refinement import RefinementResult
 from mentor_trainer.run.schedule import StageSchedule
 from mentor_trainer.run.validation import ChampionArchive
 
@@ -89,6 +91,33 @@ class RunState:
             champions=ChampionArchive(config.validation_champions),
             stages=StageSchedule(schedule == "dual", config.stage1_fraction, all_objectives=schedule == "multi"),
         )
+
+    # The one writer of what a run changes: a generation, the validation pick and the
+    # weight refinement each hand their result here.
+    def apply_generation(self, result: GenerationResult) -> None:
+        """Take on a generation: the next population and niche state, the counters, the
+        best genome, its line of history, the archived champions and the schedule's
+        seconds and stage."""
+        self.population, self.niche_state = result.population, result.niche_state
+        self.generation, self.num_timesteps = result.stats.generation, result.stats.num_timesteps
+        self.best_genome, self.best_fitness = result.best_genome, result.best_fitness
+        self.history.append(result.stats.to_dict())
+        self.champions.add(self.generation, result.champions)
+        self.stages.advance(result.seconds, result.stage2_starts)
+
+    def apply_validation(self, chosen: int, means: np.ndarray, report: dict[str, Any]) -> None:
+        """Take on the validation pick: archived champion ``chosen`` becomes the best genome."""
+        self.best_genome = self.champions.genomes[chosen].copy()
+        self.best_fitness = float(means[chosen])
+        self.validation_timesteps += report["env_steps"]
+        self.validation = report
+
+    def apply_refinement(self, result: RefinementResult) -> None:
+        """Take on the weight refinement: its genome, steps and seconds, and its report."""
+        self.num_timesteps, self.stages.train_seconds = result.num_timesteps, result.train_seconds
+        self.validation_timesteps += result.validation_steps
+        self.best_genome, self.best_fitness = result.genome, result.fitness
+        self.refinement = result.report
 
     def state_dict(self) -> dict[str, Any]:
         """This state as plain values, copied (keys as in

@@ -6,50 +6,17 @@ import subprocess
 import sys
 from pathlib import Path
 
-import gymnasium as gym
 import numpy as np
 import pytest
 from gymnasium.envs.classic_control.cartpole import CartPoleEnv
 
 from mentor_trainer import MENTOR
 from mentor_trainer.evaluation.ray_backend import RayRunner, _Connection, shard_layout
+from tests import faulty_envs  # noqa: F401  (registers the faulty envs)
+from tests.faulty_envs import exits
 from tests.models import genome_arrays, history_without_times, small_model
 
 ROOT = Path(__file__).resolve().parents[3]
-
-
-class ExitingCartPole(CartPoleEnv):
-    """CartPole whose process exits (as a killed one would) at an episode's 20th step in a
-    Ray actor, ``exits`` times in all (a file in ``folder`` per exit); in the test process
-    it is plain CartPole."""
-
-    def __init__(self, folder: str, exits: int, driver_pid: int, render_mode=None):
-        super().__init__(render_mode=render_mode)
-        self.folder, self.exits, self.driver_pid, self.steps = Path(folder), exits, driver_pid, 0
-
-    def reset(self, *, seed=None, options=None):
-        self.steps = 0
-        return super().reset(seed=seed, options=options)
-
-    def step(self, action):
-        self.steps += 1
-        if self.steps == 20 and os.getpid() != self.driver_pid:
-            for k in range(self.exits):
-                try:
-                    os.close(os.open(self.folder / f"exit-{k}", os.O_CREAT | os.O_EXCL))
-                except FileExistsError:
-                    continue
-                os._exit(1)
-        return super().step(action)
-
-
-class RaisingCartPole(CartPoleEnv):
-    def step(self, action):
-        raise ValueError("the cart left the track")
-
-
-gym.register("tests/ExitingCartPole-v0", entry_point=f"{__name__}:ExitingCartPole", max_episode_steps=500)
-gym.register("tests/RaisingCartPole-v0", entry_point=f"{__name__}:RaisingCartPole", max_episode_steps=500)
 
 
 @pytest.fixture(scope="module")
@@ -134,7 +101,7 @@ def test_an_actor_killed_during_a_generation_changes_nothing(ray_instance, tmp_p
         model.learn(n_generations=2)
     finally:
         model.close()
-    assert sorted(p.name for p in tmp_path.iterdir()) == ["exit-0", "exit-1"]  # the actor did exit, twice
+    assert exits(tmp_path) == ["exit-0", "exit-1"]  # the actor did exit, twice
     assert same_run(unbroken, model)
 
 
