@@ -354,13 +354,3 @@ def total_violation(constraints: list[Objective], record: GenerationRecord) -> n
             raise ValueError(f"constraint {constraint.name!r} must give one finite violation >= 0 per genome")
         total += values
     return total
-
-
-def best_first(fitness: np.ndarray, violation: np.ndarray | None, candidates: np.ndarray) -> np.ndarray:
-    """``candidates`` best first: by ``fitness`` descending (ties by position), and with
-    ``violation`` the feasible ones first, then the infeasible ones by violation ascending."""
-    if violation is None:
-        return candidates[np.argsort(-fitness[candidates], kind="stable")]
-    v = violation[candidates]
-    # lexsort's last key first: infeasible after feasible, violation, then -fitness.
-    return candidates[np.lexsort((-fitness[candidates], v, v > 0))]

@@ -30,6 +30,7 @@ __all__ = [
     "non_dominated_ranks",
     "crowding_distance",
     "multi_objective_scores",
+    "ranking",
     "tournament_select",
     "rank_proportionate_select",
     "elite_indices",
@@ -259,39 +260,49 @@ def _front_crowding(F: np.ndarray) -> np.ndarray:
     return distance
 
 
-def multi_objective_scores(objectives: np.ndarray, violation: np.ndarray | None = None) -> np.ndarray:
-    """One score per genome, higher is better, ordering by (rank, crowding).
+def ranking(objectives: np.ndarray, violation: np.ndarray | None = None) -> np.ndarray:
+    """The project's one ranking rule, "feasible first, then by rank and crowding": the
+    indices of the rows of ``objectives``, best first.
 
-    Genomes are ordered by Pareto rank ascending, then crowding distance descending
-    (inside a front), then index ascending; the score is the reversed position in that
-    order, ``n - 1`` for the best down to ``0`` for the worst. With one objective this
-    is exactly the order of the objective (ties by index), computed without the O(n^2)
-    sort. Feed the scores to :func:`tournament_select`, :func:`elite_indices` or
-    :func:`rank_proportionate_select`.
+    Without ``violation`` (or with none positive) rows are ordered by Pareto rank
+    ascending, then crowding distance descending (inside a front), then index ascending.
+    With one objective this is the objective's order, ties by index (no O(n^2) sort).
 
-    With ``violation``, the feasible genomes (violation 0) come first, in the order
-    above computed among them alone, and the infeasible ones after them, by violation
-    ascending (ties by index): pymoo's constrained rank-and-crowding survival order.
+    With ``violation``, the feasible rows (violation 0) come first, in the order above
+    computed among them alone; the infeasible ones follow by violation ascending
+    (pymoo's constrained rank-and-crowding survival order), and rows of equal violation
+    in the order above computed among them.
 
-    Args:
-        objectives: ``[n, k]`` finite values, maximised.
-        violation: ``[n]`` total constraint violations (``>= 0``), or ``None``.
+    Selection's scores (:func:`multi_objective_scores`), the best genome and the champion
+    archive of a generation, and the validation pick all use it.
 
-    Returns:
-        ``float64 [n]``, a permutation of ``0 .. n-1``.
+    :param objectives: ``[n, k]`` finite values, maximised.
+    :param violation: ``[n]`` total constraint violations (``>= 0``), or ``None``.
+    :returns: ``int64 [n]``, a permutation of ``0 .. n-1``.
     """
     F = _check_objectives(objectives)
-    n = F.shape[0]
-    v = _check_violation(violation, n)
-    if v is not None and np.any(v > 0):
-        feasible = np.flatnonzero(v == 0)
-        infeasible = np.flatnonzero(v > 0)
-        order = np.concatenate([
-            feasible[_unconstrained_order(F[feasible])] if feasible.size else feasible,
-            infeasible[np.argsort(v[infeasible], kind="stable")],
-        ])
-    else:
-        order = _unconstrained_order(F)
+    v = _check_violation(violation, F.shape[0])
+    if v is None or not np.any(v > 0):
+        return _unconstrained_order(F).astype(np.int64)
+    feasible = np.flatnonzero(v == 0)
+    parts = [feasible[_unconstrained_order(F[feasible])]] if feasible.size else []
+    for level in np.unique(v[v > 0]):   # ascending
+        tied = np.flatnonzero(v == level)
+        parts.append(tied[_unconstrained_order(F[tied])])
+    return np.concatenate(parts).astype(np.int64)
+
+
+def multi_objective_scores(objectives: np.ndarray, violation: np.ndarray | None = None) -> np.ndarray:
+    """One score per genome, higher is better: the reversed position in :func:`ranking`'s
+    order, ``n - 1`` for the best down to ``0`` for the worst. Feed the scores to
+    :func:`tournament_select`, :func:`elite_indices` or :func:`rank_proportionate_select`.
+
+    :param objectives: ``[n, k]`` finite values, maximised.
+    :param violation: ``[n]`` total constraint violations (``>= 0``), or ``None``.
+    :returns: ``float64 [n]``, a permutation of ``0 .. n-1``.
+    """
+    order = ranking(objectives, violation)
+    n = len(order)
     scores = np.empty(n)
     scores[order] = np.arange(n - 1, -1, -1, dtype=float)
     return scores

@@ -21,9 +21,9 @@ from mentor_trainer.evaluation.network import complexity
 from mentor_trainer.evaluation.scoring import Evaluator, episode_plan, merge_records, one_torch_thread
 from mentor_trainer.method.genome import Genome
 from mentor_trainer.method.niching import NicheState, assign_niches, niche_sizes, update_niche_state
-from mentor_trainer.method.objectives import GenerationRecord, Objective, best_first, total_violation
+from mentor_trainer.method.objectives import GenerationRecord, Objective, total_violation
 from mentor_trainer.method.reproduction import OUTPUT_ACTIVATION, Breeding, reproduce, seed_stage2
-from mentor_trainer.method.selection import elite_indices, multi_objective_scores, non_dominated_ranks
+from mentor_trainer.method.selection import elite_indices, multi_objective_scores, non_dominated_ranks, ranking
 from mentor_trainer.run.schedule import StageSchedule
 
 
@@ -187,7 +187,7 @@ def _run_generation(setup: GenerationSetup, breeding: Breeding, run: RunProgress
     # mean is the least noisy estimate; with constraints, a feasible one if there is one.
     most = record.episodes_per_genome == record.episodes_per_genome.max()
     candidates = np.flatnonzero(most)
-    ranked = best_first(fitness[:, 0], violation, candidates)
+    ranked = candidates[ranking(fitness[candidates, :1], None if violation is None else violation[candidates])]
     best = int(ranked[0])
 
     niche_of = assign_niches(population, niche_state, {

@@ -37,6 +37,7 @@ import numpy as np
 from mentor_trainer.evaluation.scoring import Evaluator, Suite, episode_plan
 from mentor_trainer.method.genome import Genome
 from mentor_trainer.method.objectives import Objective
+from mentor_trainer.method.selection import ranking
 
 #: Mixed into the validation generator's seed so that its stream never equals the run's.
 _VALIDATION_STREAM = 0x56414C  # "VAL"
@@ -78,7 +79,8 @@ def validation_generator(seed: int, generation: int) -> np.random.Generator:
 
 
 def pick_champion(means: np.ndarray, violation: np.ndarray | None = None) -> int:
-    """Index of the best validation mean; among equal means the last archived champion.
+    """Index of the champion :func:`mentor_trainer.method.selection.ranking` puts first:
+    the best validation mean, among equal means the first archived (the oldest).
 
     With ``violation`` (each champion's total constraint violation on the validation
     episodes) the best feasible champion, or if none is feasible the least violating one.
@@ -86,13 +88,7 @@ def pick_champion(means: np.ndarray, violation: np.ndarray | None = None) -> int
     means = np.asarray(means, dtype=np.float64)
     if means.ndim != 1 or len(means) == 0:
         raise ValueError("pick_champion needs one validation mean per champion")
-    if violation is None:
-        return int(len(means) - 1 - np.argmax(means[::-1]))
-    violation = np.asarray(violation, dtype=np.float64)
-    least = violation.min()
-    # Among the least violating (the feasible ones when there are any), the best mean.
-    masked = np.where(violation == least, means, -np.inf)
-    return int(len(means) - 1 - np.argmax(masked[::-1]))
+    return int(ranking(means[:, None], violation)[0])
 
 
 @dataclass(frozen=True)

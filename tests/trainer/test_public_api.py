@@ -33,23 +33,28 @@ def test_the_figures_namespace_loads_its_functions_on_first_use():
         figures.nothing  # noqa: B018
 
 
-@pytest.mark.parametrize("old", sorted(MOVED))
-def test_an_old_import_path_gives_the_moved_module_with_a_deprecation_warning(old):
-    new = importlib.import_module(MOVED[old])
+def test_an_old_import_path_gives_the_moved_module_with_a_deprecation_warning():
+    # One fresh interpreter for all of them: none of the moved modules is loaded yet there.
     code = (
-        "import warnings, importlib\n"
+        "import importlib, json, sys, warnings\n"
+        "from mentor_trainer.moved_modules import MOVED\n"
         "warnings.simplefilter('always')\n"
-        "with warnings.catch_warnings(record=True) as caught:\n"
-        f"    old = importlib.import_module({old!r})\n"
-        f"new = importlib.import_module({MOVED[old]!r})\n"
-        "assert old is new, (old, new)\n"
-        f"assert new.__spec__.name == {MOVED[old]!r}, new.__spec__.name\n"
-        "messages = [str(w.message) for w in caught if w.category is DeprecationWarning]\n"
-        f"assert any({MOVED[old]!r} in m for m in messages), messages\n"
+        "bad = []\n"
+        "for old, new in sorted(MOVED.items()):\n"
+        "    with warnings.catch_warnings(record=True) as caught:\n"
+        "        module = importlib.import_module(old)\n"
+        "    messages = [str(w.message) for w in caught if w.category is DeprecationWarning]\n"
+        "    if module is not importlib.import_module(new) or module.__spec__.name != new \\\n"
+        "            or not any(new in m for m in messages):\n"
+        "        bad.append(old)\n"
+        "print(json.dumps(bad))\n"
     )
     done = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, timeout=120)
     assert done.returncode == 0, done.stderr
-    assert new.__name__ == MOVED[old]
+    assert done.stdout.strip() == "[]"
+    assert len(MOVED) >= 20
+    for new in MOVED.values():
+        assert importlib.import_module(new).__name__ == new
 
 
 def test_the_documented_import_paths_raise_no_warning():

@@ -11,7 +11,8 @@ from pymoo.core.problem import Problem
 from pymoo.operators.survival.rank_and_crowding import RankAndCrowding
 from pymoo.util.dominator import Dominator
 
-from mentor_trainer.method.selection import elite_indices, multi_objective_scores, non_dominated_ranks
+from mentor_trainer.method.selection import elite_indices, multi_objective_scores, non_dominated_ranks, ranking
+from mentor_trainer.run.validation import pick_champion
 
 # Rows 0-2 feasible (row 2 dominated by row 1), rows 3-5 infeasible. Row 3 has the best
 # objectives of all but violates by 0.5; rows 4 and 5 violate equally, and row 4 dominates
@@ -32,7 +33,7 @@ def test_constrained_scores_put_feasible_first_then_by_violation():
     scores = multi_objective_scores(F, V)
     order = list(np.argsort(-scores, kind="stable"))
     assert set(order[:2]) == {0, 1} and order[2] == 2
-    assert order[3:] == [3, 4, 5]  # 5 after 4: equal violation, ties by index
+    assert order[3:] == [3, 4, 5]  # 5 after 4: equal violation, and 4 dominates 5
     # The elites are the feasible genomes, however good an infeasible one's objectives.
     assert set(elite_indices(scores, 3)) == {0, 1, 2}
 
@@ -106,3 +107,17 @@ def test_a_bad_violation_is_refused_naming_it(bad):
         multi_objective_scores(F, bad)
     with pytest.raises(ValueError, match="violation"):
         non_dominated_ranks(F, bad)
+
+
+def test_one_ranking_rule_for_selection_the_best_genome_and_the_pick():
+    # Rows 0 and 1 violate equally: the objective orders them (1 first), not the index.
+    F1 = np.array([[1.0], [2.0], [5.0], [0.5]])
+    V1 = np.array([0.5, 0.5, 0.0, 0.0])
+    np.testing.assert_array_equal(ranking(F1, V1), [2, 3, 1, 0])
+    np.testing.assert_array_equal(np.argsort(-multi_objective_scores(F1, V1), kind="stable"), ranking(F1, V1))
+    assert pick_champion(F1[:, 0], V1) == 2
+    assert pick_champion(F1[:, 0], np.array([0.5, 0.4, 0.5, 0.6])) == 1  # none feasible: the least violating
+    # Equal values go to the lower index, everywhere.
+    assert pick_champion([1.0, 3.0, 3.0, 2.0]) == 1
+    np.testing.assert_array_equal(ranking(np.array([[3.0], [1.0], [3.0]])), [0, 2, 1])
+    np.testing.assert_array_equal(ranking(F, V), np.argsort(-multi_objective_scores(F, V), kind="stable"))

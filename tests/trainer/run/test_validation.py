@@ -138,7 +138,7 @@ def test_bad_validation_settings_are_refused(kwargs, match):
         MENTOR("CartPole-v1", n_workers=0, **kwargs)
 
 
-def test_archive_keeps_the_newest_and_ties_go_to_the_newest():
+def test_archive_keeps_the_newest_and_ties_go_to_the_first_archived():
     archive = ChampionArchive(2)
     model = MENTOR("CartPole-v1", n_workers=0, population_size=4)
     for generation, genome in enumerate(model.population[:3], start=1):
@@ -150,7 +150,7 @@ def test_archive_keeps_the_newest_and_ties_go_to_the_newest():
     archive.add(5, model.population[2:4])
     assert archive.generations == [4, 4, 5, 5] and archive.last_best_index == 2
     assert [genome_arrays(g) for g in archive.genomes] == [genome_arrays(g) for g in model.population[:4]]
-    assert pick_champion([1.0, 3.0, 3.0, 2.0]) == 2
+    assert pick_champion([1.0, 3.0, 3.0, 2.0]) == 1   # the ranking rule: ties by index
     with pytest.raises(ValueError):
         pick_champion([])
 
