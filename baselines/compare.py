@@ -67,7 +67,7 @@ from baselines.solar_reference import SolarReferenceController
 from baselines.suites import NAVIGATION_ENV_KWARGS, check_train_suite, train_env_kwargs
 from mentor_envs.catalog import is_navigation_env
 from mentor_trainer.evaluation.assessment import parse_env_kwargs
-from mentor_trainer.presets import PRESET_OBJECTIVES, PRESET_SCHEDULES, resolve_preset
+from mentor_trainer.presets import get_preset, resolve_preset
 from mentor_trainer.run.directory import write_json, write_text_atomic
 
 #: ``mentor``: MENTOR on its preset's own schedule and objectives (``mentor.yml``'s
@@ -96,9 +96,9 @@ def mentor_schedule(algo: str, env_id: str, preset: str | None = None) -> tuple[
     preset's objectives. ``mentor``: the preset's own schedule and objectives (where the
     preset names none, the single stage above). Constraints are always the preset's.
     """
-    own = list(PRESET_OBJECTIVES.get(preset or "", ()))
+    own = list(get_preset(preset, env_id).objectives or ())
     if algo == "mentor" and own:
-        return PRESET_SCHEDULES.get(preset or "", "single"), own
+        return get_preset(preset, env_id).schedule or "single", own
     if not is_navigation_env(env_id):
         if algo == "mentor-multi":
             return "multi", own
@@ -120,7 +120,7 @@ def skip_reason(algo: str, env_id: str, preset: str | None = None) -> str | None
         raise ValueError(f"algos: unknown algorithm {algo!r}; choose from {', '.join(ALGOS)}")
     if algo == "reference" and env_id not in REFERENCE_CONTROLLERS:
         return f"no hand-written reference controller for this env (there is one for {', '.join(REFERENCE_CONTROLLERS)})"
-    if algo == "mentor-multi" and not is_navigation_env(env_id) and len(PRESET_OBJECTIVES.get(preset or "", ())) < 2:
+    if algo == "mentor-multi" and not is_navigation_env(env_id) and len(get_preset(preset, env_id).objectives or ()) < 2:
         return f"the multi schedule needs two objectives; MENTOR's preset {preset!r} names fewer"
     if algo == "sac":
         env = gym.make(env_id)
@@ -158,12 +158,11 @@ def train_mentor(
     """Train MENTOR (single or dual stage) with the budget (env steps, and seconds of
     training when ``budget_seconds`` is given) and evaluate it; ``env_kwargs`` go to every env."""
     from mentor_trainer import MENTOR
-    from mentor_trainer.presets import PRESET_ENV_KWARGS
 
     settings = load_hyperparameters("mentor", env_id, hyperparams)
     preset = settings.pop("preset", None)
     schedule, objectives = mentor_schedule(algo, env_id, resolve_preset(preset, env_id))
-    implied = PRESET_ENV_KWARGS.get(resolve_preset(preset, env_id) or "", {})
+    implied = get_preset(preset, env_id).env_kwargs or {}
     changed = {k: v for k, v in implied.items() if NAVIGATION_ENV_KWARGS.get(k, object()) != v}
     if changed:
         # The env is the comparison's, the same for every algorithm: a MENTOR preset must not change it.

@@ -33,7 +33,7 @@ CURVE_SEED_OFFSET = 1_000_000
 
 #: Observation of the navigation tasks for every algorithm: the thesis's network inputs
 #: (sensors, signal, signal gradients; 11 for the UGV, 6 for the Swarm-robot), no pose.
-#: MENTOR's navigation presets imply the same (mentor_trainer.presets.PRESET_ENV_KWARGS),
+#: MENTOR's navigation presets imply the same (their records' env_kwargs, mentor_trainer.presets.get_preset),
 #: so all algorithms see the same observation; a preset that implies more (the tuned ones'
 #: narrower moves) is refused by the comparison: pass those as ``--env-kwargs``, for all.
 NAVIGATION_ENV_KWARGS: dict[str, Any] = {"include_pose": False}

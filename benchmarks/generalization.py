@@ -16,7 +16,7 @@ and selection + variation.
     python benchmarks/generalization.py --schedules dual   # one schedule only
 
 ``--preset tuned`` runs each robot's tuned preset instead of the thesis's: the same
-hyperparameters on narrower moves (``mentor_trainer.presets.PRESET_ENV_KWARGS``), ending
+hyperparameters on narrower moves (the preset's ``env_kwargs``, ``mentor_trainer.presets.get_preset``), ending
 with the pick on held-out layouts; a second table then compares the picked genome with
 the last generation's best of the same run. ``--env-kwargs JSON`` passes more keyword
 arguments to both robots' envs (training and every suite: the model keeps them);
@@ -54,7 +54,7 @@ import mentor_trainer
 from baselines.suites import TRAIN_SUITES
 from mentor_trainer import MENTOR
 from mentor_trainer.evaluation.assessment import assess, parse_env_kwargs
-from mentor_trainer.presets import PRESET_GENERATIONS, resolve_preset
+from mentor_trainer.presets import get_preset, resolve_preset
 
 ROBOTS = {"ugv": "mentor/UGVNavigation-v0", "swarm": "mentor/SwarmNavigation-v0"}
 SCHEDULES = {"single": ["performance"], "dual": ["performance", "experience"]}
@@ -65,7 +65,7 @@ def run_one(robot: str, schedule: str, seed: int, generations: int | None, out: 
             env_kwargs: dict | None = None, family: str = "thesis", mentor_kwargs: dict | None = None) -> dict:
     env_id = ROBOTS[robot]
     preset = resolve_preset(family, env_id)
-    n_generations = generations or PRESET_GENERATIONS[preset]
+    n_generations = generations or get_preset(preset).generations
     run_dir = None if out is None else out / f"{robot}-{schedule}-seed{seed}"
     model = MENTOR(env_id, preset=preset, schedule=schedule, objectives=SCHEDULES[schedule], seed=seed, run_dir=run_dir,
                    env_kwargs=env_kwargs, **(mentor_kwargs or {}))

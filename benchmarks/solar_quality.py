@@ -47,7 +47,7 @@ from baselines.solar_reference import SolarReferenceController
 from mentor_envs.catalog import suite_size
 from mentor_trainer import MENTOR
 from mentor_trainer.evaluation.assessment import evaluate_seeded, fresh_seeds
-from mentor_trainer.presets import PRESET_GENERATIONS, resolve_preset
+from mentor_trainer.presets import get_preset
 
 ENV = "mentor/SolarExploration-v1"
 SUITES = ("validation", "unseen")
@@ -88,7 +88,7 @@ def mentor_row(seed: int, args: argparse.Namespace) -> tuple[dict[str, Any], flo
                                    ("episodes_per_genome", args.episodes_per_genome)) if v is not None}
     model = MENTOR(ENV, preset="tuned", seed=seed, n_workers=args.n_workers, **overrides)
     started = time.perf_counter()
-    model.learn(n_generations=args.generations or PRESET_GENERATIONS[resolve_preset("tuned", ENV)])
+    model.learn(n_generations=args.generations or get_preset("tuned", ENV).generations)
     wall = time.perf_counter() - started
     row = {"policy": "mentor", "seed": seed, **report(model), "FLOPs": policy_size(model)[1], "wall s": wall}
     if args.save_models:

@@ -9,7 +9,7 @@ Used by ``ugv_single_vs_dual.py`` and ``swarm_single_vs_dual.py``; run either of
 Each run writes ``runs/<robot>-<schedule>/`` (model.zip, generations.jsonl, TensorBoard
 logs, plots/*.png) and the script prints success rate and mean performance on the
 train and unseen suites. The tuned preset is the thesis's hyperparameters on narrower
-moves (``mentor_trainer.presets.PRESET_ENV_KWARGS``).
+moves (the preset's ``env_kwargs``, ``mentor_trainer.presets.get_preset``).
 """
 
 from __future__ import annotations
@@ -22,7 +22,7 @@ import mentor_envs  # noqa: F401  (registers mentor/... envs)
 from mentor_trainer import MENTOR
 from mentor_trainer.evaluation.assessment import assess
 from mentor_trainer.figures import plot_run
-from mentor_trainer.presets import PRESET_GENERATIONS, resolve_preset
+from mentor_trainer.presets import get_preset, resolve_preset
 
 
 def run(env_id: str, name: str) -> None:
@@ -34,7 +34,7 @@ def run(env_id: str, name: str) -> None:
     parser.add_argument("--out", default="runs")
     args = parser.parse_args()
     preset = resolve_preset(args.preset, env_id)
-    generations = args.generations or PRESET_GENERATIONS[preset]
+    generations = args.generations or get_preset(preset).generations
 
     run_dirs = {}
     for schedule, objectives in (("single", ["performance"]), ("dual", ["performance", "experience"])):

@@ -14,7 +14,7 @@ from mentor_trainer.algorithm import MENTOR
 from mentor_trainer.config import MENTORConfig
 from mentor_trainer.method.genome import ACTIVATIONS, ConnectionGene, Genome, InnovationRegistry, NodeGene, NodeKind
 from mentor_trainer.moved_modules import install as _install_moved_modules
-from mentor_trainer.presets import PRESETS, make_config
+from mentor_trainer.presets import PRESETS, Preset, get_preset, make_config
 from mentor_trainer.run.generation import GenerationStats
 
 _install_moved_modules()  # old import paths keep working, with a DeprecationWarning
@@ -23,6 +23,7 @@ __all__ = [
     "ACTIVATIONS",
     "MENTOR",
     "PRESETS",
+    "Preset",
     "ConnectionGene",
     "GenerationStats",
     "Genome",
@@ -30,6 +31,7 @@ __all__ = [
     "MENTORConfig",
     "NodeGene",
     "NodeKind",
+    "get_preset",
     "make_config",
 ]
 __version__ = "0.1.0"

@@ -36,7 +36,7 @@ from mentor_trainer.export import PolicyModule, export_policy, policy_module
 from mentor_trainer.method.genome import Genome, GenomeLayout
 from mentor_trainer.method.objectives import InfoConstraint, Objective, resolve_constraints, resolve_objectives
 from mentor_trainer.method.reproduction import Breeding, initial_population
-from mentor_trainer.presets import PRESET_CONSTRAINTS, PRESET_OBJECTIVES, PRESET_SCHEDULES, make_config, resolve_preset
+from mentor_trainer.presets import get_preset
 from mentor_trainer.run.directory import append_generation, write_refinement
 from mentor_trainer.run.generation import GenerationSetup, GenerationStats, run_generation
 from mentor_trainer.run.refinement import RefinementSetup, refine
@@ -54,7 +54,7 @@ class MENTOR:
 
     :param env: a Gymnasium env id or an env instance (made by ``gymnasium.make`` to run
         on several processes; an instance without a spec runs in this process).
-    :param preset: a named parameter set of :data:`mentor_trainer.presets.PRESETS`
+    :param preset: a named parameter set (:func:`mentor_trainer.presets.get_preset`)
         (e.g. ``"thesis-lunarlander"``), or a family, ``"thesis"`` or ``"tuned"``, for that
         family's preset of the env; keyword hyperparameters override it.
     :param objectives: objective names or objects (see :mod:`mentor_trainer.method.objectives`);
@@ -71,7 +71,7 @@ class MENTOR:
         equal evaluations.
     :param seed: seeds every random draw of the run (``None``: a fresh random seed).
     :param env_kwargs: keyword arguments for ``gymnasium.make`` of the env id (a preset
-        may imply some, see :data:`mentor_trainer.presets.PRESET_ENV_KWARGS`).
+        may imply some: its record's ``env_kwargs``, :func:`mentor_trainer.presets.get_preset`).
     :param tensorboard_log: folder for TensorBoard logs (``None``: none).
     :param verbose: 0 silent, 1 a table per generation (SB3's stdout logger).
     :param run_dir: folder for ``generations.jsonl`` (every genome's objectives, Pareto
@@ -101,19 +101,18 @@ class MENTOR:
         **hyperparameters: Any,
     ) -> None:
         env_name = env if isinstance(env, str) else getattr(getattr(env, "spec", None), "id", None)
-        preset = resolve_preset(preset, env_name)
-        self.config: MENTORConfig = make_config(preset, **hyperparameters)
-        self.preset = preset
+        record = get_preset(preset, env_name)
+        self.preset = None if preset is None else record.name
+        self.config: MENTORConfig = MENTORConfig.from_dict({**record.hyperparameters, **hyperparameters})
         # A preset may say what it optimises, under which constraints and on which
         # schedule; the arguments win.
-        schedule = PRESET_SCHEDULES.get(preset or "", "single") if schedule is None else schedule
+        schedule = (record.schedule or "single") if schedule is None else schedule
         check_schedule(schedule)
         self.schedule = schedule
-        self.objectives: list[Objective] = resolve_objectives(
-            PRESET_OBJECTIVES.get(preset or "") if objectives is None else objectives)
+        self.objectives: list[Objective] = resolve_objectives(record.objectives if objectives is None else objectives)
         check_schedule(schedule, len(self.objectives))
         self.constraints: list[Objective] = resolve_constraints(
-            PRESET_CONSTRAINTS.get(preset or "") if constraints is None else constraints)
+            record.constraints if constraints is None else constraints)
         if self.constraints and self.config.refinement_fraction > 0:
             raise ValueError("refinement_fraction must be 0 with constraints: the weight refinement scores the first "
                              "objective alone")
@@ -122,7 +121,7 @@ class MENTOR:
             raise ValueError(f"verbose must be a non-negative integer, got {verbose!r}")
         self.verbose = verbose
         self.tensorboard_log = tensorboard_log
-        self.env_kwargs = preset_env_kwargs(preset, env, env_kwargs)
+        self.env_kwargs = preset_env_kwargs(record, env, env_kwargs)
         self.env_id: str | None = env_name
         self._env_source = env
         self._env = open_training_env(env, env_name, self.env_kwargs, self.config, restoring=not _setup_population)

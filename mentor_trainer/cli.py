@@ -29,7 +29,7 @@ from typing import Any
 
 from mentor_envs.catalog import training_objectives
 from mentor_trainer.evaluation.assessment import OUTCOMES, assess, parse_env_kwargs
-from mentor_trainer.presets import PRESET_GENERATIONS, PRESET_QUICK_GENERATIONS, TUNED_PRESET_OF_ENV, resolve_preset
+from mentor_trainer.presets import get_preset, preset_records, resolve_preset
 from mentor_trainer.run.directory import write_json
 from mentor_trainer.run.schedule import SCHEDULES
 
@@ -38,18 +38,18 @@ COMMAND_GROUP = "mentor.commands"
 BUILTIN_COMMANDS = ("train", "evaluate", "plot", "export")
 
 DEFAULT_ENV = "LunarLander-v3"
-#: The full run of a preset that records no generation count of its own
-#: (``mentor_trainer.presets.PRESET_GENERATIONS``).
+#: The full run of a preset that records no generation count of its own (its ``generations``).
 DEFAULT_GENERATIONS = 60
 #: What ``mentor train`` runs by default for the presets that have one (their
 #: ``quick_generations``): a short budget, to see the command work end to end; ``--full`` runs the
 #: preset's full count instead. Presets without one run in full by default.
-QUICK_GENERATIONS = PRESET_QUICK_GENERATIONS
+QUICK_GENERATIONS = {name: p.quick_generations for name, p in preset_records().items()
+                     if p.quick_generations is not None}
 #: The preset each env trains with unless --preset says otherwise (``--preset thesis``:
 #: the thesis's tables and action ranges; ``--preset default``: MENTOR's defaults): the
 #: settings measured best here (docs/results.md). For the robots that is the thesis's
 #: hyperparameters on narrower moves, which the saved model's env kwargs keep.
-ENV_PRESETS = dict(TUNED_PRESET_OF_ENV)
+ENV_PRESETS = {p.env: name for name, p in preset_records().items() if p.family == "tuned"}
 OUTCOME_WORDS = {"success": "success", "collision": "collision", "time_out": "time-out"}
 
 
@@ -68,7 +68,7 @@ def _parse_hyperparameters(pairs: list[str]) -> dict[str, Any]:
 
 def full_generations(preset: str | None) -> int:
     """The generations of ``preset``'s full run (``mentor train --full``)."""
-    return PRESET_GENERATIONS.get(preset or "", DEFAULT_GENERATIONS)
+    return get_preset(preset).generations or DEFAULT_GENERATIONS
 
 
 def default_generations(preset: str | None, full: bool = False) -> int:

@@ -1,10 +1,14 @@
 """MENTOR's named presets: the thesis's parameter tables and the tuned settings, as data.
 
 One record each in ``presets.yaml`` next to this module, read by :func:`load_presets` when
-this module is imported and exposed as read-only tables (:data:`PRESETS`,
-:data:`PRESET_ENV_KWARGS`, :data:`PRESET_GENERATIONS`, :data:`PRESET_DESCRIPTIONS`,
-:data:`THESIS_PRESET_OF_ENV`, :data:`TUNED_PRESET_OF_ENV`); :func:`make_config` turns a
-preset and overrides into a :class:`~mentor_trainer.config.MENTORConfig`.
+this module is imported. :func:`get_preset` is the lookup: a name (or ``"thesis"`` /
+``"tuned"`` with an env id) gives the validated :class:`Preset` record, a copy;
+:func:`preset_records` gives all of them. :func:`make_config` turns a preset and
+overrides into a :class:`~mentor_trainer.config.MENTORConfig`.
+
+The module-level tables (:data:`PRESETS`, :data:`PRESET_ENV_KWARGS`,
+:data:`PRESET_GENERATIONS`, ...) are read-only views of the same records, kept for
+code written against them; new code asks :func:`get_preset`.
 """
 
 from __future__ import annotations
@@ -174,6 +178,8 @@ class _ReadOnlyTable(Mapping[str, dict[str, Any]]):
 
 _RECORDS: dict[str, Preset] = load_presets()
 
+# Read-only views of the records, kept for code written against them (get_preset is the lookup).
+
 #: Hyperparameters of every preset by name (the other fields keep the defaults). A
 #: preset's generations are a budget, not a hyperparameter: :data:`PRESET_GENERATIONS`.
 PRESETS: Mapping[str, dict[str, Any]] = _ReadOnlyTable({n: p.hyperparameters for n, p in _RECORDS.items()})
@@ -207,6 +213,23 @@ TUNED_PRESET_OF_ENV: Mapping[str, str] = MappingProxyType(
 _PRESET_FAMILIES = {"thesis": THESIS_PRESET_OF_ENV, "tuned": TUNED_PRESET_OF_ENV}
 
 
+def get_preset(preset: str | None, env_id: str | None = None) -> Preset:
+    """The record of ``preset`` (``None``: ``"default"``; ``"thesis"`` / ``"tuned"``: that
+    family's preset of ``env_id``), a copy the caller may keep.
+
+    :raises ValueError: an unknown name, or a family without a preset for ``env_id``.
+    """
+    name = resolve_preset(preset, env_id) or "default"
+    if name not in _RECORDS:
+        raise ValueError(f"preset must be one of {sorted(_RECORDS)}, 'thesis' or 'tuned', got {preset!r}")
+    return copy.deepcopy(_RECORDS[name])
+
+
+def preset_records() -> dict[str, Preset]:
+    """Every preset's record by name, in file order (copies)."""
+    return copy.deepcopy(_RECORDS)
+
+
 def resolve_preset(preset: str | None, env_id: str | None) -> str | None:
     """``"thesis"`` / ``"tuned"`` become the thesis / tuned preset of ``env_id``; other
     names pass through."""
@@ -223,7 +246,4 @@ def resolve_preset(preset: str | None, env_id: str | None) -> str | None:
 
 def make_config(preset: str | None = None, **overrides: Any) -> MENTORConfig:
     """The config of ``preset`` (a name of :data:`PRESETS`) with ``overrides`` applied."""
-    name = preset or "default"
-    if name not in PRESETS:
-        raise ValueError(f"preset must be one of {sorted(PRESETS)}, 'thesis' or 'tuned', got {preset!r}")
-    return MENTORConfig.from_dict({**PRESETS[name], **overrides})
+    return MENTORConfig.from_dict({**get_preset(preset).hyperparameters, **overrides})

@@ -20,7 +20,7 @@ from mentor_trainer.evaluation.scoring import Evaluator, Suite
 from mentor_trainer.evaluation.spaces import IOSettings
 from mentor_trainer.evaluation.workers import resolve_spec
 from mentor_trainer.method.genome import GenomeLayout
-from mentor_trainer.presets import PRESET_ENV_KWARGS
+from mentor_trainer.presets import Preset
 
 
 @dataclass(frozen=True)
@@ -115,16 +115,16 @@ def held_out_suite(
     return Suite(kwargs, count, name)
 
 
-def preset_env_kwargs(preset: str | None, env: str | gym.Env, env_kwargs: dict[str, Any] | None) -> dict[str, Any]:
+def preset_env_kwargs(preset: Preset, env: str | gym.Env, env_kwargs: dict[str, Any] | None) -> dict[str, Any]:
     """``env_kwargs`` over those the preset implies (an env id only: an instance is used
     as it is, with a warning when the preset implies kwargs)."""
     env_kwargs = dict(env_kwargs or {})
-    if preset not in PRESET_ENV_KWARGS:
+    if preset.env_kwargs is None:
         return env_kwargs
     if isinstance(env, str):
-        return {**PRESET_ENV_KWARGS[preset], **env_kwargs}
+        return {**preset.env_kwargs, **env_kwargs}
     warnings.warn(
-        f"preset {preset!r} implies the env kwargs {PRESET_ENV_KWARGS[preset]}, which apply only when env "
+        f"preset {preset.name!r} implies the env kwargs {preset.env_kwargs}, which apply only when env "
         "is an id: the env instance given is used as it is",
         UserWarning,
         stacklevel=3,

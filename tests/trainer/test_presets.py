@@ -15,8 +15,10 @@ from mentor_trainer.presets import (
     PRESETS_FILE,
     THESIS_PRESET_OF_ENV,
     TUNED_PRESET_OF_ENV,
+    get_preset,
     load_presets,
     make_config,
+    preset_records,
     resolve_preset,
 )
 
@@ -46,7 +48,26 @@ def test_every_preset_runs_a_generation_on_its_env(name):
         model.close()
 
 
-def test_the_public_tables_are_the_files_records():
+def test_the_lookup_gives_the_files_record_as_a_copy():
+    for name, record in SHIPPED.items():
+        assert get_preset(name) == record
+    assert get_preset(None) == SHIPPED["default"]
+    for family in ("thesis", "tuned"):
+        for record in SHIPPED.values():
+            if record.family == family:
+                assert get_preset(family, record.env) == record
+    assert preset_records() == SHIPPED
+    mine = get_preset("tuned-ugv")
+    mine.hyperparameters["population_size"] = 3
+    mine.env_kwargs["rotate_range"].append(0.0)
+    assert get_preset("tuned-ugv") == SHIPPED["tuned-ugv"]
+    with pytest.raises(ValueError, match="preset must be one of"):
+        get_preset("thesis-ugb")
+    with pytest.raises(ValueError, match="preset 'tuned' is defined for"):
+        get_preset("tuned", "CartPole-v0")
+
+
+def test_the_compatibility_tables_are_views_of_the_files_records():
     assert list(PRESETS) == list(SHIPPED) and "default" in PRESETS
     assert dict(PRESETS) == {name: p.hyperparameters for name, p in SHIPPED.items()}
     assert dict(PRESET_ENV_KWARGS) == {name: p.env_kwargs for name, p in SHIPPED.items() if p.env_kwargs is not None}

@@ -14,7 +14,7 @@ from mentor_trainer.moved_modules import MOVED
 def test_the_public_names_are_pinned():
     assert sorted(mentor_trainer.__all__) == sorted([
         "ACTIVATIONS", "MENTOR", "PRESETS", "ConnectionGene", "GenerationStats", "Genome", "InnovationRegistry",
-        "MENTORConfig", "NodeGene", "NodeKind", "make_config"])
+        "MENTORConfig", "NodeGene", "NodeKind", "Preset", "get_preset", "make_config"])
     for name in mentor_trainer.__all__:
         assert getattr(mentor_trainer, name) is not None
 
@@ -63,4 +63,4 @@ def test_the_documented_import_paths_raise_no_warning():
         from mentor_trainer import MENTOR, MENTORConfig  # noqa: F401
         from mentor_trainer.evaluation.assessment import evaluate_seeded  # noqa: F401
         from mentor_trainer.method.objectives import Objective  # noqa: F401
-        from mentor_trainer.presets import make_config  # noqa: F401
+        from mentor_trainer.presets import get_preset  # noqa: F401
