@@ -36,6 +36,7 @@ nav:
       - MENTOR: api/trainer.md
       - Configuration: api/config.md
       - Objectives and constraints: api/objectives.md
+      - The method's functions: api/method.md
       - Environments: api/envs.md
 
 # docs/results/ holds the raw outputs of the measured runs (summaries, CSV, figures) that

@@ -68,8 +68,11 @@ class MENTORConfig:
         :data:`mentor_trainer.method.genome.ACTIVATIONS`).
     :param hidden_activation: activation of the prescribed hidden layer's neurons and of
         hidden nodes added by mutation.
-    :param add_node_prob, add_edge_prob, remove_node_prob, remove_edge_prob: probabilities
-        of the structural mutations; what they apply to depends on ``structural_mutation``.
+    :param add_node_prob: probability of the add-node mutation (what it applies to
+        depends on ``structural_mutation``, as for the three below).
+    :param add_edge_prob: probability of the add-connection mutation.
+    :param remove_node_prob: probability of the remove-node mutation.
+    :param remove_edge_prob: probability of the remove-connection mutation.
     :param structural_mutation: ``"per_genome"``: each structural mutation happens at most
         once per child with its probability (NEAT); ``"per_gene"``: the thesis's per-gene
         reading, each enabled edge is split with ``add_node_prob``, each node sprouts an
@@ -79,8 +82,9 @@ class MENTORConfig:
         selection can use the new nodes.
 
     Niching (:mod:`mentor_trainer.method.niching`)
-    :param compatibility_disjoint_coefficient, compatibility_excess_coefficient,
-        compatibility_weight_coefficient: the ``c2``, ``c1`` and ``c3`` of the distance.
+    :param compatibility_disjoint_coefficient: the ``c2`` of the compatibility distance.
+    :param compatibility_excess_coefficient: its ``c1``.
+    :param compatibility_weight_coefficient: its ``c3``.
     :param compatibility_threshold: initial niche radius in distance units.
     :param target_niches: the threshold is adapted each generation toward this many
         niches (0 keeps it fixed).

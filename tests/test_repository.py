@@ -199,3 +199,12 @@ def test_the_docs_site_builds_with_warnings_as_errors(tmp_path):
                             cwd=ROOT, capture_output=True, text=True)
     assert result.returncode == 0, result.stdout + result.stderr
     assert (tmp_path / "site" / "index.html").exists()
+
+
+def test_docstrings_are_in_the_style_the_docs_parse():
+    # mkdocs.yml parses Sphinx fields (:param x:, :returns:, :raises E:); a Google-style
+    # section header would show as plain text on the API pages.
+    google = re.compile(r"^\s+(Args|Arguments|Returns|Raises|Yields|Parameters):\s*$")
+    hits = [f"{path.relative_to(ROOT)}:{number}" for package in PACKAGES for path in sorted((ROOT / package).rglob("*.py"))
+            for number, line in enumerate(path.read_text(encoding="utf-8").splitlines(), 1) if google.match(line)]
+    assert not hits, hits

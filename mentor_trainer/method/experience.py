@@ -53,8 +53,7 @@ def mst_length(points: np.ndarray) -> float:
     Prim's algorithm without a distance matrix: O(n^2 d) time, O(n d) memory. Fewer than
     two distinct points give 0.
 
-    Args:
-        points: ``[n, d]`` finite coordinates.
+    :param points: ``[n, d]`` finite coordinates.
     """
     remaining = unique_points(points)
     n = remaining.shape[0]
@@ -97,14 +96,11 @@ def batched_mst_lengths(
     and on the CPU a group of fewer than 8 sets (there the numpy loop is faster), runs
     through :func:`mst_length` instead.
 
-    Args:
-        point_sets: ``P`` arrays ``[n_p, d]`` (sizes may differ, ``d`` may not), or one
-            ``[P, n, d]`` array.
-        device: torch device for the work, e.g. ``"cpu"`` or ``"cuda"``.
-        max_matrix_bytes: memory for one group's Gram matrices (default 256 MiB).
-
-    Returns:
-        ``float64 [P]`` MST lengths (0 for sets with fewer than two distinct points).
+    :param point_sets: ``P`` arrays ``[n_p, d]`` (sizes may differ, ``d`` may not), or one
+        ``[P, n, d]`` array.
+    :param device: torch device for the work, e.g. ``"cpu"`` or ``"cuda"``.
+    :param max_matrix_bytes: memory for one group's Gram matrices (default 256 MiB).
+    :returns: ``float64 [P]`` MST lengths (0 for sets with fewer than two distinct points).
 
     Uses torch's current thread setting. Cost is about ``P n^2`` float64 reads and
     writes plus ``n`` small steps per group; see ``benchmarks/mst_cost.py``.
@@ -233,10 +229,9 @@ def subsample_points(rng: np.random.Generator, points: np.ndarray, max_points: i
     without replacement is taken when more than ``max_points`` distinct rows remain
     (rows keep :func:`unique_points` order); otherwise all distinct rows are returned.
 
-    Args:
-        rng: the only source of randomness.
-        points: ``[n, d]`` finite coordinates.
-        max_points: the cap, ``>= 1``.
+    :param rng: the only source of randomness.
+    :param points: ``[n, d]`` finite coordinates.
+    :param max_points: the cap, ``>= 1``.
     """
     if isinstance(max_points, bool) or not isinstance(max_points, (int, np.integer)) or max_points < 1:
         raise ValueError(f"max_points must be a positive integer, got {max_points!r}")

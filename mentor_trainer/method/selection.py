@@ -104,12 +104,9 @@ def non_dominated_ranks(objectives: np.ndarray, violation: np.ndarray | None = N
     ``violation``, domination is Deb's constrained domination (module docstring): every
     feasible row ranks before every infeasible one.
 
-    Args:
-        objectives: ``[n, k]`` finite values, maximised.
-        violation: ``[n]`` total constraint violations (``>= 0``), or ``None``.
-
-    Returns:
-        ``int64 [n]``: 0 for the first (non-dominated) front, 1 for the front that is
+    :param objectives: ``[n, k]`` finite values, maximised.
+    :param violation: ``[n]`` total constraint violations (``>= 0``), or ``None``.
+    :returns: ``int64 [n]``: 0 for the first (non-dominated) front, 1 for the front that is
         non-dominated once front 0 is removed, and so on.
 
     Cost: with one objective a sort, O(n log n); with two a sort and a sweep, O(n log n)
@@ -222,12 +219,9 @@ def crowding_distance(objectives: np.ndarray, ranks: np.ndarray) -> np.ndarray:
     a non-constant objective get ``inf``; a constant objective contributes 0, and every
     point of a front with at most 2 members is ``inf``.
 
-    Args:
-        objectives: ``[n, k]`` finite values, maximised (the sign does not matter here).
-        ranks: ``[n]`` front labels, usually from :func:`non_dominated_ranks`.
-
-    Returns:
-        ``float64 [n]``, larger means less crowded.
+    :param objectives: ``[n, k]`` finite values, maximised (the sign does not matter here).
+    :param ranks: ``[n]`` front labels, usually from :func:`non_dominated_ranks`.
+    :returns: ``float64 [n]``, larger means less crowded.
     """
     F = _check_objectives(objectives)
     r = np.asarray(ranks)
@@ -351,15 +345,12 @@ def tournament_select(
     niche smaller than the tournament simply passes on its best. The winner of a
     tournament is its highest score, ties by lower index.
 
-    Args:
-        rng: the only source of randomness.
-        scores: ``[n]`` finite, higher is better.
-        n_select: number of winners (>= 0).
-        tournament_size: candidates per tournament (>= 1).
-        candidates: distinct indices into ``scores`` to select from (default: all).
-
-    Returns:
-        ``int64 [n_select]`` indices into ``scores``.
+    :param rng: the only source of randomness.
+    :param scores: ``[n]`` finite, higher is better.
+    :param n_select: number of winners (>= 0).
+    :param tournament_size: candidates per tournament (>= 1).
+    :param candidates: distinct indices into ``scores`` to select from (default: all).
+    :returns: ``int64 [n_select]`` indices into ``scores``.
 
     Cost: an ``[n_select, m]`` random matrix (draws without replacement, vectorised) up
     to :data:`DENSE_TOURNAMENT_DRAWS` numbers; past that (populations in the thousands
@@ -402,14 +393,11 @@ def rank_proportionate_select(
     the average of their ranks, so ties are treated alike. Used by stage 2 of the
     dual-stage framework.
 
-    Args:
-        rng: the only source of randomness.
-        scores: ``[n]`` finite, higher is better.
-        n_select: number of draws (>= 0).
-        candidates: distinct indices into ``scores`` to select from (default: all).
-
-    Returns:
-        ``int64 [n_select]`` indices into ``scores``.
+    :param rng: the only source of randomness.
+    :param scores: ``[n]`` finite, higher is better.
+    :param n_select: number of draws (>= 0).
+    :param candidates: distinct indices into ``scores`` to select from (default: all).
+    :returns: ``int64 [n_select]`` indices into ``scores``.
     """
     s = _check_scores(scores)
     pool = _check_candidates(candidates, s.size)
@@ -422,12 +410,9 @@ def rank_proportionate_select(
 def elite_indices(scores: np.ndarray, n_elite: int) -> np.ndarray:
     """The ``n_elite`` best genomes, best first, ties by lower index.
 
-    Args:
-        scores: ``[n]`` finite, higher is better.
-        n_elite: how many, ``0 <= n_elite <= n``.
-
-    Returns:
-        ``int64 [n_elite]`` indices into ``scores``.
+    :param scores: ``[n]`` finite, higher is better.
+    :param n_elite: how many, ``0 <= n_elite <= n``.
+    :returns: ``int64 [n_elite]`` indices into ``scores``.
     """
     s = _check_scores(scores)
     n_elite = _check_count(n_elite, "n_elite", upper=s.size)
