@@ -16,3 +16,10 @@ def history_without_times(model):
 
 def genome_arrays(genome):
     return {k: v.tolist() for k, v in genome.to_arrays().items()}
+
+
+def same_run(a, b):
+    """Whether two models ran the same run: history, population, best genome and steps."""
+    return (history_without_times(a) == history_without_times(b)
+            and [genome_arrays(g) for g in a.population] == [genome_arrays(g) for g in b.population]
+            and genome_arrays(a.best_genome) == genome_arrays(b.best_genome) and a.num_timesteps == b.num_timesteps)

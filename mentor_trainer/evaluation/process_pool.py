@@ -11,13 +11,13 @@ started again and the shard sent to it again (:mod:`mentor_trainer.evaluation.wo
 from __future__ import annotations
 
 import multiprocessing as mp
-from collections.abc import Callable, Sequence
+from collections.abc import Callable
 from typing import Any
 
 import gymnasium as gym
 import numpy as np
 
-from mentor_trainer.evaluation.episodes import EnvShard, EpisodeResults
+from mentor_trainer.evaluation.episodes import EnvShard
 from mentor_trainer.evaluation.network import BatchedNetwork
 from mentor_trainer.evaluation.spaces import IOSettings
 from mentor_trainer.evaluation.workers import SHARD_ATTEMPTS, ShardTask, WorkerEnvs, WorkerLost, WorkerRunner
@@ -106,10 +106,15 @@ class ShardedRunner(WorkerRunner):
         return len(self._processes)
 
     def shards(self, n_episodes: int) -> list[np.ndarray]:
+        if self._inline is not None:
+            return [np.arange(n_episodes)]
         return [np.arange(w, n_episodes, self.n_workers) for w in range(self.n_workers)]
 
     def run_shards(self, network: BatchedNetwork, tasks: list[ShardTask], info_keys: tuple[str, ...],
                    record_transitions: bool) -> list[tuple[str, Any]]:
+        if self._inline is not None:  # in this process: an env's error is raised as it is
+            return [("ok", self._inline.run(network, t.genome_index, t.seeds, t.scenarios, info_keys,
+                                            record_transitions)) for t in tasks]
         # Worker w runs the w-th shard (shards() gives one per worker; empty ones are dropped).
         slots = [int(task.episodes[0]) % self.n_workers for task in tasks]
         payloads = []
@@ -143,23 +148,6 @@ class ShardedRunner(WorkerRunner):
         except _DEAD_WORKER:
             return False
         return True
-
-    def run(
-        self,
-        network: BatchedNetwork,
-        genome_index: np.ndarray,
-        seeds: np.ndarray,
-        scenarios: np.ndarray | None = None,
-        *,
-        info_keys: Sequence[str] = (),
-        record_transitions: bool = False,
-    ) -> EpisodeResults:
-        if self._inline is not None:
-            return self._inline.run(network, np.asarray(genome_index), np.asarray(seeds),
-                                    None if scenarios is None else np.asarray(scenarios), tuple(info_keys),
-                                    record_transitions)
-        return super().run(network, genome_index, seeds, scenarios, info_keys=info_keys,
-                           record_transitions=record_transitions)
 
     def close(self) -> None:
         if self._inline is not None:

@@ -14,7 +14,7 @@ from mentor_trainer import MENTOR
 from mentor_trainer.evaluation.ray_backend import RayRunner, _Connection, shard_layout
 from tests import faulty_envs  # noqa: F401  (registers the faulty envs)
 from tests.faulty_envs import exits
-from tests.models import genome_arrays, history_without_times, small_model
+from tests.models import same_run, small_model
 
 ROOT = Path(__file__).resolve().parents[3]
 
@@ -28,15 +28,6 @@ def ray_instance():
     ray.init(num_cpus=2, include_dashboard=False)
     yield ray
     ray.shutdown()
-
-
-def population_arrays(model):
-    return [genome_arrays(g) for g in model.population]
-
-
-def same_run(a, b):
-    return (history_without_times(a) == history_without_times(b) and population_arrays(a) == population_arrays(b)
-            and genome_arrays(a.best_genome) == genome_arrays(b.best_genome))
 
 
 def test_shards_depend_on_the_request_only():

@@ -10,15 +10,9 @@ from mentor_trainer import MENTOR
 from mentor_trainer.evaluation.workers import SHARD_ATTEMPTS, WorkerLost
 from tests import faulty_envs  # noqa: F401  (registers the faulty envs)
 from tests.faulty_envs import exits
-from tests.models import genome_arrays, history_without_times, small_model
+from tests.models import same_run, small_model
 
 ENV = "tests/ExitingCartPole-v0"
-
-
-def same_run(a, b):
-    return (history_without_times(a) == history_without_times(b)
-            and [genome_arrays(g) for g in a.population] == [genome_arrays(g) for g in b.population]
-            and genome_arrays(a.best_genome) == genome_arrays(b.best_genome) and a.num_timesteps == b.num_timesteps)
 
 
 def test_a_worker_process_killed_during_a_generation_changes_nothing(tmp_path):
