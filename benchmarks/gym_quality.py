@@ -41,7 +41,7 @@ from mentor_trainer.evaluation.assessment import evaluate_seeded, fresh_seeds
 #: generations' bests), ``tuned-lunarlander-continuous`` (the same with 30 genomes and
 #: tournaments of 3) and ``tuned-pendulum`` (6 episodes per genome, a hidden layer of 5
 #: instead of 2 neurons, the pick), whose values and reasons are in
-#: :data:`mentor_trainer.presets.PRESETS`.
+#: ``presets.yaml`` (:func:`mentor_trainer.presets.get_preset`).
 TASKS = {
     "cartpole": ("CartPole-v1", {}, 20, 475.0),
     "lunarlander": ("LunarLander-v3", dict(preset="tuned-lunarlander"), None, 200.0),
