@@ -279,11 +279,16 @@ def ranking(objectives: np.ndarray, violation: np.ndarray | None = None) -> np.n
     if v is None or not np.any(v > 0):
         return _unconstrained_order(F).astype(np.int64)
     feasible = np.flatnonzero(v == 0)
-    parts = [feasible[_unconstrained_order(F[feasible])]] if feasible.size else []
-    for level in np.unique(v[v > 0]):   # ascending
-        tied = np.flatnonzero(v == level)
-        parts.append(tied[_unconstrained_order(F[tied])])
-    return np.concatenate(parts).astype(np.int64)
+    head = feasible[_unconstrained_order(F[feasible])] if feasible.size else feasible
+    infeasible = np.flatnonzero(v > 0)
+    tail = infeasible[np.argsort(v[infeasible], kind="stable")]
+    # Only runs of equal violation need the order among them (continuous violations
+    # rarely tie): no per-genome work for the rest.
+    _, starts, counts = np.unique(v[tail], return_index=True, return_counts=True)
+    for start, count in zip(starts[counts > 1], counts[counts > 1], strict=True):
+        tied = tail[start:start + count]
+        tail[start:start + count] = tied[_unconstrained_order(F[tied])]
+    return np.concatenate([head, tail]).astype(np.int64)
 
 
 def multi_objective_scores(objectives: np.ndarray, violation: np.ndarray | None = None) -> np.ndarray:
