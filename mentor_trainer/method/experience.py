@@ -22,7 +22,8 @@ from collections.abc import Sequence
 import numpy as np
 import torch
 
-__all__ = ["unique_points", "mst_length", "batched_mst_lengths", "subsample_points"]
+__all__ = ["unique_points", "distinct_point_sets", "mst_length", "batched_mst_lengths", "subsample_points",
+           "cap_points"]
 
 _DEFAULT_MATRIX_BYTES = 256 * 2**20
 # On the CPU a step of the batched Prim costs a fixed number of small torch calls whatever
@@ -47,6 +48,33 @@ def unique_points(points: np.ndarray) -> np.ndarray:
     return np.unique(array, axis=0)
 
 
+def distinct_point_sets(points: np.ndarray, owners: np.ndarray, n_sets: int) -> list[np.ndarray]:
+    """``[unique_points(points[owners == k]) for k in range(n_sets)]``, with one sort for
+    all the sets (a generation's genomes: one ``np.unique`` call each would cost more than
+    their MSTs).
+
+    :param points: ``[N, d]`` finite coordinates, the rows of every set.
+    :param owners: ``[N]`` the set of each row, in ``[0, n_sets)``.
+    :param n_sets: how many sets; a set that owns no row comes back as ``[0, d]``.
+    :returns: per set, its distinct rows in lexicographic order, as float64.
+    """
+    array = _check_points(points)
+    owners = np.asarray(owners, dtype=np.int64)
+    if owners.shape != (array.shape[0],):
+        raise ValueError(f"owners must have shape ({array.shape[0]},), one set per row, got {owners.shape}")
+    if isinstance(n_sets, bool) or not isinstance(n_sets, (int, np.integer)) or n_sets < 0:
+        raise ValueError(f"n_sets must be a non-negative integer, got {n_sets!r}")
+    if len(owners) and (owners.min() < 0 or owners.max() >= n_sets):
+        raise ValueError(f"owners must lie in [0, n_sets) = [0, {n_sets}), got {owners.min()}..{owners.max()}")
+    # np.lexsort's last key is the primary one: by set, then column 0, column 1, ...
+    order = np.lexsort((*(array[:, k] for k in range(array.shape[1] - 1, -1, -1)), owners))
+    rows, owners = array[order], owners[order]
+    first = np.ones(len(rows), dtype=bool)  # the first row of each run of equal rows in a set
+    first[1:] = (owners[1:] != owners[:-1]) | np.any(rows[1:] != rows[:-1], axis=1)
+    rows, owners = rows[first], owners[first]
+    return np.split(rows, np.cumsum(np.bincount(owners, minlength=n_sets))[:-1]) if n_sets else []
+
+
 def mst_length(points: np.ndarray) -> float:
     """Exact total edge length of the Euclidean MST over the distinct rows of ``points``.
 
@@ -55,7 +83,11 @@ def mst_length(points: np.ndarray) -> float:
 
     :param points: ``[n, d]`` finite coordinates.
     """
-    remaining = unique_points(points)
+    return _prim_length(unique_points(points))
+
+
+def _prim_length(remaining: np.ndarray) -> float:
+    """:func:`mst_length` of distinct rows, which it reorders in place."""
     n = remaining.shape[0]
     if n <= 1:
         return 0.0
@@ -83,6 +115,7 @@ def batched_mst_lengths(
     device: str | torch.device = "cpu",
     *,
     max_matrix_bytes: int = _DEFAULT_MATRIX_BYTES,
+    distinct: bool = False,
 ) -> np.ndarray:
     """:func:`mst_length` of many point sets at once (one per genome), in torch float64.
 
@@ -100,6 +133,9 @@ def batched_mst_lengths(
         ``[P, n, d]`` array.
     :param device: torch device for the work, e.g. ``"cpu"`` or ``"cuda"``.
     :param max_matrix_bytes: memory for one group's Gram matrices (default 256 MiB).
+    :param distinct: the sets are already finite distinct rows (from
+        :func:`distinct_point_sets` or :func:`unique_points`): they are neither checked
+        nor de-duplicated again.
     :returns: ``float64 [P]`` MST lengths (0 for sets with fewer than two distinct points).
 
     Uses torch's current thread setting. Cost is about ``P n^2`` float64 reads and
@@ -107,7 +143,10 @@ def batched_mst_lengths(
     """
     if isinstance(point_sets, np.ndarray) and point_sets.ndim == 3:
         point_sets = list(point_sets)
-    sets = [unique_points(_check_points(s, f"point_sets[{i}]")) for i, s in enumerate(point_sets)]
+    if distinct:
+        sets = [np.asarray(s, dtype=np.float64) for s in point_sets]
+    else:
+        sets = [unique_points(_check_points(s, f"point_sets[{i}]")) for i, s in enumerate(point_sets)]
     dims = {s.shape[1] for s in sets}
     if len(dims) > 1:
         raise ValueError(f"point_sets must all have the same number of columns, got {sorted(dims)}")
@@ -128,7 +167,7 @@ def batched_mst_lengths(
         start += size
         if capacity == 0 or (device.type == "cpu" and len(group) < _MIN_CPU_GROUP):
             for i in group:
-                lengths[i] = mst_length(sets[i])
+                lengths[i] = _prim_length(sets[i].copy())
         else:
             groups.append(group)
     if groups:
@@ -233,9 +272,14 @@ def subsample_points(rng: np.random.Generator, points: np.ndarray, max_points: i
     :param points: ``[n, d]`` finite coordinates.
     :param max_points: the cap, ``>= 1``.
     """
+    return cap_points(rng, unique_points(points), max_points)
+
+
+def cap_points(rng: np.random.Generator, distinct: np.ndarray, max_points: int) -> np.ndarray:
+    """:func:`subsample_points` of rows that are already distinct (``distinct``, in
+    :func:`unique_points` order): at most ``max_points`` of them, drawn as it draws."""
     if isinstance(max_points, bool) or not isinstance(max_points, (int, np.integer)) or max_points < 1:
         raise ValueError(f"max_points must be a positive integer, got {max_points!r}")
-    distinct = unique_points(points)
     if distinct.shape[0] <= max_points:
         return distinct
     keep = np.sort(rng.choice(distinct.shape[0], size=int(max_points), replace=False))

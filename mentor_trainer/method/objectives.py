@@ -169,29 +169,40 @@ class ExperienceGain:
 
     def points(self, record: GenerationRecord, genome: int) -> np.ndarray:
         """The genome's experience points (before de-duplication and capping)."""
+        return self._all_points(record, np.array([genome]))[0]
+
+    def _all_points(self, record: GenerationRecord, genomes: np.ndarray | None = None) -> tuple[np.ndarray, np.ndarray]:
+        """The experience points of ``genomes`` (default: all), one genome after another
+        (each in episode order), and the genome of each point."""
         if record.transitions is None:
             raise ValueError("objective 'experience' needs the transitions of the generation")
-        episodes = np.flatnonzero(record.genome_index == genome)
+        episodes = np.arange(len(record.genome_index))
         if record.phase is not None:
             episodes = episodes[record.phase[episodes] == 0]
+        if genomes is not None:
+            episodes = episodes[np.isin(record.genome_index[episodes], genomes)]
+        episodes = episodes[np.argsort(record.genome_index[episodes], kind="stable")]
         parts = [record.transitions[e] for e in episodes if len(record.transitions[e])]
         if not parts:
-            return np.zeros((0, len(self._columns)))
+            return np.zeros((0, len(self._columns))), np.zeros(0, dtype=np.int64)
+        owners = np.repeat(record.genome_index[episodes], [len(record.transitions[e]) for e in episodes])
         points = np.concatenate(parts)[:, self._columns]
         if self._proximity is not None:
             n = self._n_sensors
             points[:, :n] = self._proximity.encode_proximity(points[:, :n])
             points[:, -n:] = self._proximity.encode_proximity(points[:, -n:])
-        return points / self._scale
+        return points / self._scale, owners
 
     def __call__(self, record: GenerationRecord) -> np.ndarray:
-        from mentor_trainer.method.experience import batched_mst_lengths, subsample_points
+        from mentor_trainer.method.experience import batched_mst_lengths, cap_points, distinct_point_sets
 
         if self._columns is None:
             raise ValueError("ExperienceGain.setup(model) must run before it is used")
         rng = record.rng if record.rng is not None else np.random.default_rng(0)
-        point_sets = [subsample_points(rng, self.points(record, p), self.max_points) for p in range(record.n_genomes)]
-        return batched_mst_lengths(point_sets, self._device)
+        # One de-duplication for the whole generation; the cap then draws genome by genome.
+        distinct = distinct_point_sets(*self._all_points(record), record.n_genomes)
+        point_sets = [cap_points(rng, points, self.max_points) for points in distinct]
+        return batched_mst_lengths(point_sets, self._device, distinct=True)
 
 
 def _bound_widths(space: object) -> np.ndarray:

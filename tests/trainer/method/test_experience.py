@@ -6,8 +6,15 @@ import torch
 from scipy.sparse.csgraph import minimum_spanning_tree
 from scipy.spatial.distance import cdist
 
-from mentor_trainer import experience
-from mentor_trainer.method.experience import batched_mst_lengths, mst_length, subsample_points, unique_points
+from mentor_trainer.method import experience
+from mentor_trainer.method.experience import (
+    batched_mst_lengths,
+    cap_points,
+    distinct_point_sets,
+    mst_length,
+    subsample_points,
+    unique_points,
+)
 
 UNIT_SQUARE = np.array([[0.0, 0.0], [1.0, 0.0], [1.0, 1.0], [0.0, 1.0]])
 
@@ -142,6 +149,44 @@ def test_batched_on_cuda_equals_single():
     sets = random_sets(7)
     expected = np.array([mst_length(s) for s in sets])
     np.testing.assert_allclose(batched_mst_lengths(sets, device="cuda"), expected, rtol=1e-9, atol=0)
+
+
+# --- one de-duplication for many sets --------------------------------------------------
+
+
+def test_distinct_point_sets_equals_unique_points_of_each_set():
+    rng = np.random.default_rng(4)
+    sizes = [0, 1, 7, 40, 3, 0, 25]
+    sets = [rng.integers(-2, 3, size=(n, 3)).astype(float) * 0.5 for n in sizes]  # many duplicates
+    sets[3][:5] = -0.0  # signed zeros merge with zeros, as np.unique merges them
+    owners = np.concatenate([np.full(len(s), k) for k, s in enumerate(sets)])
+    shuffle = rng.permutation(len(owners))
+    together = distinct_point_sets(np.concatenate(sets)[shuffle], owners[shuffle], len(sets))
+    assert len(together) == len(sets)
+    for alone, mixed in zip(sets, together, strict=True):
+        np.testing.assert_array_equal(mixed, unique_points(alone))
+        assert mixed.shape[1] == 3
+
+
+def test_distinct_point_sets_rejects_rows_of_no_set():
+    with pytest.raises(ValueError, match="owners must lie in"):
+        distinct_point_sets(np.zeros((2, 2)), np.array([0, 2]), 2)
+    with pytest.raises(ValueError, match="owners must have shape"):
+        distinct_point_sets(np.zeros((2, 2)), np.array([0]), 2)
+    with pytest.raises(ValueError, match="finite"):
+        distinct_point_sets(np.array([[0.0, np.nan]]), np.array([0]), 1)
+
+
+def test_batched_lengths_of_distinct_sets_skip_nothing_they_need(batched_path):
+    sets = random_sets(5)
+    distinct = [unique_points(s) for s in sets]
+    np.testing.assert_array_equal(batched_mst_lengths(distinct, distinct=True), batched_mst_lengths(sets))
+
+
+def test_cap_points_draws_as_subsample_points():
+    points = np.random.default_rng(6).integers(0, 4, size=(300, 3)).astype(float)
+    np.testing.assert_array_equal(cap_points(np.random.default_rng(7), unique_points(points), 15),
+                                  subsample_points(np.random.default_rng(7), points, 15))
 
 
 # --- sub-sampling --------------------------------------------------------------------
