@@ -52,6 +52,27 @@ def load_hyperparameters(algo: str, env_id: str, directory: str | Path | None = 
     return dict(entries[env_id])
 
 
+def rl_zoo_schedules(hyperparameters: dict[str, Any]) -> dict[str, Any]:
+    """``hyperparameters`` with RL Zoo's schedule strings made SB3 schedules: ``"lin_X"``
+    (for ``learning_rate``, ``clip_range``, ...) is X decayed linearly to 0 over training,
+    RL Zoo's ``linear_schedule`` (SB3's ``LinearSchedule(X, 0, 1)``).
+
+    :raises ValueError: a ``lin_`` value whose rest is not a number.
+    """
+    from stable_baselines3.common.utils import LinearSchedule
+
+    out = dict(hyperparameters)
+    for key, value in hyperparameters.items():
+        if isinstance(value, str) and value.startswith("lin_"):
+            try:
+                start = float(value[len("lin_"):])
+            except ValueError:
+                raise ValueError(f"hyperparameter {key}: {value!r} is not 'lin_<number>' (RL Zoo's linear "
+                                 "schedule)") from None
+            out[key] = LinearSchedule(start, 0.0, 1.0)
+    return out
+
+
 
 # --- CleanRL-style arguments ----------------------------------------------------------------
 def field_docstrings(cls: type) -> dict[str, str]:

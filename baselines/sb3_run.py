@@ -32,6 +32,7 @@ from baselines.common import (
     configure_torch,
     finish_run,
     load_hyperparameters,
+    rl_zoo_schedules,
     print_result,
 )
 from baselines.features import apply_sensor_encoding
@@ -159,7 +160,7 @@ def train_sb3(algo: str, args: Args, extension: RunExtension | None = None) -> R
         tensorboard_log=args.tensorboard_log or str(out / "tensorboard"),
         verbose=args.verbose,
         device="cpu",
-        **hyperparameters,
+        **rl_zoo_schedules(hyperparameters),
     )
 
     # 4. Learn until the step budget or, when set, the time budget, whichever comes

@@ -3,7 +3,8 @@
 # string), and n_timesteps is only the default budget of `python -m baselines.ppo`
 # (`compare` replaces it with --budget-timesteps).
 
-# RL Zoo, tuned there (hyperparams/ppo.yml, "# Tuned").
+# RL Zoo, tuned there (hyperparams/ppo.yml, "# Tuned"; its benchmark table: -172.2 +- 104.2
+# after 1e5 steps).
 Pendulum-v1:
   n_envs: 4
   n_timesteps: !!float 1e5
@@ -18,8 +19,22 @@ Pendulum-v1:
   use_sde: True
   sde_sample_freq: 4
 
-# RL Zoo's LunarLander-v2 entry (v3 only fixed bugs of the env), not marked tuned there.
+# RL Zoo's LunarLander-v3 entry, not marked tuned there (its benchmark table: 242.1 +- 31.8
+# after 1e6 steps on v2).
 LunarLander-v3:
+  n_envs: 16
+  n_timesteps: !!float 1e6
+  policy: 'MlpPolicy'
+  n_steps: 1024
+  batch_size: 64
+  gae_lambda: 0.98
+  gamma: 0.999
+  n_epochs: 4
+  ent_coef: 0.01
+
+# RL Zoo's LunarLanderContinuous-v3 entry, not marked tuned there (its benchmark table:
+# 270.9 +- 32.1 after 1e6 steps on v2).
+LunarLanderContinuous-v3:
   n_envs: 16
   n_timesteps: !!float 1e6
   policy: 'MlpPolicy'

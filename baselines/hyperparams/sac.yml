@@ -2,12 +2,30 @@
 # SAC needs a continuous action space: Pendulum and the navigation tasks (Box(2)).
 # policy_kwargs is a YAML mapping (the RL Zoo writes a Python string).
 
-# RL Zoo (hyperparams/sac.yml): 20k steps, lr 1e-3, SB3 defaults otherwise
+# RL Zoo's entry (hyperparams/sac.yml; not marked "# Tuned" there, the setting behind
+# its benchmark table's -157.0 +- 88.7 after 20k steps): lr 1e-3, SB3 defaults otherwise
 # (256-256 ReLU MLP, batch 256, one gradient step per env step).
 Pendulum-v1:
   n_timesteps: 20000
   policy: 'MlpPolicy'
   learning_rate: !!float 1e-3
+
+# RL Zoo's entry (hyperparams/sac.yml, LunarLanderContinuous-v3; its benchmark table has
+# 260.4 +- 65.5 after 5e5 steps on v2). lin_7.3e-4: 7.3e-4 decayed linearly to 0.
+LunarLanderContinuous-v3:
+  n_timesteps: !!float 5e5
+  policy: 'MlpPolicy'
+  batch_size: 256
+  learning_rate: lin_7.3e-4
+  buffer_size: 1000000
+  ent_coef: 'auto'
+  gamma: 0.99
+  tau: 0.01
+  train_freq: 1
+  gradient_steps: 1
+  learning_starts: 10000
+  policy_kwargs:
+    net_arch: [400, 300]
 
 # Navigation: no RL Zoo entry. Set here, NOT tuned. lr 1e-3 as Pendulum; a 64-64 MLP
 # (the RL Zoo's choice for its small robot tasks, FetchReach and donkey) and one

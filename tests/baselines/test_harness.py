@@ -14,7 +14,7 @@ import yaml
 from stable_baselines3 import PPO, SAC
 
 from baselines.callbacks import WallTimeBudget
-from baselines.common import HYPERPARAMS_DIR, field_docstrings, load_hyperparameters, parse_args
+from baselines.common import HYPERPARAMS_DIR, field_docstrings, load_hyperparameters, parse_args, rl_zoo_schedules
 from baselines.policy_size import policy_size
 from baselines.suites import evaluate_suites
 from mentor_envs.catalog import suite_size
@@ -74,7 +74,16 @@ def test_every_hyperparameter_entry_builds_a_model(algo):
         hp.pop("n_envs", None)
         assert int(hp.pop("n_timesteps")) > 0
         model_class = {"ppo": PPO, "sac": SAC}[algo]
-        model_class(hp.pop("policy"), gym.make(env_id), device="cpu", **hp)
+        model_class(hp.pop("policy"), gym.make(env_id), device="cpu", **rl_zoo_schedules(hp))
+
+
+def test_rl_zoo_linear_schedules_decay_to_zero():
+    hp = rl_zoo_schedules({"learning_rate": "lin_7.3e-4", "clip_range": 0.2, "ent_coef": "auto"})
+    assert hp["clip_range"] == 0.2 and hp["ent_coef"] == "auto"
+    rate = hp["learning_rate"]  # SB3 calls it with the progress remaining, 1 at the start
+    assert rate(1.0) == pytest.approx(7.3e-4) and rate(0.5) == pytest.approx(3.65e-4) and rate(0.0) == 0.0
+    with pytest.raises(ValueError, match="hyperparameter learning_rate: 'lin_fast'"):
+        rl_zoo_schedules({"learning_rate": "lin_fast"})
 
 
 @pytest.mark.parametrize("env_id", [UGV, "mentor/SwarmNavigation-v0"])
