@@ -32,8 +32,8 @@ from baselines.common import (
     configure_torch,
     finish_run,
     load_hyperparameters,
-    rl_zoo_schedules,
     print_result,
+    rl_zoo_schedules,
 )
 from baselines.features import apply_sensor_encoding
 from baselines.suites import check_train_suite, train_env_kwargs
