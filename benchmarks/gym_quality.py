@@ -8,6 +8,7 @@ prints generations, env steps, wall time and the fresh-seed mean +- std.
     python benchmarks/gym_quality.py --tasks lunarlander --seconds 180
     python benchmarks/gym_quality.py --tasks lunarlander-thesis --seconds 180
     python benchmarks/gym_quality.py --tasks pendulum --seconds 420 --validation-champions 0   # without the pick
+    python benchmarks/gym_quality.py --tasks pendulum --seconds 150 --set population_size=50   # another setting
     python benchmarks/gym_quality.py --tasks lunarlander --seconds 1e9 --generations 40   # reproducible
 
 ``--seconds`` bounds the whole run, the validation pick included: training stops when
@@ -27,7 +28,9 @@ the wall-time column.
 from __future__ import annotations
 
 import argparse
+import json
 import time
+from typing import Any
 
 from stable_baselines3.common.callbacks import BaseCallback
 
@@ -82,17 +85,39 @@ class WallClockLimit(BaseCallback):
         return elapsed + last["generation_seconds"] + validation_seconds <= self.seconds
 
 
+def parse_settings(items: list[str]) -> dict[str, Any]:
+    """``KEY=VALUE`` items as MENTOR keyword arguments; a value is read as JSON when it
+    parses (``3``, ``0.5``, ``true``, ``[1, 2]``), as a string otherwise."""
+    settings: dict[str, Any] = {}
+    for item in items:
+        key, sep, text = item.partition("=")
+        if not sep or not key.isidentifier():
+            raise ValueError(f"--set takes KEY=VALUE with KEY a MENTOR keyword, got {item!r}")
+        try:
+            settings[key] = json.loads(text)
+        except json.JSONDecodeError:
+            settings[key] = text
+    return settings
+
+
 def run_task(
-    name: str, seconds: float, seed: int, episodes: int, champions: int | None = None, generations: int | None = None
+    name: str, seconds: float, seed: int, episodes: int, champions: int | None = None, generations: int | None = None,
+    settings: dict[str, Any] | None = None,
 ) -> dict:
     env_id, kwargs, generation_cap, goal = TASKS[name]
     if generations is not None:
         generation_cap = min(generation_cap or generations, generations)
+    kwargs = {**kwargs, **(settings or {})}
     if champions is not None:
         kwargs = {**kwargs, "validation_champions": champions}
     model = MENTOR(env_id, seed=seed, **kwargs)
     started = time.perf_counter()
-    model.learn(n_generations=generation_cap or 10_000, callback=WallClockLimit(seconds))
+    if model.config.refinement_fraction > 0:
+        # The refinement takes its share of a time budget itself (and ends with its own
+        # pick): learn's max_seconds plans it; a callback's stop would skip it.
+        model.learn(n_generations=generation_cap or 10_000, max_seconds=seconds)
+    else:
+        model.learn(n_generations=generation_cap or 10_000, callback=WallClockLimit(seconds))
     wall = time.perf_counter() - started
     result = evaluate_seeded(model, env_id, fresh_seeds(episodes))
     model.close()
@@ -123,12 +148,20 @@ def main() -> None:
     parser.add_argument("--validation-champions", type=int, default=None,
                         help="end with the validation pick among the last K generations' bests (0: off; "
                         "default: the task's setting)")
+    parser.add_argument("--set", action="append", default=[], metavar="KEY=VALUE",
+                        help="a MENTOR keyword argument over the task's settings (repeatable), e.g. "
+                        "--set population_size=50 --set refinement_fraction=0.3")
     args = parser.parse_args()
     if args.generations is not None and args.generations < 1:
         parser.error(f"--generations must be a positive integer, got {args.generations}")
+    try:
+        settings = parse_settings(args.set)
+    except ValueError as error:
+        parser.error(str(error))
     rows = []
     for name in args.tasks:
-        row = run_task(name, args.seconds, args.seed, args.episodes, args.validation_champions, args.generations)
+        row = run_task(name, args.seconds, args.seed, args.episodes, args.validation_champions, args.generations,
+                       settings)
         rows.append(row)
         print(row, flush=True)
     print("\n| task | pop | generations | env steps (+ validation) | picked generation | wall s | best train | "
