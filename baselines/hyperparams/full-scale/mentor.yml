@@ -34,3 +34,11 @@ mentor/SwarmNavigation-v0:
   validation_per_generation: 10
   validation_scenarios: validation
   validation_episodes: 40
+
+# The tuned preset (6 episodes a genome, the wider hidden layer, the validation pick) in
+# both worker processes, as benchmarks/gym_quality.py runs it. Tried at 150 s and not
+# kept: weight refinement in the last 40 % of the time, population 50, hidden_alpha 6
+# (docs/results.md, Pendulum at 150 s).
+Pendulum-v1:
+  preset: tuned-pendulum
+  n_workers: 2
