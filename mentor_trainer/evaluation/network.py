@@ -94,7 +94,9 @@ class BatchedNetwork:
             depths=depths,
         )
 
-    @torch.no_grad()
+    # inference_mode, not no_grad: nothing differentiates a population's outputs, and it
+    # skips the version counters and view tracking, a large share of a small batch's call.
+    @torch.inference_mode()
     def forward(self, observations: torch.Tensor | np.ndarray) -> torch.Tensor:
         """Outputs ``[B, n_outputs]`` (on the CPU) for observations ``[B, n_inputs]`` (row b -> net b)."""
         if isinstance(observations, torch.Tensor):
