@@ -5,7 +5,9 @@ Measured in one run on the same machine, with the same number of processes W:
 1. raw, random actions: W processes each stepping the env with random actions in a
    tight loop (the simulator's limit for W processes): ``gymnasium.make(env)`` one
    episode after another, or, for an env with a native vector env (the navigation and
-   energy tasks), that vector env with as many sub-envs as a MENTOR worker runs at once;
+   energy tasks), that vector env with as many sub-envs as a MENTOR worker runs at once
+   (with Gymnasium's default autoreset: a sub-env's reset step, which ignores its action
+   and simulates nothing, is not counted as an env step);
 2. raw, the policies' actions: the same, replaying the actions of the trained
    population's episodes (recorded once, after the generations below) from the same
    seeds, so that the envs do exactly the work MENTOR's episodes make them do (a lander
@@ -32,6 +34,7 @@ so its share is MENTOR's ratio to the replay; the others are what the ratio lose
 
     python benchmarks/throughput.py --env LunarLander-v3 --workers 2 --population 150
     python benchmarks/throughput.py --env mentor/UGVNavigation-v0 --preset tuned --skip-neat
+    python benchmarks/throughput.py --env LunarLander-v3 --lockstep 1000   # all of a worker's episodes in one group
 """
 
 from __future__ import annotations
@@ -67,9 +70,13 @@ def _raw_worker(env_id: str, env_kwargs: dict[str, Any], num_envs: int | None, s
         env.action_space.seed(seed)
         env.reset(seed=seed)
         steps, start = 0, time.perf_counter()
+        ended = np.zeros(num_envs, dtype=bool)
         while time.perf_counter() - start < seconds:
-            env.step(env.action_space.sample())
-            steps += num_envs
+            # With Gymnasium's default autoreset a sub-env whose episode ended resets on
+            # the next step and ignores its action: that is no env step, so it is not counted.
+            _, _, terminated, truncated, _ = env.step(env.action_space.sample())
+            steps += num_envs - int(ended.sum())
+            ended = np.asarray(terminated) | np.asarray(truncated)
     queue.put((steps, time.perf_counter() - start))
     env.close()
 
@@ -318,7 +325,15 @@ def main() -> None:
     parser.add_argument("--skip-neat", action="store_true")
     parser.add_argument("--skip-async", action="store_true", help="no AsyncVectorEnv row")
     parser.add_argument("--preset", default=None, help="MENTOR's preset (e.g. tuned); default: the defaults")
+    parser.add_argument("--lockstep", type=int, default=None,
+                        help="episodes a single-env worker steps in lockstep (default: the trainer's LOCKSTEP_EPISODES)")
     args = parser.parse_args()
+    if args.lockstep is not None:
+        if args.lockstep < 1:
+            parser.error(f"--lockstep must be a positive integer, got {args.lockstep}")
+        from mentor_trainer.evaluation import episodes
+
+        episodes.LOCKSTEP_EPISODES = args.lockstep  # read by the workers' shards, made after this
 
     import mentor_envs  # noqa: F401  (registers mentor/... ids)
     from mentor_envs.catalog import has_native_vector_env
