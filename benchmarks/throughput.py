@@ -34,7 +34,6 @@ so its share is MENTOR's ratio to the replay; the others are what the ratio lose
 
     python benchmarks/throughput.py --env LunarLander-v3 --workers 2 --population 150
     python benchmarks/throughput.py --env mentor/UGVNavigation-v0 --preset tuned --skip-neat
-    python benchmarks/throughput.py --env LunarLander-v3 --lockstep 1000   # all of a worker's episodes in one group
 """
 
 from __future__ import annotations
@@ -325,15 +324,7 @@ def main() -> None:
     parser.add_argument("--skip-neat", action="store_true")
     parser.add_argument("--skip-async", action="store_true", help="no AsyncVectorEnv row")
     parser.add_argument("--preset", default=None, help="MENTOR's preset (e.g. tuned); default: the defaults")
-    parser.add_argument("--lockstep", type=int, default=None,
-                        help="episodes a single-env worker steps in lockstep (default: the trainer's LOCKSTEP_EPISODES)")
     args = parser.parse_args()
-    if args.lockstep is not None:
-        if args.lockstep < 1:
-            parser.error(f"--lockstep must be a positive integer, got {args.lockstep}")
-        from mentor_trainer.evaluation import episodes
-
-        episodes.LOCKSTEP_EPISODES = args.lockstep  # read by the workers' shards, made after this
 
     import mentor_envs  # noqa: F401  (registers mentor/... ids)
     from mentor_envs.catalog import has_native_vector_env

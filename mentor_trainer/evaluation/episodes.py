@@ -19,8 +19,7 @@ picks the backend):
   processes step up to W times as many robots per second (less in practice: each
   process waits for its longest episode; docs/architecture.md).
 * :class:`EnvShard` -- every other env (LunarLander, Pendulum, ...): single envs, one
-  per running episode, in lockstep groups of :data:`LOCKSTEP_EPISODES` episodes run one
-  after another, with one batched forward pass over a group's running episodes per env
+  per running episode, with one batched forward pass over the running episodes per env
   step. Gymnasium's ``AsyncVectorEnv`` is not used: it runs one process per sub-env
   (hundreds for a generation) and steps finished sub-envs too;
   ``benchmarks/throughput.py`` compares it.
@@ -260,28 +259,11 @@ class VectorEnvRunner:
         self._envs.clear()
 
 
-#: Episodes an :class:`EnvShard` steps in lockstep, one group after another. Why groups:
-#: stepping a few hundred Box2D worlds in turn between forward passes evicts each world
-#: from the CPU caches before its next step, so every step costs more than in a tight
-#: loop on one env; a group of this many stays cached, and its forward pass still covers
-#: enough rows that the per-call cost is shared (benchmarks/throughput.py measures both).
-LOCKSTEP_EPISODES = 32
-
-
 class EnvShard:
-    """Single envs made on demand, running a shard's episodes in lockstep groups of
-    ``lockstep`` episodes (``None``: :data:`LOCKSTEP_EPISODES` as it is when the shard is
-    made), one group after another (in a worker).
+    """Single envs made on demand, each running one episode at a time (in a worker)."""
 
-    Every episode is reset with its own seed, so the grouping changes no result."""
-
-    def __init__(self, make_env: Callable[[], gym.Env], io: IOSettings = IOSettings(),
-                 lockstep: int | None = None) -> None:
-        lockstep = LOCKSTEP_EPISODES if lockstep is None else lockstep
-        if isinstance(lockstep, bool) or int(lockstep) != lockstep or lockstep < 1:
-            raise ValueError(f"lockstep must be a positive integer, got {lockstep!r}")
+    def __init__(self, make_env: Callable[[], gym.Env], io: IOSettings = IOSettings()) -> None:
         self.make_env = make_env
-        self.lockstep = int(lockstep)
         self.envs: list[gym.Env] = []
         probe = make_env()
         self.observation_adapter, self.action_adapter = io.adapters(probe.observation_space, probe.action_space)
@@ -299,37 +281,21 @@ class EnvShard:
         """Run episode k with ``network`` row ``genome_index[k]`` until all have ended."""
         clock = time.monotonic  # not perf_counter: time budgets read that one, and a test may drive it
         started = clock()
-        n = len(seeds)
-        book = EpisodeBook(n, info_keys, record_transitions)
-        seconds = [0.0, 0.0]  # env, forward
-        genome_index = np.asarray(genome_index)
-        for first in range(0, n, self.lockstep):
-            group = np.arange(first, min(first + self.lockstep, n))
-            self._run_group(network.select(genome_index[group]), group, seeds, scenarios, info_keys,
-                            record_transitions, book, seconds)
-        elapsed = clock() - started
-        return book.results(EvaluationTiming(seconds[0], seconds[1], elapsed, elapsed))
-
-    def _run_group(self, nets: BatchedNetwork, group: np.ndarray, seeds: np.ndarray, scenarios: np.ndarray | None,
-                   info_keys: Sequence[str], record_transitions: bool, book: EpisodeBook,
-                   seconds: list[float]) -> None:
-        """Episodes ``group`` (indices into the request; ``nets`` row j runs ``group[j]``) in
-        lockstep, on envs ``0 .. len(group) - 1``, into ``book``; adds the env and forward
-        seconds to ``seconds``."""
-        clock = time.monotonic
         env_seconds = forward_seconds = 0.0
-        size = len(group)
-        while len(self.envs) < size:
+        n = len(seeds)
+        while len(self.envs) < n:
             self.envs.append(self.make_env())
+        book = EpisodeBook(n, info_keys, record_transitions)
         observations = []
         t0 = clock()
-        for j, k in enumerate(group.tolist()):
+        for k in range(n):
             options = None if scenarios is None else {"scenario": int(scenarios[k])}
-            obs, _ = self.envs[j].reset(seed=int(seeds[k]), options=options)
+            obs, _ = self.envs[k].reset(seed=int(seeds[k]), options=options)
             observations.append(obs)
         env_seconds += clock() - t0
         obs_all = np.stack(observations)
-        running = np.arange(size)  # the group's running episodes (env slots), in the row order of `nets`
+        running = np.arange(n)  # episodes still running, in the row order of `nets`
+        nets = network.select(genome_index)
         discrete = self.action_adapter.discrete
         while len(running):
             t0 = clock()
@@ -341,28 +307,27 @@ class EnvShard:
             rewards = np.empty(len(running))
             done = np.zeros(len(running), dtype=bool)
             previous = obs_all[running].copy() if record_transitions else None
-            episodes = group[running]
-            for j, slot in enumerate(running.tolist()):
+            for j, k in enumerate(running.tolist()):
                 t0 = clock()
-                obs, reward, terminated, truncated, info = self.envs[slot].step(step_actions[j])
+                obs, reward, terminated, truncated, info = self.envs[k].step(step_actions[j])
                 env_seconds += clock() - t0
-                obs_all[slot] = obs
+                obs_all[k] = obs
                 rewards[j] = reward
                 if terminated or truncated:
                     done[j] = True
                     for key in info_keys:
                         if key in info:
-                            book.info[key][group[slot]] = float(info[key])
-            book.record(episodes, rewards, done)
+                            book.info[key][k] = float(info[key])
+            book.record(running, rewards, done)
             if previous is not None:
-                book.record_transitions(episodes, previous, actions, obs_all[running])
+                book.record_transitions(running, previous, actions, obs_all[running])
             if done.any():
                 keep = ~done
                 running = running[keep]
                 # Drop finished rows so the forward pass only covers running episodes.
                 nets = nets.select(np.flatnonzero(keep))
-        seconds[0] += env_seconds
-        seconds[1] += forward_seconds
+        elapsed = clock() - started
+        return book.results(EvaluationTiming(env_seconds, forward_seconds, elapsed, elapsed))
 
     def close(self) -> None:
         for env in self.envs:
