@@ -51,6 +51,15 @@ import gymnasium as gym
 import numpy as np
 
 
+def vector_step(env: gym.vector.VectorEnv, ended: np.ndarray) -> tuple[int, np.ndarray]:
+    """One step of random actions on a vector env in Gymnasium's default autoreset mode:
+    how many sub-envs really stepped, and which episodes ended on it. ``ended`` is what the
+    previous call returned (all ``False`` after a reset): those sub-envs only reset on this
+    step, ignoring their actions, so they are not counted as env steps."""
+    _, _, terminated, truncated, _ = env.step(env.action_space.sample())
+    return env.num_envs - int(ended.sum()), np.asarray(terminated) | np.asarray(truncated)
+
+
 def _raw_worker(env_id: str, env_kwargs: dict[str, Any], num_envs: int | None, seconds: float, seed: int,
                 queue: mp.Queue) -> None:
     if num_envs is None:
@@ -71,11 +80,8 @@ def _raw_worker(env_id: str, env_kwargs: dict[str, Any], num_envs: int | None, s
         steps, start = 0, time.perf_counter()
         ended = np.zeros(num_envs, dtype=bool)
         while time.perf_counter() - start < seconds:
-            # With Gymnasium's default autoreset a sub-env whose episode ended resets on
-            # the next step and ignores its action: that is no env step, so it is not counted.
-            _, _, terminated, truncated, _ = env.step(env.action_space.sample())
-            steps += num_envs - int(ended.sum())
-            ended = np.asarray(terminated) | np.asarray(truncated)
+            stepped, ended = vector_step(env, ended)
+            steps += stepped
     queue.put((steps, time.perf_counter() - start))
     env.close()
 

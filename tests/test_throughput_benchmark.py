@@ -36,3 +36,24 @@ def test_the_account_adds_up_to_the_processes_time():
     assert account["env at raw speed"] == pytest.approx(2.0)  # 1000 steps at 500 steps/s a process
     assert sum(account.values()) == pytest.approx(run.processes * run.seconds)
     assert account["env at raw speed"] / (run.processes * run.seconds) == pytest.approx(run.rate / 1000.0)
+
+
+def test_the_vector_raw_row_does_not_count_autoreset_steps():
+    import gymnasium as gym
+
+    import mentor_envs  # noqa: F401  (registers mentor/... ids)
+
+    env = gym.make_vec("mentor/UGVNavigation-v0", num_envs=16, vectorization_mode="vector_entry_point")
+    env.action_space.seed(0)
+    env.reset(seed=0)
+    ended = np.zeros(16, dtype=bool)
+    try:
+        for _ in range(200):  # random moves collide within a few steps
+            before = ended
+            stepped, ended = throughput.vector_step(env, ended)
+            assert stepped == 16 - int(before.sum())
+            if before.any():
+                break
+        assert before.any() and stepped < 16
+    finally:
+        env.close()
